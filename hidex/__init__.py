@@ -1,0 +1,3 @@
+"""HiDex: hierarchical contact-exploration planning for dexterous manipulation."""
+
+__version__ = "0.1.0"

@@ -1,0 +1,19 @@
+"""Errors users see. Each names what is wrong in one line; the CLIs print them without a traceback."""
+
+from __future__ import annotations
+
+
+class HidexError(Exception):
+    """Base of every error HiDex reports to a user (exit code 2: bad input)."""
+
+    exit_code = 2
+
+
+class ScenarioError(HidexError):
+    """A scenario file or task folder that cannot be used: names the file and the field."""
+
+    def __init__(self, file: str, field: str, message: str):
+        self.file = str(file)
+        self.field = field
+        self.message = message
+        super().__init__(f"{self.file}: {field}: {message}" if field else f"{self.file}: {message}")

@@ -1,0 +1,50 @@
+"""The contact set between the object and its environment at one pose."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from hidex.geometry.pose import rotate_vectors, transform_points
+
+
+@dataclass(frozen=True)
+class Contacts:
+    """k object–environment contacts, all in the **object frame**.
+
+    ``normals`` point from the environment into the object (the direction the
+    environment pushes). ``distances`` are signed: positive when separated (a
+    contact reported inside the touch band), negative when penetrating. ``parts``
+    holds the index of the environment part each contact belongs to; contacts are
+    ordered by part, then deterministically by position, so a contact's index is
+    stable for a given configuration.
+    """
+
+    points: np.ndarray  # (k, 3)
+    normals: np.ndarray  # (k, 3)
+    distances: np.ndarray  # (k,)
+    parts: np.ndarray  # (k,) int
+
+    def __len__(self) -> int:
+        return len(self.distances)
+
+    @staticmethod
+    def empty() -> "Contacts":
+        return Contacts(np.zeros((0, 3)), np.zeros((0, 3)), np.zeros(0), np.zeros(0, dtype=int))
+
+    def subset(self, index) -> "Contacts":
+        index = np.asarray(index, dtype=int)
+        return Contacts(self.points[index], self.normals[index], self.distances[index], self.parts[index])
+
+    def in_world(self, pose: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """World-frame points and normals at object ``pose``."""
+        return transform_points(pose, self.points), rotate_vectors(pose, self.normals)
+
+    def to_json(self, pose: np.ndarray | None = None) -> list[dict]:
+        """The architecture.md contact list; world frame when ``pose`` is given."""
+        points, normals = (self.points, self.normals) if pose is None else self.in_world(pose)
+        return [
+            {"point": [float(v) for v in p], "normal": [float(v) for v in n], "distance": float(d)}
+            for p, n, d in zip(points, normals, self.distances)
+        ]
