@@ -1,0 +1,132 @@
+"""The one robot interface the planner and the execution stack share.
+
+In the spirit of OMPL's state-validity checker: the planner asks a robot model whether
+a finger assignment is reachable, collision-free and relocatable, and which point
+contacts it makes; the execution stack asks the same model for joint targets. What the
+planner accepts is therefore exactly what the hardware is asked to do.
+
+Conventions
+- A *finger assignment* is two arrays of shape (n_fingers, 3), object frame: contact
+  points and inward unit normals. A free finger has a NaN point and a zero normal.
+- Planner-side methods work in scenario units (``Scenario.units``); execution-side
+  methods (``inverse_kinematics``, ``forward_kinematics``) work in SI: metres, radians.
+- A fingertip's *reference point* is the point the robot drives: for sphere fingertips
+  the sphere centre (contact point pushed out by the radius along the outward normal),
+  for the DDHand the rod contact point, for the delta array the fingertip sphere centre.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Protocol
+
+import numpy as np
+
+
+@dataclass(frozen=True)
+class Feasibility:
+    """Yes/no with the reason, so a rejected assignment can be explained to a user."""
+
+    ok: bool
+    reason: str = ""
+
+    def __bool__(self) -> bool:
+        return self.ok
+
+
+FEASIBLE = Feasibility(True)
+
+
+@dataclass(frozen=True)
+class IKResult:
+    """Joint solutions for a batch of samples; ``ok[i]`` False means sample i has no valid solution."""
+
+    joints: np.ndarray  # (T, n_joints), radians or metres per joint; undefined where not ok
+    ok: np.ndarray  # (T,) bool
+    reasons: tuple[str, ...]  # one per sample, "" where ok
+
+
+class SceneQueries(Protocol):
+    """Collision queries a robot model needs from the scene (implemented by ``hidex.scene.Scene``).
+
+    Positions are world frame, scenario units. ``object_pose`` places the object; pass
+    ``check_object=False`` to test against the environment only.
+    """
+
+    def spheres_collide(
+        self, object_pose: np.ndarray, centres: np.ndarray, radius: float, check_object: bool = True
+    ) -> np.ndarray:  # (N,) bool
+        ...
+
+    def cylinders_collide(
+        self,
+        object_pose: np.ndarray,
+        centres: np.ndarray,
+        axes: np.ndarray,
+        radius: float,
+        length: float,
+        check_object: bool = True,
+    ) -> np.ndarray:  # (N,) bool
+        ...
+
+
+class RobotModel(Protocol):
+    kind: str  # "free_spheres", "ddhand", "delta_array"
+    finger_count: int
+
+    # ---- planner side (scenario units, object-frame assignments) ----
+    def fingertip_positions(self, pose: np.ndarray, points: np.ndarray, normals: np.ndarray) -> np.ndarray:
+        """World reference points (n_fingers, 3) of an assignment; NaN rows for free fingers."""
+        ...
+
+    def kinematic_feasibility(self, pose: np.ndarray, points: np.ndarray, normals: np.ndarray) -> Feasibility:
+        ...
+
+    def collision_feasibility(
+        self, pose: np.ndarray, points: np.ndarray, normals: np.ndarray, scene: SceneQueries
+    ) -> Feasibility:
+        """Robot bodies against the environment and the object (the reference skips the object)."""
+        ...
+
+    def point_contacts(
+        self, pose: np.ndarray, points: np.ndarray, normals: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Frictional point contacts of the assignment for the force checks.
+
+        Returns object-frame points (m, 3), inward normals (m, 3) and the finger index of each (m,).
+        """
+        ...
+
+    def points_in_workspace(self, pose: np.ndarray, surface_points: np.ndarray, finger: int) -> np.ndarray:
+        """Indices of object-frame ``surface_points`` finger ``finger`` can reach at ``pose``."""
+        ...
+
+    def relocation_path(
+        self,
+        pose: np.ndarray,
+        finger: int,
+        start: tuple[np.ndarray, np.ndarray] | None,
+        end: tuple[np.ndarray, np.ndarray] | None,
+        scene: SceneQueries,
+    ) -> np.ndarray | None:
+        """World reference-point waypoints (K, 3) moving ``finger`` from contact ``start`` to ``end``.
+
+        ``start``/``end`` are object-frame (point, inward normal), or None for the finger's
+        free (parked) position. Returns None when no feasible path exists.
+        """
+        ...
+
+    # ---- execution side (SI units) ----
+    joint_names: tuple[str, ...]
+
+    def joint_limits(self) -> tuple[np.ndarray, np.ndarray]:
+        """Lower and upper position limits per joint (SI)."""
+        ...
+
+    def inverse_kinematics(self, fingertips: np.ndarray) -> IKResult:
+        """Joint targets for world fingertip reference points (T, n_fingers, 3) in metres, vectorised."""
+        ...
+
+    def forward_kinematics(self, joints: np.ndarray) -> np.ndarray:
+        """World fingertip reference points (T, n_fingers, 3) in metres for joints (T, n_joints)."""
+        ...
