@@ -1,0 +1,74 @@
+"""Contact frames and contact Jacobians, vectorised over contacts (algorithm.md §4.1).
+
+A contact (p, n) in the object frame gets the frame R_c, the minimal rotation taking +z
+onto n. Its Jacobian J_c maps a body twist ξ = [v; ω] to the velocity of the object
+point p in contact coordinates: J_c ξ = R_cᵀ (v + ω × p). Row 3 (the normal row) is
+positive when the object separates from the environment.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+ALIGNED = 1e-6  # |e3 × n| below this: n is ±z and the frame is I or a half turn about y
+
+
+def contact_frames(normals: np.ndarray) -> np.ndarray:
+    """Rotations (k, 3, 3) taking +z onto each normal: the minimal rotation (axis e3 × n).
+
+    Closed form R = I + [a]× + [a]×²/(1 + n_z) with a = e3 × n, whose columns are the
+    contact tangents t1, t2 and n. For n = ±z (|a| < 1e-6) the reference's choice:
+    identity, or a half turn about y.
+    """
+    n = np.asarray(normals, dtype=float).reshape(-1, 3)
+    n = n / np.linalg.norm(n, axis=1, keepdims=True)
+    x, y, z = n[:, 0], n[:, 1], n[:, 2]
+    s2 = x * x + y * y
+    aligned = s2 < ALIGNED * ALIGNED
+    # 1 + z, computed from x, y on the lower hemisphere to stay accurate near z = -1.
+    one_plus_z = np.where(z >= 0.0, 1.0 + z, s2 / np.maximum(1.0 - z, 1e-300))
+    inv = np.where(aligned, 0.0, 1.0 / np.where(aligned, 1.0, one_plus_z))
+    R = np.empty((len(n), 3, 3))
+    R[:, 0, 0] = 1.0 - x * x * inv
+    R[:, 1, 0] = -x * y * inv
+    R[:, 2, 0] = -x
+    R[:, 0, 1] = -x * y * inv
+    R[:, 1, 1] = 1.0 - y * y * inv
+    R[:, 2, 1] = -y
+    R[:, :, 2] = n
+    if np.any(aligned):
+        up = z[aligned] > 0
+        R[aligned] = np.where(up[:, None, None], np.eye(3), np.diag([-1.0, 1.0, -1.0]))
+    return R
+
+
+def contact_jacobians(points: np.ndarray, normals: np.ndarray) -> np.ndarray:
+    """Jacobians (k, 3, 6): rows are tangent x, tangent y, normal, in the contact frame."""
+    p = np.asarray(points, dtype=float).reshape(-1, 3)
+    R = contact_frames(normals)
+    Rt = np.transpose(R, (0, 2, 1))
+    # ω × p = -[p]× ω, so J = [R_cᵀ, -R_cᵀ [p]×].
+    px = np.zeros((len(p), 3, 3))
+    px[:, 0, 1], px[:, 0, 2] = -p[:, 2], p[:, 1]
+    px[:, 1, 0], px[:, 1, 2] = p[:, 2], -p[:, 0]
+    px[:, 2, 0], px[:, 2, 1] = -p[:, 1], p[:, 0]
+    J = np.empty((len(p), 3, 6))
+    J[:, :, :3] = Rt
+    J[:, :, 3:] = -Rt @ px
+    return J
+
+
+def normal_rows(points: np.ndarray, normals: np.ndarray) -> np.ndarray:
+    """The normal rows N (k, 6): N_i ξ = n_i · (v + ω × p_i), the separating velocity.
+
+    Equal to the third row of the contact Jacobian, computed directly: [n; p × n].
+    """
+    p = np.asarray(points, dtype=float).reshape(-1, 3)
+    n = np.asarray(normals, dtype=float).reshape(-1, 3)
+    n = n / np.linalg.norm(n, axis=1, keepdims=True)
+    return np.hstack((n, np.cross(p, n)))
+
+
+def contact_wrench_basis(points: np.ndarray, normals: np.ndarray) -> np.ndarray:
+    """Maps (k, 6, 3): a contact-frame force f_c at contact i gives the object wrench J_iᵀ f_c."""
+    return np.transpose(contact_jacobians(points, normals), (0, 2, 1))

@@ -1,0 +1,226 @@
+"""Force checks: quasistatic, quasidynamic, force closure, none (algorithm.md §6.2–§6.4).
+
+Every contact force lives in a cone written by its generators (``constraints``), so the
+object wrench is W λ with λ ≥ 0. Then
+
+- quasistatic  ⇔ ∃ λ ≥ 0 : W λ = -f_ext            (NNLS residual zero, ~30 µs)
+- force closure ⇔ rank W = 6 and ∃ λ ≥ 1 : W λ = 0 (the generators positively span R⁶)
+- quasidynamic: the reference's two stages — a relaxed balance |W λ + f_ext|∞ ≤ 1e-4,
+  else a QP over [ξ; λ] whose optimal twist must point within acos 0.3 of the desired one.
+
+Robot contacts enter as sticking contacts (μ_mnp); their velocity rows do not matter
+because the fingers move with the object. ``optimal_forces`` gives Level 3 the
+minimum-norm contact forces that satisfy the task mechanics.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import clarabel
+import numpy as np
+from scipy import sparse
+from scipy.optimize import nnls
+
+from hidex.mechanics.constraints import (
+    Generators,
+    environment_generators,
+    sticking_generators,
+    velocity_constraints,
+)
+from hidex.scene.types import Contacts
+
+BALANCE_TOL = 1e-7  # NNLS residual (relative to 1 + |f_ext|) that counts as exact balance
+RELAXED_BALANCE = 1e-4  # quasidynamic relaxed balance, elementwise (reference)
+QUASIDYNAMIC_COS = 0.3  # accept when cos∠(ξ_sol, ξ_desired) ≥ this (reference QUASIDYNAMIC_RANGE)
+FORCE_REGULARISER = 0.005  # ½·0.01‖f‖² in the quasidynamic QP (reference)
+H_TIME = 10.0  # the quasidynamic time parameter in feasibility checks (relocation uses 1.0)
+
+
+@dataclass(frozen=True)
+class ForceProblem:
+    """Everything a force check needs at one pose, object frame."""
+
+    env: Contacts
+    mode: tuple[int, ...]  # full mode (3k) of the environment contacts; cs-only means all sticking
+    robot_points: np.ndarray  # (m, 3) robot point contacts (from the robot's contact model)
+    robot_normals: np.ndarray  # (m, 3)
+    external_wrench: np.ndarray  # (6,) object frame
+    mu_env: float
+    mu_robot: float
+
+    def generators(self) -> Generators:
+        """Force-cone generators of all contacts; owners index env contacts first, then robot points.
+
+        Sticking env contacts and robot contacts share one vectorised pass (the hot path);
+        only sliding env contacts, which are rare, take their own.
+        """
+        k = len(self.env)
+        sliding = len(self.mode) == 3 * k and any(self.mode[k:])
+        if sliding:
+            env = environment_generators(self.env, self.mode, self.mu_env)
+            robot = sticking_generators(self.robot_points, self.robot_normals, self.mu_robot)
+            return Generators(
+                np.hstack((env.wrenches, robot.wrenches)),
+                np.vstack((env.forces, robot.forces)),
+                np.concatenate((env.owner, robot.owner + k)),
+            )
+        loaded = [i for i in range(k) if self.mode[i] == 0]
+        m = len(self.robot_points)
+        points = np.vstack((self.env.points[loaded], self.robot_points)) if loaded else self.robot_points
+        normals = np.vstack((self.env.normals[loaded], self.robot_normals)) if loaded else self.robot_normals
+        mu = np.concatenate((np.full(len(loaded), self.mu_env), np.full(m, self.mu_robot)))
+        g = sticking_generators(points, normals, mu)
+        index = np.concatenate((np.asarray(loaded, dtype=int), k + np.arange(m)))
+        return Generators(g.wrenches, g.forces, index[g.owner] if len(index) else g.owner)
+
+    @property
+    def contact_count(self) -> int:
+        loaded = sum(1 for i in range(len(self.env)) if self.mode[i] == 0)
+        return loaded + len(self.robot_points)
+
+
+def quasistatic(problem: ForceProblem) -> bool:
+    """Can the contacts balance the external wrench with the object at rest in this mode?"""
+    if problem.contact_count == 0:
+        return False
+    W = problem.generators().wrenches
+    if W.shape[1] == 0:
+        return False
+    f_ext = problem.external_wrench
+    _, res = nnls(W, -f_ext)
+    return res <= BALANCE_TOL * (1.0 + float(np.linalg.norm(f_ext)))
+
+
+def force_closure(problem: ForceProblem) -> bool:
+    """Do the robot contacts and the sticking env contacts positively span all wrenches?"""
+    env_sticking = environment_generators(problem.env, tuple(problem.mode[: len(problem.env)]), problem.mu_env)
+    robot = sticking_generators(problem.robot_points, problem.robot_normals, problem.mu_robot)
+    W = np.hstack((env_sticking.wrenches, robot.wrenches))
+    if W.shape[1] < 7 or np.linalg.matrix_rank(W) < 6:
+        return False
+    scale = float(np.abs(W).max())
+    # λ = 1 + μ, μ ≥ 0:  W μ = -W·1
+    _, res = nnls(W / scale, -W.sum(axis=1) / scale)
+    return res <= BALANCE_TOL * np.sqrt(W.shape[1])
+
+
+def _solve_clarabel(P, q, A_eq, b_eq, A_ineq, b_ineq, n: int):
+    """min ½zᵀPz + qᵀz s.t. A_eq z = b_eq, A_ineq z ≤ b_ineq, via Clarabel's direct API."""
+    blocks = [m for m in (A_eq, A_ineq) if m.shape[0]]
+    A = sparse.csc_matrix(np.vstack(blocks)) if blocks else sparse.csc_matrix((0, n))
+    b = np.concatenate([v for v in (b_eq, b_ineq) if len(v)]) if blocks else np.zeros(0)
+    cones = []
+    if A_eq.shape[0]:
+        cones.append(clarabel.ZeroConeT(A_eq.shape[0]))
+    if A_ineq.shape[0]:
+        cones.append(clarabel.NonnegativeConeT(A_ineq.shape[0]))
+    settings = clarabel.DefaultSettings()
+    settings.verbose = False
+    solver = clarabel.DefaultSolver(sparse.csc_matrix(P), q, A, b, cones, settings)
+    sol = solver.solve()
+    ok = str(sol.status) in ("Solved", "AlmostSolved")
+    return (np.array(sol.x) if ok else None), ok
+
+
+def _relaxed_balance_feasible(W: np.ndarray, f_ext: np.ndarray) -> bool:
+    """∃ λ ≥ 0 : |W λ + f_ext|∞ ≤ 1e-4 — NNLS decides the clear cases, an LP the rest."""
+    n = W.shape[1]
+    lam, res = nnls(W, -f_ext)
+    if np.max(np.abs(W @ lam + f_ext)) <= RELAXED_BALANCE:
+        return True
+    if res > np.sqrt(6.0) * RELAXED_BALANCE:
+        return False
+    eye = np.eye(n)
+    A_ineq = np.vstack((W, -W, -eye))
+    b_ineq = np.concatenate((RELAXED_BALANCE - f_ext, RELAXED_BALANCE + f_ext, np.zeros(n)))
+    _, ok = _solve_clarabel(np.zeros((n, n)), np.zeros(n), np.zeros((0, n)), np.zeros(0), A_ineq, b_ineq, n)
+    return ok
+
+
+def quasidynamic(
+    problem: ForceProblem,
+    desired_twist: np.ndarray,
+    inertia: np.ndarray,
+    weight_translation: float,
+    weight_rotation: float,
+    h_time: float = H_TIME,
+) -> bool:
+    """The reference's quasidynamic check (§6.3): relaxed static balance, else a dynamics QP."""
+    gens = problem.generators()
+    W = gens.wrenches
+    f_ext = problem.external_wrench
+    if W.shape[1] and _relaxed_balance_feasible(W, f_ext):
+        return True
+    # Stage 2: z = [ξ (6); λ (n)]
+    n = W.shape[1]
+    nz = 6 + n
+    A_v, G_v = velocity_constraints(problem.env, problem.mode)
+    Wt = np.diag([weight_translation] * 3 + [weight_rotation] * 3)
+    P = np.zeros((nz, nz))
+    P[:6, :6] = Wt
+    P[6:, 6:] = 2.0 * FORCE_REGULARISER * _force_gram(gens) + 1e-9 * np.eye(n)
+    xi_b = np.asarray(desired_twist, dtype=float)
+    q = np.concatenate((-Wt @ xi_b, np.zeros(n)))
+    Mh = np.asarray(inertia, dtype=float) / h_time
+    dyn = np.hstack((-Mh, W))  # W λ - (M/h) ξ
+    A_eq = np.hstack((A_v, np.zeros((len(A_v), n))))
+    A_ineq = np.vstack(
+        (
+            np.hstack((-G_v, np.zeros((len(G_v), n)))),
+            dyn,
+            -dyn,
+            np.hstack((np.zeros((n, 6)), -np.eye(n))),
+        )
+    )
+    b_ineq = np.concatenate((np.zeros(len(G_v)), RELAXED_BALANCE - f_ext, RELAXED_BALANCE + f_ext, np.zeros(n)))
+    z, ok = _solve_clarabel(P, q, A_eq, np.zeros(len(A_eq)), A_ineq, b_ineq, nz)
+    if not ok:
+        return False
+    xi = z[:6]
+    nb, ns = float(np.linalg.norm(xi_b)), float(np.linalg.norm(xi))
+    if nb < 1e-6:
+        return ns < 1e-3
+    if ns < 1e-12:
+        return False
+    return float(xi @ xi_b) / (nb * ns) >= QUASIDYNAMIC_COS
+
+
+@dataclass(frozen=True)
+class ContactForces:
+    """Minimum-norm contact forces that balance the object, object frame."""
+
+    env: np.ndarray  # (k, 3) per environment contact (zero for separating ones)
+    robot: np.ndarray  # (m, 3) per robot point contact
+    residual: float  # |Σ wrench + f_ext| at the solution
+
+
+def optimal_forces(problem: ForceProblem) -> ContactForces | None:
+    """Minimum-norm contact forces balancing the external wrench (quasistatic), or None if none exist.
+
+    Minimum norm (min Σ‖f_i‖²) rather than maximum margin: it is the force the robot must
+    at least apply; the execution stack adds its own grip margin.
+    """
+    gens = problem.generators()
+    W = gens.wrenches
+    n = W.shape[1]
+    if n == 0:
+        return None
+    f_ext = problem.external_wrench
+    P = _force_gram(gens) + 1e-9 * np.eye(n)
+    z, ok = _solve_clarabel(P, np.zeros(n), W, -f_ext, -np.eye(n), np.zeros(n), n)
+    if not ok:
+        return None
+    lam = np.maximum(z, 0.0)
+    residual = float(np.linalg.norm(W @ lam + f_ext))
+    if residual > 1e-5 * (1.0 + float(np.linalg.norm(f_ext))):
+        return None
+    k = len(problem.env)
+    forces = gens.contact_forces(lam, k + len(problem.robot_points))
+    return ContactForces(forces[:k], forces[k:], residual)
+
+
+def _force_gram(gens: Generators) -> np.ndarray:
+    """FᵀF for the map λ ↦ stacked per-contact forces, so that λᵀ(FᵀF)λ = Σ_i ‖f_i‖²."""
+    same = gens.owner[:, None] == gens.owner[None, :]
+    return np.where(same, gens.forces @ gens.forces.T, 0.0)

@@ -1,0 +1,50 @@
+"""Projection of a desired twist onto a contact mode's velocity cone (algorithm.md §4.5).
+
+ξ = argmin ½‖ξ - ξ*‖² s.t. A ξ = 0, G ξ ≥ 0 — the Euclidean projection onto the cone
+K = {ξ ∈ null(A) : G ξ ≥ 0}. By Moreau's decomposition the projection is
+z + P Gᵀ λ* with z = P ξ* (P the projector onto null(A)) and λ* the non-negative least
+squares solution of min ‖-P Gᵀ λ - z‖. This is exact (active-set NNLS) and takes a
+few tens of microseconds, where the reference calls a dense QP solver and silently
+returns zero when it fails on rank-deficient rows (§13.3). Unweighted [v; ω] units,
+as in the reference.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy.optimize import nnls
+
+from hidex.contact.covectors import RANK_TOL
+from hidex.mechanics.constraints import velocity_constraints
+from hidex.scene.types import Contacts
+
+
+def null_space_projector(A: np.ndarray) -> np.ndarray:
+    """Orthogonal projector (6, 6) onto {ξ : A ξ = 0}; handles dependent and duplicate rows."""
+    if len(A) == 0:
+        return np.eye(6)
+    _, s, vt = np.linalg.svd(A, full_matrices=True)
+    r = int(np.sum(s > RANK_TOL * max(1.0, s[0])))
+    basis = vt[r:]
+    return basis.T @ basis
+
+
+def project_onto_cone(xi_target: np.ndarray, A: np.ndarray, G: np.ndarray) -> np.ndarray:
+    """Exact projection of ``xi_target`` onto {A ξ = 0, G ξ ≥ 0}."""
+    P = null_space_projector(A)
+    z = P @ xi_target
+    if len(G) == 0:
+        return z
+    Gp = G @ P  # rows restricted to null(A)
+    if np.all(Gp @ z >= 0.0):
+        return z
+    lam, _ = nnls(-Gp.T, z)
+    xi = z + Gp.T @ lam
+    xi[np.abs(xi) < 1e-15] = 0.0
+    return xi
+
+
+def project_velocity(xi_target: np.ndarray, contacts: Contacts, mode: tuple[int, ...]) -> np.ndarray:
+    """Project a desired body twist onto the motions a mode allows (cs-only or full mode)."""
+    A, G = velocity_constraints(contacts, mode)
+    return project_onto_cone(np.asarray(xi_target, dtype=float), A, G)
