@@ -11,6 +11,8 @@ as in the reference.
 
 from __future__ import annotations
 
+from functools import lru_cache
+
 import numpy as np
 from scipy.optimize import nnls
 
@@ -29,22 +31,26 @@ def null_space_projector(A: np.ndarray) -> np.ndarray:
     return basis.T @ basis
 
 
-def project_onto_cone(xi_target: np.ndarray, A: np.ndarray, G: np.ndarray) -> np.ndarray:
-    """Exact projection of ``xi_target`` onto {A ξ = 0, G ξ ≥ 0}."""
+@lru_cache(maxsize=4096)
+def _mode_cone(points: bytes, normals: bytes, mode: tuple[int, ...]) -> tuple[np.ndarray, np.ndarray]:
+    """(P, G P) of a mode at a contact configuration; cached because the object-frame contacts of a
+    sliding or pivoting object repeat from step to step."""
+    pts = np.frombuffer(points, dtype=float).reshape(-1, 3)
+    nrm = np.frombuffer(normals, dtype=float).reshape(-1, 3)
+    A, G = velocity_constraints(Contacts(pts, nrm, np.zeros(len(pts)), np.zeros(len(pts), dtype=int)), mode)
     P = null_space_projector(A)
-    z = P @ xi_target
-    if len(G) == 0:
-        return z
-    Gp = G @ P  # rows restricted to null(A)
-    if np.all(Gp @ z >= 0.0):
-        return z
-    lam, _ = nnls(-Gp.T, z)
-    xi = z + Gp.T @ lam
-    xi[np.abs(xi) < 1e-15] = 0.0
-    return xi
+    return P, G @ P
 
 
 def project_velocity(xi_target: np.ndarray, contacts: Contacts, mode: tuple[int, ...]) -> np.ndarray:
     """Project a desired body twist onto the motions a mode allows (cs-only or full mode)."""
-    A, G = velocity_constraints(contacts, mode)
-    return project_onto_cone(np.asarray(xi_target, dtype=float), A, G)
+    P, Gp = _mode_cone(
+        np.ascontiguousarray(contacts.points, dtype=float).tobytes(),
+        np.ascontiguousarray(contacts.normals, dtype=float).tobytes(),
+        tuple(mode),
+    )
+    z = P @ np.asarray(xi_target, dtype=float)
+    if len(Gp) == 0 or np.all(Gp @ z >= 0.0):
+        return z
+    lam, _ = nnls(-Gp.T, z)
+    return z + Gp.T @ lam

@@ -1,0 +1,217 @@
+"""Projected forward integration of the object along a contact mode (algorithm.md §5).
+
+From a start pose, repeatedly project the twist toward the target onto the mode's
+velocity cone, take a limited step, re-detect contacts, correct drift back onto held
+contacts, and stop when the target is reached, the motion stalls, a new contact
+appears (snapping onto it), a held contact is lost for good, the object penetrates, or
+the robot can no longer hold it.
+
+Deviations from the reference, deliberately:
+- contacts are matched between steps by environment part and position (``track``), not
+  by list index, so "same count but a different contact" is detected (B20);
+- distances are signed (positive separated), so thresholds read |d| as in the reference.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Protocol
+
+import numpy as np
+
+from hidex.contact.frames import normal_rows
+from hidex.geometry.pose import PoseMetric, integrate_twist, limit_step, relative_twist
+from hidex.mechanics.projection import project_velocity
+from hidex.scene.types import Contacts
+
+ContactSource = Callable[[np.ndarray], Contacts]
+
+
+@dataclass(frozen=True)
+class IntegrationSettings:
+    """The reference's integration constants (Appendix A), in scenario units."""
+
+    step: float = 0.04  # initial weighted step h
+    max_steps: int = 150
+    stop: float = 1e-4  # ‖ξ*‖ or ‖ξ‖ below this ends the motion
+    recheck_distance: float = 0.2  # full robot re-check after moving this far (pose metric)
+    back_and_forth: float = -1e-5  # ξ_prevᵀξ below this: the motion reversed
+    shrink: float = 1.5
+    min_step: float = 8e-4
+    drift: float = 0.02  # held contact |d| above this triggers a correction; also projection success
+    penetration: float = 0.05
+    correction_iterations: int = 20
+    correction_clip: float = 0.02
+    target_separation: float = 1e-4
+    regulariser: float = 1e-3
+    lost_contact_depth: float = 0.042  # recover(): depth given to lost contacts (reference B21)
+    track_distance: float = 0.1
+    track_cos: float = 0.85
+
+
+class PathGuard(Protocol):
+    """The robot's say along a path: chosen at the start, re-checked as the object moves."""
+
+    def start(self, pose: np.ndarray, cs_mode: tuple[int, ...], twist: np.ndarray, contacts: Contacts) -> bool:
+        ...
+
+    def check(
+        self, pose: np.ndarray, cs_mode: tuple[int, ...], twist: np.ndarray, contacts: Contacts, full: bool
+    ) -> bool:
+        ...
+
+
+@dataclass
+class IntegrationResult:
+    path: list[np.ndarray]  # poses, starting with the start pose
+    contacts: Contacts  # at the last pose
+
+
+def track(old: Contacts, new: Contacts, distance: float, cos: float) -> list[int] | None:
+    """For each new contact the index of the first matching old one (same part, close, similar normal).
+
+    None when some new contact matches none: it is a new contact.
+    """
+    if len(new) == 0:
+        return []
+    if len(old) == 0:
+        return None
+    close = np.linalg.norm(new.points[:, None, :] - old.points[None, :, :], axis=2) < distance
+    aligned = new.normals @ old.normals.T > cos
+    same_part = new.parts[:, None] == old.parts[None, :]
+    match = close & aligned & same_part
+    if not np.all(match.any(axis=1)):
+        return None
+    return [int(i) for i in np.argmax(match, axis=1)]
+
+
+def restrict(mode: tuple[int, ...], k_old: int, index: list[int]) -> tuple[int, ...]:
+    """The mode entries of old contacts ``index``, in the new contacts' order."""
+    cs = tuple(mode[i] for i in index)
+    if len(mode) != 3 * k_old or k_old == 0:
+        return cs
+    ss = tuple(v for i in index for v in mode[k_old + 2 * i : k_old + 2 * i + 2])
+    return cs + ss
+
+
+def _held(mode: tuple[int, ...], k: int) -> list[int]:
+    return [i for i in range(k) if mode[i] == 0]
+
+
+class Integrator:
+    def __init__(self, contacts: ContactSource, metric: PoseMetric, characteristic_length: float = 1.0,
+                 settings: IntegrationSettings = IntegrationSettings()):
+        self.contacts = contacts
+        self.metric = metric
+        self.length = characteristic_length
+        self.s = settings
+
+    # ---- contact correction (§5.4) ----
+    def velocity_correction(self, contacts: Contacts) -> np.ndarray:
+        """Twist that moves every contact to a separation of ``target_separation``."""
+        N = normal_rows(contacts.points, contacts.normals)
+        delta = self.s.target_separation - contacts.distances
+        return np.linalg.solve(N.T @ N + self.s.regulariser * np.eye(6), N.T @ delta)
+
+    def project_to_contact(self, pose: np.ndarray) -> tuple[np.ndarray, Contacts, bool]:
+        """Move ``pose`` until every contact lies within the drift band (at most 20 corrections)."""
+        c = self.contacts(pose)
+        if len(c) == 0:
+            return pose, c, False
+        for _ in range(self.s.correction_iterations):
+            if np.all(np.abs(c.distances) <= self.s.drift):
+                return pose, c, True
+            xi = self.velocity_correction(c)
+            n = float(np.linalg.norm(xi))
+            if n > self.s.correction_clip:
+                xi *= self.s.correction_clip / n
+            pose = integrate_twist(pose, xi)
+            c = self.contacts(pose)
+        return pose, c, False
+
+    def _recover(self, prev: Contacts, mode: tuple[int, ...], index: list[int]) -> np.ndarray:
+        k = len(prev)
+        lost = [i for i in _held(mode, k) if i not in index]
+        pts = np.vstack((prev.points[lost], prev.points[index]))
+        nrm = np.vstack((prev.normals[lost], prev.normals[index]))
+        dist = np.concatenate((np.full(len(lost), -self.s.lost_contact_depth), prev.distances[index]))
+        return self.velocity_correction(Contacts(pts, nrm, dist, np.zeros(len(dist), dtype=int)))
+
+    # ---- the loop (§5.2) ----
+    def run(
+        self,
+        start: np.ndarray,
+        target: np.ndarray,
+        start_contacts: Contacts,
+        mode: tuple[int, ...],
+        guard: PathGuard | None = None,
+    ) -> IntegrationResult:
+        s = self.s
+        x = np.asarray(start, dtype=float)
+        prev = start_contacts
+        path = [x]
+        xi_prev = np.zeros(6)
+        x_check: np.ndarray | None = None
+        h = s.step
+        for step in range(s.max_steps):
+            k = len(prev)
+            xi_target = relative_twist(x, target)
+            if np.linalg.norm(xi_target) < s.stop:
+                break
+            full = len(mode) == 3 * k and k > 0
+            if not full and len(mode) != k:
+                break
+            xi = project_velocity(xi_target, prev, mode)
+            if np.linalg.norm(xi) < s.stop or float(xi_prev @ xi) < s.back_and_forth:
+                break
+            if guard is not None:
+                cs = tuple(mode[:k])
+                if step == 0 and not guard.start(x, cs, xi, prev):
+                    break
+                full_check = x_check is None or self.metric(x, x_check) > s.recheck_distance
+                if full_check:
+                    x_check = x
+                if not guard.check(x, cs, xi, prev, full_check):
+                    break
+            xi = limit_step(xi, h, self.length)
+            x_new = integrate_twist(x, xi)
+            c = self.contacts(x_new)
+            index = track(prev, c, s.track_distance, s.track_cos)
+            if index is None:
+                # (b) a new contact: snap onto it and end the extension there
+                snapped, _, ok = self.project_to_contact(x_new)
+                if ok:
+                    path.append(snapped)
+                    prev = self.contacts(snapped)
+                break
+            held = _held(mode, k)
+            lost = [i for i in held if i not in index]
+            if lost:
+                # (c) a held contact disappeared
+                if h < s.min_step:
+                    x_new = integrate_twist(x_new, self._recover(prev, mode, index))
+                    c = self.contacts(x_new)
+                    index = track(prev, c, s.track_distance, s.track_cos)
+                    if index is None or any(i not in index for i in held):
+                        h = s.step
+                        continue
+                else:
+                    h /= s.shrink
+                    continue
+            new_mode = restrict(mode, k, index)
+            if len(c) and len(c) == k and any(
+                abs(c.distances[j]) > s.drift for j in range(len(c)) if new_mode[j] == 0
+            ):
+                # (a) drift off the held contacts: correct, the contacts must stay the same
+                x_new, c2, ok = self.project_to_contact(x_new)
+                index2 = track(c, c2, s.track_distance, s.track_cos) if ok else None
+                if not ok or index2 is None or len(c2) != len(c):
+                    break
+                new_mode = restrict(new_mode, len(c), index2)
+                c = c2
+            if len(c) and np.any(np.abs(c.distances) > s.penetration):
+                break
+            x, prev, mode, xi_prev = x_new, c, new_mode, xi
+            path.append(x)
+        return IntegrationResult(path, prev)
