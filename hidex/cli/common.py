@@ -1,0 +1,59 @@
+"""What every HiDex command shares: loading a scenario from arguments, and bad input → exit 2.
+
+A command is written as ``def run(args) -> int`` around an argparse parser and started with
+``run_cli``; any ``HidexError`` it raises becomes one ``error: …`` line on stderr and
+exit code 2 (no traceback), as architecture.md's command-line contract requires.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from collections.abc import Callable, Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+from hidex.errors import HidexError
+from hidex.scenario import Scenario, load
+
+EXIT_BAD_INPUT = 2
+
+
+def add_scenario_argument(parser: argparse.ArgumentParser, required: bool = True) -> None:
+    """``SCENARIO`` (shipped name, YAML file or reference task folder) and ``--assets DIR``."""
+    parser.add_argument(
+        "scenario",
+        metavar="SCENARIO",
+        nargs=None if required else "?",
+        help="a shipped scenario name (see --list), a scenario YAML file, or a reference task folder",
+    )
+    parser.add_argument(
+        "--assets",
+        metavar="DIR",
+        type=Path,
+        help="folder that ${assets} in scenario paths refers to (default: $HIDEX_ASSETS)",
+    )
+
+
+def load_scenario(args: argparse.Namespace, overrides: Mapping[str, Any] | None = None) -> Scenario:
+    return load(args.scenario, assets=args.assets, overrides=overrides)
+
+
+def fail(message: str) -> int:
+    """Print one ``error:`` line to stderr; returns the bad-input exit code."""
+    print(f"error: {message}", file=sys.stderr)
+    return EXIT_BAD_INPUT
+
+
+def run_cli(
+    parser: argparse.ArgumentParser, run: Callable[[argparse.Namespace], int], argv: Sequence[str] | None = None
+) -> int:
+    """Parse ``argv`` and call ``run``; a ``HidexError`` is reported in one line with its exit code."""
+    args = parser.parse_args(argv)
+    try:
+        return run(args)
+    except HidexError as exc:
+        fail(str(exc))
+        return exc.exit_code
+    except KeyboardInterrupt:
+        return 130

@@ -1,0 +1,81 @@
+"""Model pieces both loaders build the same way once their own keys are read."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from hidex.geometry.shapes import Mesh, Shape
+from hidex.scenario import surface
+from hidex.scenario.fields import Field
+from hidex.scenario.model import InitialContact, SurfacePoints
+
+INITIAL_CONTACT_MIN_NORMAL = 1e-9
+
+
+def mesh_shape(file: Field, scale: float) -> Mesh:
+    """A mesh from the file named by ``file``, loaded now so a bad file fails at load time."""
+    path = file.file_path()
+    file.ctx.read(path)
+    shape = Mesh(path, scale)
+    try:
+        mesh = shape.mesh
+    except Exception as exc:  # trimesh raises many kinds for unreadable files
+        raise file.error(f"cannot read mesh {path.name}: {exc}") from None
+    if len(getattr(mesh, "faces", ())) == 0:
+        raise file.error(f"mesh {path.name} has no triangles")
+    return shape
+
+
+def points_table(file: Field, *, skip_malformed: bool = False) -> np.ndarray:
+    """The (N, 6) rows of a points CSV named by ``file``."""
+    path = file.file_path()
+    try:
+        text = file.ctx.read(path).decode("utf-8")
+        return surface.parse_points_csv(text, skip_malformed=skip_malformed)
+    except UnicodeDecodeError:
+        raise file.error(f"{path.name} is not a text file") from None
+    except surface.PointsError as exc:
+        raise file.error(f"{path.name}: {exc}") from None
+
+
+def filtered_points(
+    where: Field,
+    table: np.ndarray,
+    *,
+    shape: Shape,
+    unit_shape: bool,
+    flip_normals: bool,
+    disabled: np.ndarray,
+    max_count: int | None,
+    seed: int,
+) -> SurfacePoints:
+    """Surface points from a table; an error at ``where`` if the filter leaves none."""
+    scale = shape.unit_scale() if unit_shape else np.ones(3)
+    points = surface.from_table(
+        table, scale=scale, flip_normals=flip_normals, disabled=disabled, max_count=max_count, seed=seed
+    )
+    if len(points) == 0:
+        raise where.error("no surface points are left after removing the disabled normal directions")
+    return points
+
+
+def sampled_points(where: Field, shape: Shape, count: int, disabled: np.ndarray, seed: int) -> SurfacePoints:
+    points = surface.sample_shape(shape, count, disabled=disabled, seed=seed)
+    if points is None:
+        raise where.error(f"the disabled normal directions leave too little surface to sample {count} points")
+    return points
+
+
+def initial_contact(point: np.ndarray, normal: np.ndarray, where: Field) -> InitialContact:
+    norm = float(np.linalg.norm(normal))
+    if norm < INITIAL_CONTACT_MIN_NORMAL:
+        raise where.error("the contact normal is zero")
+    return InitialContact(np.asarray(point, dtype=float), np.asarray(normal, dtype=float) / norm)
+
+
+def with_initial_contacts(points: SurfacePoints, contacts: tuple[InitialContact | None, ...] | None) -> SurfacePoints:
+    """Initial contacts become candidates too, so the search can start on them (after the others)."""
+    placed = [c for c in contacts or () if c is not None]
+    if not placed:
+        return points
+    return surface.append(points, np.array([c.point for c in placed]), np.array([c.normal for c in placed]))

@@ -1,0 +1,51 @@
+"""Checks that need the whole scenario: the in-hand sampler's workspaces, the start penetration."""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+
+from hidex.errors import ScenarioError
+from hidex.scenario.model import FreeSpheres, Scenario
+
+PENETRATION_LIMIT = 0.05  # the planner aborts deeper than this (algorithm.md Appendix A), scenario units
+
+
+def check_scenario(scenario: Scenario, file: str, fields: Mapping[str, str] | None = None) -> None:
+    """Raise a ScenarioError for a scenario the planner could not start on.
+
+    ``fields`` maps our dotted field names to the names in the file (the reference loader
+    uses its own keys); by default they are ours.
+    """
+    fields = fields or {}
+    robot = scenario.robot
+    if (
+        scenario.planner.level_2_sampler == "inhand"
+        and isinstance(robot, FreeSpheres)
+        and all(box is None for box in robot.workspaces)
+    ):
+        raise ScenarioError(
+            file,
+            fields.get("planner.level_2_sampler", "planner.level_2_sampler"),
+            "'inhand' samples contacts inside each finger's workspace, but the robot has no workspaces",
+        )
+    depth, part = start_penetration(scenario)
+    if depth > PENETRATION_LIMIT:
+        raise ScenarioError(
+            file,
+            fields.get("start", "start"),
+            f"the object starts {depth:.3g} deep inside environment part '{part}' "
+            f"(the planner allows at most {PENETRATION_LIMIT})",
+        )
+
+
+def start_penetration(scenario: Scenario) -> tuple[float, str]:
+    """Deepest penetration of the object into any environment part at the start pose, and that part."""
+    from hidex.scene import Scene  # the scene builds collision geometry; import only when checking
+
+    if not scenario.environment:
+        return 0.0, ""
+    contacts = Scene.from_scenario(scenario).contacts(scenario.start)
+    if len(contacts) == 0 or contacts.distances.min() >= 0:
+        return 0.0, ""
+    deepest = int(contacts.distances.argmin())
+    return float(-contacts.distances[deepest]), scenario.environment[int(contacts.parts[deepest])].name
