@@ -82,10 +82,20 @@ class RobotModel(Protocol):
     def kinematic_feasibility(self, pose: np.ndarray, points: np.ndarray, normals: np.ndarray) -> Feasibility:
         ...
 
+    def kinematic_feasibility_many(self, pose: np.ndarray, points: np.ndarray, normals: np.ndarray) -> np.ndarray:
+        """Batched ``kinematic_feasibility`` without reasons: assignments (B, n_fingers, 3) → (B,) bool."""
+        ...
+
     def collision_feasibility(
         self, pose: np.ndarray, points: np.ndarray, normals: np.ndarray, scene: SceneQueries
     ) -> Feasibility:
         """Robot bodies against the environment and the object (the reference skips the object)."""
+        ...
+
+    def collision_feasibility_many(
+        self, pose: np.ndarray, points: np.ndarray, normals: np.ndarray, scene: SceneQueries
+    ) -> np.ndarray:
+        """Batched ``collision_feasibility`` without reasons, one scene query: (B, n_fingers, 3) → (B,) bool."""
         ...
 
     def point_contacts(
@@ -97,8 +107,14 @@ class RobotModel(Protocol):
         """
         ...
 
-    def points_in_workspace(self, pose: np.ndarray, surface_points: np.ndarray, finger: int) -> np.ndarray:
-        """Indices of object-frame ``surface_points`` finger ``finger`` can reach at ``pose``."""
+    def points_in_workspace(
+        self, pose: np.ndarray, surface_points: np.ndarray, finger: int, surface_normals: np.ndarray | None = None
+    ) -> np.ndarray:
+        """Indices of object-frame ``surface_points`` finger ``finger`` can reach at ``pose``.
+
+        Models whose driven point is offset from the contact (the delta array's sphere centre)
+        need the inward ``surface_normals`` and raise without them.
+        """
         ...
 
     def relocation_path(
@@ -108,11 +124,14 @@ class RobotModel(Protocol):
         start: tuple[np.ndarray, np.ndarray] | None,
         end: tuple[np.ndarray, np.ndarray] | None,
         scene: SceneQueries,
+        free_position: np.ndarray | None = None,
     ) -> np.ndarray | None:
         """World reference-point waypoints (K, 3) moving ``finger`` from contact ``start`` to ``end``.
 
-        ``start``/``end`` are object-frame (point, inward normal), or None for the finger's
-        free (parked) position. Returns None when no feasible path exists.
+        ``start``/``end`` are object-frame (point, inward normal), or None for a free finger:
+        ``end`` None releases the contact (the finger backs off and is held there);
+        ``start`` None brings the finger from ``free_position`` (world reference point; by
+        default the model's park point, if it has one). Returns None when no feasible path exists.
         """
         ...
 

@@ -1,0 +1,50 @@
+"""Small helpers on finger assignments shared by every robot model.
+
+An assignment is object-frame contact points and inward unit normals, (n, 3) each, or a batch
+(B, n, 3). A finger is *active* (touching the object) when its point is finite and its normal
+is longer than 0.5 — the reference's DDHand rule, which also covers the NaN/zero encoding of
+free fingers used everywhere else (robots.md §0).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from hidex.geometry.rotation import quat_to_rot
+
+ACTIVE_NORMAL_LENGTH = 0.5
+# Collision bodies are placed tangent to the object at the contact; they are queried with a
+# radius shrunk by this fraction so that the intended touch does not count as a collision.
+TOUCH_TOLERANCE = 0.02
+# Workspace bounds are inclusive; this absolute slack (scenario units) keeps a point built on
+# the boundary inside despite the rounding of the pose transform.
+BOUNDARY_TOLERANCE = 1e-9
+
+
+def active_fingers(points: np.ndarray, normals: np.ndarray) -> np.ndarray:
+    """(…, n) bool: which fingers touch the object."""
+    finite = np.isfinite(points).all(axis=-1)
+    length2 = np.einsum("...i,...i->...", np.nan_to_num(normals), np.nan_to_num(normals))
+    return finite & (length2 > ACTIVE_NORMAL_LENGTH**2)
+
+
+def pose_frame(pose: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Rotation matrix and translation of a pose ``[x, y, z, qx, qy, qz, qw]``."""
+    return quat_to_rot(pose[3:7]), np.asarray(pose[:3], dtype=float)
+
+
+def to_world(pose: np.ndarray, points: np.ndarray) -> np.ndarray:
+    """Object-frame points (…, 3) in the world frame at ``pose``."""
+    R, t = pose_frame(pose)
+    return points @ R.T + t
+
+
+def as_batch(points: np.ndarray, normals: np.ndarray, fingers: int) -> tuple[np.ndarray, np.ndarray]:
+    """Validate and reshape a batch of assignments to (B, fingers, 3) float arrays."""
+    points = np.asarray(points, dtype=float)
+    normals = np.asarray(normals, dtype=float)
+    if points.shape != normals.shape or points.shape[-2:] != (fingers, 3):
+        raise ValueError(
+            f"assignment needs points and normals of shape (B, {fingers}, 3); got {points.shape} and {normals.shape}"
+        )
+    return points.reshape(-1, fingers, 3), normals.reshape(-1, fingers, 3)

@@ -1,0 +1,347 @@
+"""The fixed two-finger Direct-Drive Hand (robots.md §2): planner checks and execution IK/FK.
+
+Units. Planner-side methods work in scenario units; ``scale`` s is scenario units per metre,
+so hand-frame coordinates are divided by s before the finger kinematics (metres) and the
+finger geometry is multiplied by s. Execution-side methods work in metres: the hand origin in
+metres is ``hand_pose[:3] / s``.
+
+Reference point. The point the hand drives is the rod contact point p itself (the reference
+IK uses the raw contact point; dx, dz encode the rod geometry). The rod's collision body sits
+outside the surface: its axis passes through p − s·r_tip·n (tangent to the object at p).
+
+Pair constraints (planner only). Two contacts must be 2.5·r_tip apart in the hand x–z plane
+(the rods lie along hand y, so that is the distance that keeps them apart; the reference
+measures it in 3-D, the same in every shipped task) and finger 2 must not be left of
+finger 1. They are rules on contact assignments, not joint limits: the reference's own
+relocation paths, executed on the hand, cross (push_reorient rows 25–48, occluded_grasp rows
+20–91 of output.csv), so the execution IK checks the per-finger limits only.
+
+Free fingers. In the planner a free finger is unconstrained (the reference). For execution a
+finger with no target (a NaN row) is sent to its park point, the default linkage end point
+(robots.md §2.4).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from hidex.errors import HidexError
+from hidex.geometry.pose import transform_points
+from hidex.robots.assignment import BOUNDARY_TOLERANCE, TOUCH_TOLERANCE, active_fingers, as_batch, pose_frame
+from hidex.robots.base import FEASIBLE, Feasibility, IKResult, SceneQueries
+from hidex.robots.contact_patches import expand_contacts
+from hidex.robots.ddhand_kinematics import (
+    CONTACTS_TOO_CLOSE,
+    FINGERS_CROSS,
+    OK,
+    DDHandGeometry,
+    DDHandMotorZero,
+    base_targets,
+    end_points_from_joints,
+    finger_failure,
+    finger_joints,
+)
+from hidex.robots.paths import LIFT_FRACTIONS, path_length
+from hidex.robots.surface_walk import surface_walk
+from hidex.scenario.model import DDHand, SurfacePoints
+
+DIRECTIONS = (1, -1)  # counter-clockwise and clockwise about the hand y axis
+
+
+class DDHandModel:
+    kind = "ddhand"
+    finger_count = 2
+    joint_names = ("finger1_theta1", "finger1_theta2", "finger2_theta1", "finger2_theta2")
+
+    def __init__(
+        self,
+        spec: DDHand,
+        surface: SurfacePoints | None = None,
+        geometry: DDHandGeometry | None = None,
+        motor_zero: DDHandMotorZero | None = None,
+    ):
+        self.spec = spec
+        self.geometry = g = geometry or DDHandGeometry()
+        self.motor_zero = motor_zero or DDHandMotorZero()
+        self.surface = surface
+        self.scale = s = float(spec.scale)
+        self.metres_per_unit = 1.0 / s
+        self._hand_rotation, self._hand_origin = pose_frame(np.asarray(spec.hand_pose, dtype=float))
+        self._rod_axis = self._hand_rotation[:, 1]  # hand y in the world
+        self._hand_up = self._hand_rotation[:, 2]
+        self.body_radius = s * g.tip_radius
+        self.rod_length = s * g.rod_length
+        self.min_separation = s * g.min_separation
+        self._offsets_x = g.end_offsets_x
+        self._joint_box = g.joint_box()
+
+    # ---------------------------------------------------------------- planner side
+    def fingertip_positions(self, pose: np.ndarray, points: np.ndarray, normals: np.ndarray) -> np.ndarray:
+        active = active_fingers(points, normals)
+        return np.where(active[:, None], transform_points(pose, np.nan_to_num(points)), np.nan)
+
+    def _hand_points(self, pose: np.ndarray, points: np.ndarray) -> np.ndarray:
+        """Hand-frame coordinates (scenario units) of object-frame points (…, 3) at ``pose``."""
+        R, t = pose_frame(pose)
+        M = self._hand_rotation.T @ R
+        return points @ M.T + self._hand_rotation.T @ (t - self._hand_origin)
+
+    def _feasibility_codes(self, pose: np.ndarray, points: np.ndarray, normals: np.ndarray):
+        """Per-finger limit codes (B, 2), pair codes (B,) and the IK intermediates, for a batch."""
+        active = active_fingers(points, normals)
+        points = np.where(active[..., None], points, 0.0)
+        hand = self._hand_points(pose, points)
+        end_x = hand[..., 0] / self.scale + self._offsets_x
+        end_z = hand[..., 2] / self.scale + self.geometry.end_offset_z
+        qx, qz = base_targets(self.geometry, end_x, end_z)
+        theta1, theta2, codes = finger_joints(self.geometry, qx, qz)
+        codes = np.where(active, codes, OK)
+        both = active.all(axis=1)
+        gap = np.hypot(hand[:, 1, 0] - hand[:, 0, 0], hand[:, 1, 2] - hand[:, 0, 2])
+        pair = np.select(
+            [both & (hand[:, 1, 0] < hand[:, 0, 0] - BOUNDARY_TOLERANCE), both & (gap < self.min_separation)],
+            [FINGERS_CROSS, CONTACTS_TOO_CLOSE],
+            OK,
+        )
+        return codes, pair, (qx, qz, theta1, theta2, hand, gap)
+
+    def kinematic_feasibility_many(self, pose: np.ndarray, points: np.ndarray, normals: np.ndarray) -> np.ndarray:
+        """(B,) bool for a batch of assignments (B, 2, 3): IK, joint limits and pair constraints."""
+        points, normals = as_batch(points, normals, 2)
+        codes, pair, _ = self._feasibility_codes(pose, points, normals)
+        return (codes == OK).all(axis=1) & (pair == OK)
+
+    def kinematic_feasibility(self, pose: np.ndarray, points: np.ndarray, normals: np.ndarray) -> Feasibility:
+        points, normals = as_batch(points, normals, 2)
+        codes, pair, (qx, qz, t1, t2, hand, gap) = self._feasibility_codes(pose, points, normals)
+        for f in (0, 1):
+            if codes[0, f] != OK:
+                args = (qx[0, f], qz[0, f], t1[0, f], t2[0, f])
+                return Feasibility(False, finger_failure(self.geometry, int(codes[0, f]), f, *args))
+        if pair[0] != OK:
+            return Feasibility(False, self._pair_reason(int(pair[0]), hand[0, :, 0], gap[0], self.min_separation))
+        return FEASIBLE
+
+    @staticmethod
+    def _pair_reason(code: int, hand_x: np.ndarray, gap: float, limit: float) -> str:
+        if code == FINGERS_CROSS:
+            return f"fingers cross: finger 2 (hand x {hand_x[1]:.4g}) is left of finger 1 (hand x {hand_x[0]:.4g})"
+        return f"fingers 1 and 2: contacts {gap:.4g} apart in the hand x–z plane, closer than 2.5·r_tip = {limit:.4g}"
+
+    def _bodies(self, world_points: np.ndarray, world_normals: np.ndarray, scene: SceneQueries, pose, check_object):
+        """Which fingers' collision bodies (robots.md §2.9) hit the scene, for world points/normals (k, 3)."""
+        r = self.body_radius
+        query_r = r * (1.0 - TOUCH_TOLERANCE)
+        touch = world_points - r * world_normals
+        if self.spec.finger_type == "horizontal":
+            axes = np.broadcast_to(self._rod_axis, touch.shape)
+            return np.asarray(scene.cylinders_collide(pose, touch, axes, query_r, self.rod_length, check_object))
+        sphere_hit = scene.spheres_collide(pose, touch + 1.1 * r * self._hand_up, query_r, check_object)
+        stem = touch + 0.5 * (self.rod_length + 1.2 * r) * self._hand_up
+        axes = np.broadcast_to(self._hand_up, touch.shape)
+        stem_hit = scene.cylinders_collide(pose, stem, axes, query_r, self.rod_length, check_object)
+        return np.asarray(sphere_hit) | np.asarray(stem_hit)
+
+    def _world_contacts(self, pose: np.ndarray, points: np.ndarray, normals: np.ndarray):
+        R, t = pose_frame(pose)
+        return points @ R.T + t, normals @ R.T
+
+    def collision_feasibility(
+        self, pose: np.ndarray, points: np.ndarray, normals: np.ndarray, scene: SceneQueries
+    ) -> Feasibility:
+        active = np.flatnonzero(active_fingers(points, normals))
+        if len(active) == 0:
+            return FEASIBLE
+        world_p, world_n = self._world_contacts(pose, points[active], normals[active])
+        hits = self._bodies(world_p, world_n, scene, pose, True)
+        if not hits.any():
+            return FEASIBLE
+        env_hits = self._bodies(world_p, world_n, scene, pose, False)
+        k = int(np.argmax(hits))
+        what = "the environment" if env_hits[k] else "the object"
+        return Feasibility(False, f"finger {active[k] + 1}: {self.spec.finger_type} finger body collides with {what}")
+
+    def collision_feasibility_many(
+        self, pose: np.ndarray, points: np.ndarray, normals: np.ndarray, scene: SceneQueries
+    ) -> np.ndarray:
+        """(B,) bool, all active finger bodies of the batch in one scene query."""
+        points, normals = as_batch(points, normals, 2)
+        active = active_fingers(points, normals)
+        ok = np.ones(len(points), dtype=bool)
+        if active.any():
+            world_p, world_n = self._world_contacts(pose, points[active], normals[active])
+            hits = self._bodies(world_p, world_n, scene, pose, True)
+            ok[np.nonzero(active)[0][hits]] = False
+        return ok
+
+    def rod_axis_in_object(self, pose: np.ndarray) -> np.ndarray:
+        """The hand y axis in the object frame, R_WOᵀ·R_WH·ŷ (the reference's transposed form is B22)."""
+        R, _ = pose_frame(pose)
+        return R.T @ self._rod_axis
+
+    def point_contacts(self, pose: np.ndarray, points: np.ndarray, normals: np.ndarray):
+        """Line contact (horizontal rods): patches at p ± L/2 along the rod; vertical: one patch at p."""
+        active = np.flatnonzero(active_fingers(points, normals))
+        p, n = points[active], normals[active]
+        if self.spec.finger_type == "horizontal":
+            half = 0.5 * self.rod_length * self.rod_axis_in_object(pose)
+            p = np.stack((p - half, p + half), axis=1).reshape(-1, 3)
+            n = np.repeat(n, 2, axis=0)
+            active = np.repeat(active, 2)
+        return expand_contacts(p, n, active, self.body_radius)
+
+    def points_in_workspace(
+        self, pose: np.ndarray, surface_points: np.ndarray, finger: int, surface_normals: np.ndarray | None = None
+    ) -> np.ndarray:
+        """Surface points finger ``finger`` reaches within its joint limits (IK only, as the reference)."""
+        return np.flatnonzero(self._single_finger_ok(pose, np.asarray(surface_points, dtype=float), finger))
+
+    def _single_finger_ok(self, pose: np.ndarray, points: np.ndarray, finger: int) -> np.ndarray:
+        """(k,) bool: object-frame points reachable by one finger within its limits."""
+        hand = self._hand_points(pose, points)
+        end_x = hand[:, 0] / self.scale + self._offsets_x[finger]
+        end_z = hand[:, 2] / self.scale + self.geometry.end_offset_z
+        qx = (1.0 if finger == 0 else -1.0) * end_x + self.geometry.half_spacing
+        return finger_joints(self.geometry, qx, end_z)[2] == OK
+
+    # ---------------------------------------------------------------- relocation
+    def relocation_path(
+        self,
+        pose: np.ndarray,
+        finger: int,
+        start: tuple[np.ndarray, np.ndarray] | None,
+        end: tuple[np.ndarray, np.ndarray] | None,
+        scene: SceneQueries,
+        free_position: np.ndarray | None = None,
+    ) -> np.ndarray | None:
+        """World waypoints of the rod contact point (scenario units), robots.md §2.10.
+
+        Contact to contact: lift off along the outward normal by ``relocation_distance``, walk
+        around the object at that offset (both directions; every waypoint but the first must
+        pass IK and collision; the shorter valid walk wins), approach along the normal.
+        Release (``end`` None): back off as far as feasible up to the relocation distance; the
+        finger is then held there. Arrival (``start`` None): from ``free_position`` (default:
+        the park point) to the offset surface point nearest it, then walk as above. The first
+        waypoint is where the finger already is and is not checked.
+        """
+        d = self.spec.relocation_distance
+        if end is None:
+            if start is None:
+                return np.zeros((0, 3))
+            return self._lift_off(pose, finger, start, scene, d)
+        if self.surface is None:
+            raise HidexError("the DDHand relocation walk needs the object's surface points (pass surface=...)")
+        p_end, n_end = (np.asarray(v, dtype=float) for v in end)
+        S, N = self.surface.points, self.surface.normals
+        if start is None:
+            origin = self.park_positions()[finger] if free_position is None else np.asarray(free_position, float)
+            origin_obj = self._to_object(pose, origin[None])[0]
+            nearest = int(np.argmin(np.linalg.norm(S - d * N - origin_obj, axis=1)))
+            walk_from, head = S[nearest], [origin_obj, S[nearest] - d * N[nearest]]
+            head_normals = [N[nearest], N[nearest]]
+        else:
+            p_start, n_start = (np.asarray(v, dtype=float) for v in start)
+            walk_from, head, head_normals = p_start, [p_start, p_start - d * n_start], [n_start, n_start]
+        tail, tail_normals = [p_end - d * n_end, p_end], [n_end, n_end]
+        axis = self.rod_axis_in_object(pose)
+        best: np.ndarray | None = None
+        for direction in DIRECTIONS:
+            visit = surface_walk(S, walk_from, p_end, axis, direction)
+            path = np.concatenate((np.array(head), S[visit] - d * N[visit], np.array(tail)))
+            path_normals = np.concatenate((np.array(head_normals), N[visit], np.array(tail_normals)))
+            if self._waypoints_ok(pose, finger, path[1:], path_normals[1:], scene) and (
+                best is None or path_length(path) < path_length(best)
+            ):
+                best = path
+        return None if best is None else transform_points(pose, best)
+
+    def _to_object(self, pose: np.ndarray, world: np.ndarray) -> np.ndarray:
+        R, t = pose_frame(pose)
+        return (world - t) @ R
+
+    def _waypoints_ok(self, pose, finger: int, points: np.ndarray, normals: np.ndarray, scene) -> bool:
+        if not self._single_finger_ok(pose, points, finger).all():
+            return False
+        world_p, world_n = self._world_contacts(pose, points, normals)
+        return not self._bodies(world_p, world_n, scene, pose, True).any()
+
+    def _lift_off(self, pose, finger: int, start, scene, distance: float) -> np.ndarray | None:
+        p, n = (np.asarray(v, dtype=float) for v in start)
+        lifted = p - (distance * LIFT_FRACTIONS)[:, None] * n
+        reachable = self._single_finger_ok(pose, lifted, finger)
+        world_p, world_n = self._world_contacts(pose, lifted, np.broadcast_to(n, lifted.shape))
+        clear = reachable & ~self._bodies(world_p, world_n, scene, pose, True)
+        if not clear.any():
+            return None
+        return transform_points(pose, np.stack((p, lifted[int(np.argmax(clear))])))
+
+    def park_positions(self) -> np.ndarray:
+        """World contact points (2, 3), scenario units, of the parked fingers (hand y = 0)."""
+        X, Z = self.geometry.park_contact_points().T
+        hand = np.stack((X, np.zeros(2), Z), axis=1) * self.scale
+        return hand @ self._hand_rotation.T + self._hand_origin
+
+    # ---------------------------------------------------------------- start-up locations
+    def calibration_fingertips(self, start_pose: np.ndarray) -> np.ndarray:
+        """World fingertips (2, 3) of the calibration row: finger 1 at ``calibration_location``, finger 2 parked (NaN).
+
+        The location is an object-frame offset at the start pose (robots.md §2.10), despite
+        the reference YAML's "world frame" comment.
+        """
+        if self.spec.calibration_location is None:
+            raise HidexError("the DDHand spec has no calibration_location")
+        point = transform_points(start_pose, np.asarray(self.spec.calibration_location, dtype=float)[None])[0]
+        return np.stack((point, np.full(3, np.nan)))
+
+    def default_fingertips(self, start_pose: np.ndarray) -> np.ndarray:
+        """World fingertips (2, 3) at ``default_locations`` (object-frame offsets at the start pose)."""
+        if self.spec.default_locations is None:
+            raise HidexError("the DDHand spec has no default_locations")
+        return transform_points(start_pose, np.asarray(self.spec.default_locations, dtype=float))
+
+    # ---------------------------------------------------------------- execution side (metres)
+    def joint_limits(self) -> tuple[np.ndarray, np.ndarray]:
+        """Per-joint angle bounds implied by the limits; the coupled limits are checked by the IK."""
+        return self._joint_box[0].copy(), self._joint_box[1].copy()
+
+    def _hand_points_metres(self, fingertips: np.ndarray) -> np.ndarray:
+        return (fingertips - self._hand_origin / self.scale) @ self._hand_rotation
+
+    def linkage_end_points(self, fingertips: np.ndarray) -> np.ndarray:
+        """(T, 4) [E1x, E1z, E2x, E2z] in metres for world fingertips (T, 2, 3); NaN rows → park."""
+        hand = self._hand_points_metres(np.asarray(fingertips, dtype=float).reshape(-1, 2, 3))
+        end_x = hand[..., 0] + self._offsets_x
+        end_z = hand[..., 2] + self.geometry.end_offset_z
+        free = ~np.isfinite(hand).all(axis=-1)
+        park = self.geometry.park_end_points
+        end_x = np.where(free, park[:, 0], end_x)
+        end_z = np.where(free, park[:, 1], end_z)
+        return np.stack((end_x[:, 0], end_z[:, 0], end_x[:, 1], end_z[:, 1]), axis=1)
+
+    def inverse_kinematics(self, fingertips: np.ndarray) -> IKResult:
+        """Joint targets for world fingertip contact points (T, 2, 3) in metres; the hand-frame y is free."""
+        return self.joints_from_end_points(self.linkage_end_points(fingertips))
+
+    def joints_from_end_points(self, end_points: np.ndarray) -> IKResult:
+        """Joints for linkage end points (T, 4) [E1x, E1z, E2x, E2z] (the reference's output.csv columns)."""
+        g = self.geometry
+        E = np.asarray(end_points, dtype=float).reshape(-1, 4)
+        qx, qz = base_targets(g, E[:, 0::2], E[:, 1::2])
+        theta1, theta2, codes = finger_joints(g, qx, qz)
+        ok = (codes == OK).all(axis=1)
+        reasons = [""] * len(ok)
+        for i in np.flatnonzero(~ok):
+            f = int(np.argmax(codes[i] != OK))
+            reasons[i] = finger_failure(g, int(codes[i, f]), f, qx[i, f], qz[i, f], theta1[i, f], theta2[i, f])
+        joints = np.stack((theta1[:, 0], theta2[:, 0], theta1[:, 1], theta2[:, 1]), axis=1)
+        return IKResult(joints=joints, ok=ok, reasons=tuple(reasons))
+
+    def forward_kinematics(self, joints: np.ndarray) -> np.ndarray:
+        """World contact points (T, 2, 3) in metres; the point on the rod's centre plane (hand y = 0)."""
+        end_x, end_z = end_points_from_joints(self.geometry, joints)
+        X = end_x - self._offsets_x
+        Z = end_z - self.geometry.end_offset_z
+        hand = np.stack((X, np.zeros_like(X), Z), axis=-1)
+        return hand @ self._hand_rotation.T + self._hand_origin / self.scale

@@ -1,0 +1,260 @@
+"""An array of linear delta robots, one sphere fingertip each (robots.md §3).
+
+Workspace. Robot i's fingertip works in a vertical cylinder (``workspace_radius`` R,
+``workspace_height`` H) standing on its ``location``. Unlike the reference, which tests the
+contact point, we test the *sphere centre* — the point the delta drives — so that, with a rig
+whose reach covers the cylinder (checked at construction), every fingertip the planner
+accepts is IK-reachable. Sphere convention as for free spheres: centre = p − r·n.
+
+Pairs. Active fingertips must be at least 3·r apart horizontally, measured between sphere
+centres in world x–y (the reference uses object-frame x–y).
+
+Execution. Joints are the three carriage heights of each robot in metres,
+[robot1_carriage1..3, robot2_carriage1..3, …]; a NaN fingertip row is sent to its park point.
+"""
+
+from __future__ import annotations
+
+from functools import partial
+
+import numpy as np
+
+from hidex.errors import HidexError
+from hidex.robots.assignment import BOUNDARY_TOLERANCE, as_batch, pose_frame
+from hidex.robots.base import FEASIBLE, Feasibility, IKResult, SceneQueries
+from hidex.robots.linear_delta import (
+    CARRIAGE_HIGH,
+    CARRIAGE_LOW,
+    LEG_TOO_SHORT,
+    OK,
+    DeltaRig,
+    LinearDeltaGeometry,
+    default_rig,
+    delta_fk,
+    delta_ik,
+    rig_covers_cylinder,
+)
+from hidex.robots.paths import LIFT_FRACTIONS, path_length, polyline
+from hidex.robots.sphere_fingertips import SphereFingertips
+from hidex.scenario.model import DeltaArray
+
+SEPARATION_FACTOR = 3.0  # fingertips at least 3·r apart in x–y
+TRAVERSE_LEVELS = 13  # candidate traverse heights between the park height and the cylinder top
+
+
+class DeltaArrayModel:
+    kind = "delta_array"
+
+    def __init__(
+        self,
+        spec: DeltaArray,
+        metres_per_unit: float = 0.01,
+        rigs: tuple[DeltaRig, ...] | None = None,
+        geometry: LinearDeltaGeometry | None = None,
+        relocation_distance: float | None = None,
+    ):
+        """``relocation_distance``: how far a relocating fingertip backs off the surface (default r)."""
+        self.spec = spec
+        self.finger_count = n = len(spec.locations)
+        self.metres_per_unit = m = float(metres_per_unit)
+        self.geometry = geometry or LinearDeltaGeometry()
+        self.tips = SphereFingertips(n, spec.finger_radius, spec.patch_contact)
+        self.radius = float(spec.finger_radius)
+        self.relocation_distance = self.radius if relocation_distance is None else float(relocation_distance)
+        self.locations = np.asarray(spec.locations, dtype=float).reshape(n, 3)
+        self.workspace_radius = float(spec.workspace_radius)
+        self.workspace_height = float(spec.workspace_height)
+        R_m, H_m = self.workspace_radius * m, self.workspace_height * m
+        self.rigs = rigs if rigs is not None else (default_rig(self.geometry, R_m, H_m),) * n
+        if len(self.rigs) != n:
+            raise HidexError(f"delta array: {len(self.rigs)} rigs for {n} robots")
+        for i, rig in enumerate(self.rigs):
+            covered = rig_covers_cylinder(self.geometry, rig, R_m, H_m)
+            if not covered:
+                raise HidexError(f"delta robot {i + 1}: rig does not reach its whole workspace: {covered.reason}")
+        self._base = np.array([self.locations[i] * m + np.asarray(r.base_offset) for i, r in enumerate(self.rigs)])
+        self._base[:, 2] += np.array([r.fingertip_length for r in self.rigs])  # platform → tip
+        self.joint_names = tuple(f"robot{i + 1}_carriage{k + 1}" for i in range(n) for k in range(3))
+
+    # ---------------------------------------------------------------- planner side
+    def fingertip_positions(self, pose: np.ndarray, points: np.ndarray, normals: np.ndarray) -> np.ndarray:
+        return self.tips.centres(pose, points, normals)
+
+    def _within(self, rel: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Horizontal distance to the axis, height above the bottom and the inside-mask for
+        centres (…, 3) relative to their cylinder's bottom centre (bounds inclusive)."""
+        radial = np.hypot(rel[..., 0], rel[..., 1])
+        height = rel[..., 2]
+        tol = BOUNDARY_TOLERANCE
+        inside = (radial <= self.workspace_radius + tol) & (height >= -tol) & (height <= self.workspace_height + tol)
+        return radial, height, inside
+
+    def _workspace_codes(self, centres: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Radial distance, height and outside-mask of active fingertip centres (…, n, 3)."""
+        radial, height, inside = self._within(centres - self.locations)
+        return radial, height, np.isfinite(centres[..., 0]) & ~inside
+
+    def _inside(self, finger: int, centres: np.ndarray) -> np.ndarray:
+        """(k,) bool: world centres (k, 3) inside robot ``finger``'s cylinder."""
+        return self._within(centres - self.locations[finger])[2]
+
+    def _close_pairs(self, centres: np.ndarray) -> np.ndarray:
+        """(B, n, n) bool: active fingertip pairs (i < j) closer than 3·r in world x–y."""
+        xy = centres[..., :2]
+        gap = np.linalg.norm(xy[:, :, None, :] - xy[:, None, :, :], axis=-1)
+        upper = np.triu(np.ones((self.finger_count,) * 2, dtype=bool), k=1)
+        return upper & (gap < SEPARATION_FACTOR * self.radius)  # NaN gaps (free fingers) compare False
+
+    def kinematic_feasibility_many(self, pose: np.ndarray, points: np.ndarray, normals: np.ndarray) -> np.ndarray:
+        points, normals = as_batch(points, normals, self.finger_count)
+        centres = self.tips.centres(pose, points, normals)
+        outside = self._workspace_codes(centres)[2]
+        return ~outside.any(axis=1) & ~self._close_pairs(centres).any(axis=(1, 2))
+
+    def kinematic_feasibility(self, pose: np.ndarray, points: np.ndarray, normals: np.ndarray) -> Feasibility:
+        centres = self.tips.centres(pose, points, normals)
+        radial, height, outside = self._workspace_codes(centres)
+        if outside.any():
+            f = int(np.argmax(outside))
+            if radial[f] > self.workspace_radius + BOUNDARY_TOLERANCE:
+                return Feasibility(
+                    False,
+                    f"finger {f + 1}: fingertip {radial[f]:.4g} from the axis of its workspace cylinder "
+                    f"(radius {self.workspace_radius:.4g})",
+                )
+            return Feasibility(
+                False,
+                f"finger {f + 1}: fingertip {height[f]:.4g} above its workspace cylinder's bottom, "
+                f"outside [0, {self.workspace_height:.4g}]",
+            )
+        close = self._close_pairs(centres[None])[0]
+        if close.any():
+            i, j = np.argwhere(close)[0]
+            gap = float(np.linalg.norm(centres[i, :2] - centres[j, :2]))
+            return Feasibility(
+                False,
+                f"fingers {i + 1} and {j + 1}: fingertips {gap:.4g} apart in x–y, closer than "
+                f"3·r = {SEPARATION_FACTOR * self.radius:.4g}",
+            )
+        return FEASIBLE
+
+    def collision_feasibility(self, pose, points, normals, scene: SceneQueries) -> Feasibility:
+        return self.tips.collision_feasibility(pose, points, normals, scene)
+
+    def collision_feasibility_many(self, pose, points, normals, scene: SceneQueries) -> np.ndarray:
+        return self.tips.collision_feasibility_many(pose, points, normals, scene)
+
+    def point_contacts(self, pose: np.ndarray, points: np.ndarray, normals: np.ndarray):
+        return self.tips.point_contacts(points, normals)
+
+    def points_in_workspace(
+        self, pose: np.ndarray, surface_points: np.ndarray, finger: int, surface_normals: np.ndarray | None = None
+    ) -> np.ndarray:
+        """Surface points whose fingertip sphere centre lies in robot ``finger``'s cylinder (needs the normals)."""
+        if surface_normals is None:
+            raise ValueError("the delta array's workspace test needs the surface normals (sphere centre = p − r·n)")
+        R, t = pose_frame(pose)
+        centres = (np.asarray(surface_points) - self.radius * np.asarray(surface_normals)) @ R.T + t
+        return np.flatnonzero(self._inside(finger, centres))
+
+    # ---------------------------------------------------------------- relocation
+    def park_positions(self) -> np.ndarray:
+        """World fingertip centres (n, 3), scenario units, of retracted fingers: on the axis, r above the bottom."""
+        return self.locations + np.array([0.0, 0.0, self.radius])
+
+    def relocation_path(
+        self,
+        pose: np.ndarray,
+        finger: int,
+        start: tuple[np.ndarray, np.ndarray] | None,
+        end: tuple[np.ndarray, np.ndarray] | None,
+        scene: SceneQueries,
+        free_position: np.ndarray | None = None,
+    ) -> np.ndarray | None:
+        """World sphere-centre waypoints inside the finger's cylinder: back off, lift, traverse, lower, approach.
+
+        The back-off along the outward normal is the longest (≤ ``relocation_distance``) that
+        stays in the cylinder; the traverse height is the one giving the shortest path whose
+        waypoints (every r/2, all but the first) are collision-free. None when the target is
+        outside the cylinder or no height works. Release (``end`` None) backs off and holds
+        there; arrival (``start`` None) comes from ``free_position`` or the park point.
+        """
+        inside = partial(self._inside, finger)
+        if end is None:
+            return np.zeros((0, 3)) if start is None else self.tips.lift_off(pose, start, self.relocation_distance, inside, scene)
+        end_centre, end_backed = self._backed_off(pose, finger, end)
+        if end_backed is None:
+            return None
+        if start is None:
+            origin = self.park_positions()[finger] if free_position is None else np.asarray(free_position, float)
+            head = [origin, origin]  # no back-off: the lift starts where the finger is
+        else:
+            start_centre, start_backed = self._backed_off(pose, finger, start)
+            if start_backed is None:
+                return None
+            head = [start_centre, start_backed]
+        bottom = self.locations[finger, 2] + self.radius
+        top = self.locations[finger, 2] + self.workspace_height
+        levels = np.unique(np.concatenate((np.linspace(bottom, top, TRAVERSE_LEVELS), [head[1][2], end_backed[2]])))
+        levels = levels[(levels >= bottom) & (levels <= top)]
+        candidates = []
+        for z in levels:
+            corners = head + [np.array([*head[1][:2], z]), np.array([*end_backed[:2], z]), end_backed, end_centre]
+            candidates.append(polyline(corners, 0.5 * self.radius))
+        candidates.sort(key=path_length)
+        checked = np.concatenate([c[1:] for c in candidates])
+        hits = self.tips.collide(scene, pose, checked) | ~inside(checked)
+        offsets = np.cumsum([0] + [len(c) - 1 for c in candidates])
+        for k, path in enumerate(candidates):
+            if not hits[offsets[k] : offsets[k + 1]].any():
+                return path
+        return None
+
+    def _backed_off(self, pose, finger: int, contact) -> tuple[np.ndarray, np.ndarray | None]:
+        """The contact's world sphere centre and its longest in-cylinder back-off (None if the centre is outside)."""
+        p, n = (np.asarray(v, dtype=float) for v in contact)
+        R, t = pose_frame(pose)
+        centre = R @ (p - self.radius * n) + t
+        if not self._inside(finger, centre[None])[0]:
+            return centre, None
+        backed = centre - (self.relocation_distance * LIFT_FRACTIONS)[:, None] * (R @ n)
+        ok = self._inside(finger, backed)
+        return centre, backed[int(np.argmax(ok))] if ok.any() else centre
+
+    # ---------------------------------------------------------------- execution side (metres)
+    def joint_limits(self) -> tuple[np.ndarray, np.ndarray]:
+        n = 3 * self.finger_count
+        return np.full(n, self.geometry.carriage_min), np.full(n, self.geometry.carriage_max)
+
+    def inverse_kinematics(self, fingertips: np.ndarray) -> IKResult:
+        """Carriage heights for world fingertip sphere centres (T, n, 3) in metres; NaN rows → park."""
+        n = self.finger_count
+        tips = np.asarray(fingertips, dtype=float).reshape(-1, n, 3)
+        tips = np.where(np.isfinite(tips).all(axis=-1, keepdims=True), tips, self.park_positions() * self.metres_per_unit)
+        platforms = tips - self._base
+        heights, code, rail = delta_ik(self.geometry, platforms.reshape(-1, 3))
+        code = code.reshape(-1, n)
+        ok = (code == OK).all(axis=1)
+        reasons = [""] * len(ok)
+        for i in np.flatnonzero(~ok):
+            f = int(np.argmax(code[i] != OK))
+            k = int(rail.reshape(-1, n)[i, f])
+            reasons[i] = self._ik_reason(int(code[i, f]), f, k, heights.reshape(-1, n, 3)[i, f, k])
+        return IKResult(joints=heights.reshape(-1, 3 * n), ok=ok, reasons=tuple(reasons))
+
+    def _ik_reason(self, code: int, finger: int, rail: int, height: float) -> str:
+        g = self.geometry
+        where = f"finger {finger + 1}: rail {rail + 1}"
+        if code == LEG_TOO_SHORT:
+            return f"{where} farther from the platform than the leg length {g.leg:.4g} m"
+        if code == CARRIAGE_LOW:
+            return f"{where}: carriage {height:.4g} m below its lower limit {g.carriage_min:.4g} m"
+        if code == CARRIAGE_HIGH:
+            return f"{where}: carriage {height:.4g} m above its upper limit {g.carriage_max:.4g} m"
+        raise ValueError(f"no reason for code {code}")
+
+    def forward_kinematics(self, joints: np.ndarray) -> np.ndarray:
+        """World fingertip centres (T, n, 3) in metres; NaN where a robot's legs cannot meet."""
+        n = self.finger_count
+        platforms = delta_fk(self.geometry, np.asarray(joints, dtype=float).reshape(-1, 3)).reshape(-1, n, 3)
+        return platforms + self._base

@@ -1,0 +1,85 @@
+"""Sphere fingertips, shared by the free-sphere robot and the delta array.
+
+Convention (kept identical for the planner and execution): the fingertip sphere of radius r
+sits *outside* the object, tangent to it at the contact point, so its centre — the point the
+robot drives — is p + r·(outward normal) = p − r·n with n the inward normal. (The reference
+centres the sphere on the contact point itself, robots.md §1.) The sphere is collided with
+the environment and the object; it is queried with a radius shrunk by ``TOUCH_TOLERANCE`` so
+the intended touch at p is not a collision.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from hidex.robots.assignment import TOUCH_TOLERANCE, active_fingers, as_batch, pose_frame
+from hidex.robots.base import FEASIBLE, Feasibility, SceneQueries
+from hidex.robots.contact_patches import expand_contacts
+from hidex.robots.paths import LIFT_FRACTIONS
+
+
+class SphereFingertips:
+    """Geometry, collision and contact model of n sphere fingertips of one radius."""
+
+    def __init__(self, count: int, radius: float, patch_contact: bool):
+        self.count = count
+        self.radius = float(radius)
+        self.patch_radius = self.radius if patch_contact else None
+        self._query_radius = self.radius * (1.0 - TOUCH_TOLERANCE)
+
+    def centres(self, pose: np.ndarray, points: np.ndarray, normals: np.ndarray) -> np.ndarray:
+        """World sphere centres (…, n, 3) of an assignment; NaN rows for free fingers."""
+        active = active_fingers(points, normals)
+        R, t = pose_frame(pose)
+        centres = (np.nan_to_num(points) - self.radius * np.nan_to_num(normals)) @ R.T + t
+        return np.where(active[..., None], centres, np.nan)
+
+    def collide(self, scene: SceneQueries, pose: np.ndarray, centres: np.ndarray, check_object: bool = True) -> np.ndarray:
+        """(k,) bool: which world sphere centres (k, 3) hit the environment (and the object)."""
+        if len(centres) == 0:
+            return np.zeros(0, dtype=bool)
+        return np.asarray(scene.spheres_collide(pose, centres, self._query_radius, check_object), dtype=bool)
+
+    def collision_feasibility(
+        self, pose: np.ndarray, points: np.ndarray, normals: np.ndarray, scene: SceneQueries
+    ) -> Feasibility:
+        centres = self.centres(pose, points, normals)
+        active = np.flatnonzero(np.isfinite(centres[:, 0]))
+        hits = self.collide(scene, pose, centres[active])
+        if not hits.any():
+            return FEASIBLE
+        k = int(np.argmax(hits))
+        what = "the environment" if self.collide(scene, pose, centres[active[k : k + 1]], False)[0] else "the object"
+        return Feasibility(False, f"finger {active[k] + 1}: fingertip sphere collides with {what}")
+
+    def collision_feasibility_many(
+        self, pose: np.ndarray, points: np.ndarray, normals: np.ndarray, scene: SceneQueries
+    ) -> np.ndarray:
+        """(B,) bool for a batch (B, n, 3): every active sphere of the batch in one scene query."""
+        points, normals = as_batch(points, normals, self.count)
+        centres = self.centres(pose, points, normals)
+        active = np.isfinite(centres[..., 0])
+        ok = np.ones(len(points), dtype=bool)
+        hits = self.collide(scene, pose, centres[active])
+        ok[np.nonzero(active)[0][hits]] = False
+        return ok
+
+    def point_contacts(self, points: np.ndarray, normals: np.ndarray):
+        """Point or 3-point patch contacts (radius r) of the active fingers, object frame."""
+        active = np.flatnonzero(active_fingers(points, normals))
+        return expand_contacts(points[active], normals[active], active, self.patch_radius)
+
+    def lift_off(
+        self, pose: np.ndarray, start: tuple[np.ndarray, np.ndarray], distance: float, allowed, scene: SceneQueries
+    ) -> np.ndarray | None:
+        """[centre, backed-off centre] in the world: the longest back-off (≤ ``distance``) that is
+        collision-free and passes ``allowed`` (world centres (k, 3) → (k,) bool); None if none does."""
+        p, n = (np.asarray(v, dtype=float) for v in start)
+        R, t = pose_frame(pose)
+        outward = -(R @ n)
+        centre = R @ (p - self.radius * n) + t
+        backed = centre + (distance * LIFT_FRACTIONS)[:, None] * outward
+        clear = allowed(backed) & ~self.collide(scene, pose, backed)
+        if not clear.any():
+            return None
+        return np.stack((centre, backed[int(np.argmax(clear))]))
