@@ -242,7 +242,7 @@ class Field:
         folder = self.ctx.assets or (Path(os.environ[ASSETS_ENV]) if os.environ.get(ASSETS_ENV) else None)
         if folder is None:
             raise self.error(
-                f"uses ${{assets}} but no assets folder is set: pass --assets DIR (or assets=...) "
+                f"uses ${{assets}} but no assets folder is set: pass --assets DIR "
                 f"or set the {ASSETS_ENV} environment variable"
             )
         if not folder.is_dir():

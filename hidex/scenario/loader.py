@@ -89,19 +89,24 @@ def build(root: Field, default_name: str) -> Scenario:
     fmt = root.require("format")
     if fmt.string() != FORMAT:
         raise fmt.error(f"unsupported format {fmt.value!r}; this version reads {FORMAT}")
+    # Read in the order the format documents the sections, so the first error is the topmost.
+    name = _optional(root, "name", Field.string, default_name)
+    description = _optional(root, "description", Field.string, "")
     units = _optional(root, "units", lambda f: f.string(tuple(METRES_PER_UNIT)), "unitless")
+    obj = object_spec(root.require("object"))
+    parts = environment(root.get("environment"))
+    contact_friction = friction(root.get("friction"))
+    dynamics = _optional(root, "dynamics", lambda f: f.string(DYNAMICS), "quasistatic")
     robot = robot_spec(root.require("robot"), units)
     initial = initial_contacts(root.get("initial_contacts"), robot.finger_count)
-    obj = object_spec(root.require("object"))
-    obj = replace(obj, surface=assemble.with_initial_contacts(obj.surface, initial))
     return Scenario(
-        name=_optional(root, "name", Field.string, default_name),
-        description=_optional(root, "description", Field.string, ""),
+        name=name,
+        description=description,
         units=units,
-        object=obj,
-        environment=environment(root.get("environment")),
-        friction=friction(root.get("friction")),
-        dynamics=_optional(root, "dynamics", lambda f: f.string(DYNAMICS), "quasistatic"),
+        object=replace(obj, surface=assemble.with_initial_contacts(obj.surface, initial)),
+        environment=parts,
+        friction=contact_friction,
+        dynamics=dynamics,
         robot=robot,
         start=root.require("start").pose(),
         goal=goal(root.require("goal"), robot.finger_count),

@@ -1,0 +1,62 @@
+"""``hidex-plan --list`` and ``--validate`` as a user runs them (a real subprocess)."""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+
+from hidex.scenario.shipped import shipped_names
+from tests.conftest import REFERENCE_DATA, YCB_ASSETS
+
+
+def hidex_plan(*args: str, env: dict | None = None) -> subprocess.CompletedProcess:
+    environment = {k: v for k, v in os.environ.items() if k != "HIDEX_ASSETS"} | (env or {})
+    return subprocess.run(
+        [sys.executable, "-m", "hidex.cli.plan", *args], capture_output=True, text=True, env=environment, timeout=60
+    )
+
+
+def test_list_prints_every_shipped_scenario_with_robot_and_description():
+    run = hidex_plan("--list")
+    assert run.returncode == 0, run.stderr
+    lines = run.stdout.splitlines()
+    assert [line.split()[0] for line in lines] == shipped_names()
+    card = next(line for line in lines if line.startswith("pick_card "))
+    assert card.split()[1] == "free_spheres" and "card" in card.split(maxsplit=2)[2]
+
+
+def test_validate_prints_a_one_line_summary():
+    run = hidex_plan("occluded_grasp", "--validate")
+    assert run.returncode == 0, run.stderr
+    assert run.stdout.strip() == (
+        "ok: occluded_grasp: robot ddhand (2 fingers), units cm, object box 3.4x3.4x1, "
+        "30 surface points, 2 environment parts, quasistatic"
+    )
+
+
+def test_validate_a_reference_folder_and_a_ycb_variant_with_assets():
+    assert hidex_plan(str(REFERENCE_DATA / "delta_array_tasks" / "passage"), "--validate").returncode == 0
+    run = hidex_plan("inhand_5_hammer", "--validate", "--assets", str(YCB_ASSETS))
+    assert run.returncode == 0, run.stderr
+    assert "object mesh hammer.stl x0.6, 100 surface points" in run.stdout
+
+
+def test_bad_input_exits_2_with_one_line_and_no_traceback(tmp_path):
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("format: hidex/1\nobject:\n  shape: {box: {size: [2, 2, -1]}}\n")
+    run = hidex_plan(str(bad), "--validate")
+    assert run.returncode == 2
+    assert run.stderr == f"error: {bad}: object.shape.box.size[2]: must be > 0, got -1\n"
+    assert run.stdout == ""
+
+
+def test_missing_assets_folder_is_explained():
+    run = hidex_plan("inhand_4_mug", "--validate")
+    assert run.returncode == 2
+    assert run.stderr.startswith("error: inhand_4_mug.yaml: object.shape.mesh.file: uses ${assets}")
+
+
+def test_planning_is_not_available_yet():
+    run = hidex_plan("pick_card")
+    assert (run.returncode, run.stderr) == (2, "error: planning is not available yet\n")

@@ -1,0 +1,199 @@
+"""The shipped scenarios: all validate, match the reference numbers, and are physically plausible."""
+
+from __future__ import annotations
+
+import dataclasses
+import fnmatch
+import tomllib
+
+import numpy as np
+import pytest
+import yaml
+
+from hidex.contact.modes import mode_from_velocity
+from hidex.geometry.pose import slerp, transform_points
+from hidex.mechanics.forces import ForceProblem, quasistatic
+from hidex.robots.contact_patches import expand_contacts
+from hidex.scenario import list_scenarios, load
+from hidex.scenario.model import DDHand, DeltaArray, FreeSpheres
+from hidex.scenario.shipped import shipped_folder, shipped_names
+from hidex.scene.types import Contacts
+from tests.conftest import REFERENCE_DATA, REPO, YCB_ASSETS
+
+NAMES = shipped_names()
+EXPECTED = {
+    "pick_card", "bookshelf", "peg_out_hole", "block_flip", "inhand_3", "inhand_4", "inhand_5",
+    "inhand_3_tuna_fish_can", "inhand_3_b_lego_duplo", "inhand_3_cylinder",
+    "inhand_4_apple", "inhand_4_clamp", "inhand_4_mug", "inhand_4_power_drill",
+    "inhand_5_banana", "inhand_5_airplanetoy_b", "inhand_5_hammer", "inhand_5_c_lego_duplo",
+    "occluded_grasp", "cube_reorient", "flip_pinch", "peg_in_hole_side", "peg_in_hole_upward",
+    "passage_6", "passage_2", "planar_reorient_5", "planar_reorient_6",
+}  # fmt: skip
+
+
+@pytest.fixture(scope="module")
+def shipped() -> dict:
+    return {name: load(name, assets=YCB_ASSETS) for name in NAMES}
+
+
+def test_the_catalogue_is_complete():
+    assert set(NAMES) == EXPECTED
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_shipped_scenario_validates(shipped, name):
+    s = shipped[name]
+    assert s.name == name
+    assert s.description and "\n" not in s.description
+    assert s.source == shipped_folder() / f"{name}.yaml" and len(s.content_hash) == 64
+    assert s.units == ("cm" if isinstance(s.robot, DDHand | DeltaArray) else "unitless")
+
+
+def test_list_matches_the_files():
+    infos = list_scenarios()
+    assert [i.name for i in infos] == NAMES
+    robots = {i.name: i.robot for i in infos}
+    assert robots["occluded_grasp"] == "ddhand" and robots["passage_2"] == "delta_array"
+    assert robots["inhand_4_mug"] == "free_spheres"  # inherited through extends
+    assert all(i.description for i in infos)
+
+
+def test_shipped_files_are_package_data():
+    """pip install . copies only what package-data lists: every shipped file must match a pattern."""
+    config = tomllib.loads((REPO / "pyproject.toml").read_text())["tool"]["setuptools"]
+    assert config["package-dir"]["hidex.scenarios"] == "scenarios"
+    patterns = config["package-data"]["hidex.scenarios"]
+    folder = REPO / "scenarios"
+    files = [p.relative_to(folder).as_posix() for p in folder.rglob("*") if p.is_file() and p.suffix != ".py"]
+    files = [f for f in files if "__pycache__" not in f]
+    assert files and all(any(fnmatch.fnmatchcase(f, pat) for pat in patterns) for f in files), files
+    assert all(p.is_file() for p in (folder / "assets").iterdir())  # "assets/*" does not recurse
+
+
+def test_shipped_files_do_not_copy_reference_files():
+    reference = {p.read_bytes() for p in REFERENCE_DATA.rglob("*") if p.is_file()}
+    assert not any(p.read_bytes() in reference for p in (REPO / "scenarios").rglob("*") if p.is_file())
+
+
+# ---- the same numbers as the reference ---------------------------------------------------------
+
+PAIRS = {
+    "pick_card": "pick_card",
+    "bookshelf": "bookshelf",
+    "peg_out_hole": "peg_out_hole",
+    "block_flip": "reorient",
+    "occluded_grasp": "ddhand_tasks/ddhand_occluded_grasp",
+    "cube_reorient": "ddhand_tasks/ddhand_push_reorient",
+    "flip_pinch": "ddhand_tasks/ddhand_flip_pinch",
+    "peg_in_hole_side": "ddhand_tasks/ddhand_peg_in_hole_side",
+    "peg_in_hole_upward": "ddhand_tasks/ddhand_peg_in_hole_upward",
+    "passage_6": "delta_array_tasks/passage",
+    "planar_reorient_5": "delta_array_tasks/planar_reorient",
+}
+
+
+def assert_same(a, b, where=""):
+    """Recursive equality of model values (dataclasses, tuples, arrays, numbers)."""
+    if dataclasses.is_dataclass(a):
+        assert type(a) is type(b), where
+        for f in dataclasses.fields(a):
+            assert_same(getattr(a, f.name), getattr(b, f.name), f"{where}.{f.name}")
+    elif isinstance(a, tuple | list):
+        assert len(a) == len(b), where
+        for i, (x, y) in enumerate(zip(a, b)):
+            assert_same(x, y, f"{where}[{i}]")
+    elif isinstance(a, np.ndarray) or isinstance(b, np.ndarray):
+        np.testing.assert_allclose(a, b, atol=1e-9, err_msg=where)
+    else:
+        assert a == b, where
+
+
+@pytest.mark.parametrize("name", sorted(PAIRS))
+def test_shipped_scenario_has_the_reference_numbers(shipped, name):
+    ours, theirs = shipped[name], load(REFERENCE_DATA / PAIRS[name])
+    for field in ("friction", "dynamics", "robot", "start", "goal", "planner", "initial_contacts"):
+        assert_same(getattr(ours, field), getattr(theirs, field), field)
+    assert_same(ours.object.shape, theirs.object.shape, "shape")
+    assert_same(ours.object.weight, theirs.object.weight, "weight")
+    assert_same(ours.object.inertia, theirs.object.inertia, "inertia")
+    assert_same([(p.shape, p.pose) for p in ours.environment], [(p.shape, p.pose) for p in theirs.environment])
+    if name == "block_flip":  # sampled instead of the reference's 400-point file
+        assert len(ours.object.surface) == len(theirs.object.surface) == 100
+    elif name == "peg_out_hole":  # deliberate fix of the reference's ninth point
+        assert_same(ours.object.surface.points[:8], theirs.object.surface.points[:8])
+        np.testing.assert_allclose(ours.object.surface.points[8], [0, 0, 2])
+    else:
+        assert_same(ours.object.surface, theirs.object.surface, "surface")
+
+
+def test_inhand_variants_keep_the_reference_planner(shipped):
+    reference = load(REFERENCE_DATA / "inhand").planner
+    for name in NAMES:
+        if name.startswith("inhand_"):
+            pruning = name.startswith("inhand_3")  # the reference's 3-finger hand prunes transitions
+            assert_same(shipped[name].planner, dataclasses.replace(reference, transition_pruning=pruning), name)
+
+
+# ---- physically plausible -----------------------------------------------------------------------
+
+
+def in_box(points: np.ndarray, box: np.ndarray) -> np.ndarray:
+    return np.all((points >= box[0::2]) & (points <= box[1::2]), axis=1)
+
+
+@pytest.mark.parametrize("name", [n for n in NAMES if n.startswith("inhand_")])
+def test_inhand_object_fits_every_finger_workspace(shipped, name):
+    s = shipped[name]
+    assert isinstance(s.robot, FreeSpheres)
+    for pose in (s.start, s.goal.pose):
+        world = transform_points(pose, s.object.surface.points)
+        counts = [int(in_box(world, box).sum()) for box in s.robot.workspaces]
+        assert min(counts) >= 3, (name, counts)
+
+
+def path_poses(s, steps: int = 50):
+    for t in np.linspace(0.0, 1.0, steps):
+        yield np.concatenate(((1 - t) * s.start[:3] + t * s.goal.pose[:3], slerp(s.start[3:], s.goal.pose[3:], t)))
+
+
+def reachable(s, pose) -> np.ndarray:
+    """(robots, points) bool: surface point inside that delta robot's workspace cylinder."""
+    r = s.robot
+    world = transform_points(pose, s.object.surface.points)
+    horizontal = np.linalg.norm(world[None, :, :2] - r.locations[:, None, :2], axis=2)
+    height = world[None, :, 2] - r.locations[:, None, 2]
+    return (horizontal <= r.workspace_radius) & (height >= 0) & (height <= r.workspace_height)
+
+
+@pytest.mark.parametrize("name", ["passage_6", "passage_2", "planar_reorient_5", "planar_reorient_6"])
+def test_delta_robots_reach_the_object_along_the_way(shipped, name):
+    s = shipped[name]
+    reach = np.array([reachable(s, pose).any(axis=1) for pose in path_poses(s)])  # (steps, robots)
+    assert reach.any(axis=0).all(), "a robot that never reaches the object"
+    assert (reach.sum(axis=1) >= 2).all(), "a stretch where fewer than two robots reach the object"
+
+
+def test_passage_2_pinch_pushes_the_block_quasistatically(shipped):
+    """Both robots pinch the side faces; with the block sliding along -y the forces balance."""
+    s = shipped["passage_2"]
+    table = Contacts(
+        points=np.array([[x, y, -1.5] for x in (-4.5, 4.5) for y in (-4.5, 4.5)]),
+        normals=np.tile([0.0, 0.0, 1.0], (4, 1)),
+        distances=np.zeros(4),
+        parts=np.zeros(4, dtype=int),
+    )
+    sliding = mode_from_velocity(table, np.array([0, -1.0, 0, 0, 0, 0]))
+    reach = reachable(s, s.start)
+    pinch = [int(np.flatnonzero(reach[i])[0]) for i in range(2)]  # first reachable point per robot
+    points, normals, _ = expand_contacts(
+        s.object.surface.points[pinch], s.object.surface.normals[pinch], np.arange(2), s.robot.finger_radius
+    )
+    problem = ForceProblem(table, sliding, points, normals, s.object.weight, s.friction.environment, s.friction.robot)
+    assert quasistatic(problem)
+    assert not quasistatic(dataclasses.replace(problem, robot_points=points[:3], robot_normals=normals[:3]))
+
+
+def test_yaml_files_are_plain_text_mappings():
+    for name in NAMES:
+        doc = yaml.safe_load((shipped_folder() / f"{name}.yaml").read_text())
+        assert doc["format"] == "hidex/1" and doc["name"] == name
