@@ -1,0 +1,117 @@
+"""Contact-plane geometry: clip an incident feature against a reference feature.
+
+Everything happens in a 2D frame of the contact plane, with each incident vertex
+carrying its height above the reference plane, so clipped points keep their exact
+position on the incident feature. The features have at most 8 vertices, so plain
+Python floats beat numpy here (no per-call array overhead).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+Point2 = tuple[float, float, float]  # (u, v, height)
+
+
+def plane_basis(w: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Two unit vectors completing the unit normal ``w`` to a right-handed frame."""
+    helper = np.array([1.0, 0.0, 0.0]) if abs(w[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
+    e1 = np.cross(w, helper)
+    e1 /= np.linalg.norm(e1)
+    return e1, np.cross(w, e1)
+
+
+def half_planes(polygon: list[tuple[float, float]]) -> list[tuple[float, float, float]]:
+    """Inside conditions ``a·u + b·v ≤ c`` for the edges of a convex polygon (either orientation)."""
+    area2 = sum(u0 * v1 - u1 * v0 for (u0, v0), (u1, v1) in zip(polygon, polygon[1:] + polygon[:1]))
+    flip = 1.0 if area2 > 0.0 else -1.0
+    planes = []
+    for (u0, v0), (u1, v1) in zip(polygon, polygon[1:] + polygon[:1]):
+        a, b = flip * (v1 - v0), -flip * (u1 - u0)  # outward edge normal
+        length = math.hypot(a, b)
+        if length > 0.0:
+            planes.append((a / length, b / length, (a * u0 + b * v0) / length))
+    return planes
+
+
+def clip(subject: list[Point2], planes: list[tuple[float, float, float]], eps: float) -> list[Point2]:
+    """Sutherland–Hodgman: the part of a convex polygon, segment or point inside every plane.
+
+    A vertex within ``eps`` outside a plane counts as inside, so a vertex lying on a
+    clip line is kept rather than replaced by a near-duplicate intersection.
+    """
+    closed = len(subject) > 2
+    points = subject
+    for a, b, c in planes:
+        if not points:
+            break
+        dist = [a * u + b * v - c for u, v, _ in points]
+        out: list[Point2] = []
+        count = len(points)
+        for i in range(count if closed else max(count - 1, 1)):
+            j = (i + 1) % count
+            p, dp = points[i], dist[i]
+            if dp <= eps:
+                out.append(p)
+            if count == 1:
+                break
+            q, dq = points[j], dist[j]
+            if (dp <= eps) != (dq <= eps):
+                t = dp / (dp - dq)
+                out.append((p[0] + t * (q[0] - p[0]), p[1] + t * (q[1] - p[1]), p[2] + t * (q[2] - p[2])))
+        if not closed and count == 2 and dist[1] <= eps:
+            out.append(points[1])
+        points = out
+    return points
+
+
+def simplify(polygon: list[Point2], tol: float) -> list[Point2]:
+    """Drop consecutive near-duplicates and vertices within ``tol`` of their neighbours' chord."""
+    points = list(polygon)
+    changed = True
+    while changed and len(points) > 1:
+        changed = False
+        n = len(points)
+        for i in range(n):
+            p, q = points[i - 1], points[i]
+            if math.hypot(q[0] - p[0], q[1] - p[1]) <= tol and abs(q[2] - p[2]) <= tol:
+                del points[i]
+                changed = True
+                break
+            if n > 2:
+                r = points[(i + 1) % n]
+                du, dv = r[0] - p[0], r[1] - p[1]
+                length = math.hypot(du, dv)
+                if length > tol and abs(du * (q[1] - p[1]) - dv * (q[0] - p[0])) / length <= tol:
+                    del points[i]
+                    changed = True
+                    break
+    return points
+
+
+def closest_between_segments(
+    p0: np.ndarray, p1: np.ndarray, q0: np.ndarray, q1: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """Closest points on segments p0–p1 and q0–q1 (Ericson, RTCD §5.1.9)."""
+    d1, d2, r = p1 - p0, q1 - q0, p0 - q0
+    a, e, f = float(d1 @ d1), float(d2 @ d2), float(d2 @ r)
+    c, b = float(d1 @ r), float(d1 @ d2)
+    denom = a * e - b * b
+    s = min(max((b * f - c * e) / denom, 0.0), 1.0) if denom > 1e-18 * a * e and a > 0.0 else 0.0
+    t = (b * s + f) / e if e > 0.0 else 0.0
+    if t < 0.0:
+        t, s = 0.0, (min(max(-c / a, 0.0), 1.0) if a > 0.0 else 0.0)
+    elif t > 1.0:
+        t, s = 1.0, (min(max((b - c) / a, 0.0), 1.0) if a > 0.0 else 0.0)
+    return p0 + s * d1, q0 + t * d2
+
+
+def distinct_rows(points: np.ndarray, tol: float) -> np.ndarray:
+    """Indices of the first of each group of rows closer than ``tol`` (stable)."""
+    if len(points) < 2:
+        return np.arange(len(points))
+    d2 = ((points[:, None, :] - points[None, :, :]) ** 2).sum(axis=2)
+    close = np.triu(d2 <= tol * tol, k=1)
+    return np.flatnonzero(~close.any(axis=0))

@@ -1,0 +1,77 @@
+"""Collision queries for robot bodies (fingertip spheres, finger rods), vectorised over bodies.
+
+"Collide" means penetrating deeper than the scene tolerance, so a fingertip resting
+exactly on a surface does not collide. Spheres use the exact signed distance of their
+centres. Rods are finite cylinders, shrunk by the tolerance; against boxes a
+separating-axis test over 7 axes (box faces, rod axis, rod axis × box edges) settles
+every rod it can prove separated, in numpy, and only the rest go to python-fcl
+(GJK), which also handles curved targets. A rod lying wholly inside a mesh crosses
+no triangle, so for meshes the rod centre's inside test is added.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from hidex.geometry.rotation import rotation_to_align_z
+from hidex.scene.bodies import BoxBody, MeshBody, Placed
+from hidex.scene.fcl_bridge import FclBody, collide
+from hidex.scene.sdf import box_sdf
+
+
+def near_box(target: Placed, points: np.ndarray, reach: float) -> np.ndarray:
+    """Rows of world ``points`` inside the target's world bounding box grown by ``reach``."""
+    return np.flatnonzero(np.all((points >= target.lo - reach) & (points <= target.hi + reach), axis=1))
+
+
+def point_distances(target: Placed, points: np.ndarray, reach: float = np.inf) -> np.ndarray:
+    """Signed distances of world points to the target; +inf where beyond its box grown by ``reach``."""
+    out = np.full(len(points), np.inf)
+    rows = near_box(target, points, reach) if np.isfinite(reach) else np.flatnonzero(np.isfinite(points).all(axis=1))
+    if len(rows):
+        out[rows] = target.body.signed_distance(target.local(points[rows]))[0]
+    return out
+
+
+def box_point_distances(rotations: np.ndarray, centres: np.ndarray, halves: np.ndarray, points: np.ndarray) -> np.ndarray:
+    """(N,) smallest signed distance of each point over M boxes, in one vectorised pass."""
+    local = np.einsum("mnj,mjk->mnk", points[None] - centres[:, None], rotations)
+    phi, _ = box_sdf(local.reshape(-1, 3), np.repeat(halves, len(points), axis=0))
+    return phi.reshape(len(centres), len(points)).min(axis=0)
+
+
+def _separated_from_box(target: Placed, centres: np.ndarray, axes: np.ndarray, radius: float, half_length: float) -> np.ndarray:
+    """(N,) True where some separating axis proves the rod clear of the box."""
+    B = target.R.T  # box axes as rows
+    crosses = np.cross(axes[:, None, :], B[None, :, :])  # (N, 3, 3)
+    length = np.linalg.norm(crosses, axis=2, keepdims=True)
+    valid = length[..., 0] > 1e-9
+    crosses = np.where(length > 1e-9, crosses / np.where(length > 1e-9, length, 1.0), 0.0)
+    U = np.concatenate((np.broadcast_to(B, (len(axes), 3, 3)), axes[:, None, :], crosses), axis=1)  # (N, 7, 3)
+    valid = np.concatenate((np.ones((len(axes), 4), dtype=bool), valid), axis=1)
+    d = centres - target.c
+    along = np.einsum("nkj,nj->nk", U, axes)
+    rod = half_length * np.abs(along) + radius * np.sqrt(np.maximum(0.0, 1.0 - along * along))
+    box = np.abs(U @ target.R) @ target.body.half
+    sep = np.abs(np.einsum("nkj,nj->nk", U, d)) - box - rod
+    return np.any(valid & (sep >= 0.0), axis=1)
+
+
+def rods_collide(
+    target: Placed, centres: np.ndarray, axes: np.ndarray, radius: float, half_length: float, rod_geometry
+) -> np.ndarray:
+    """(N,) whether each rod (already shrunk by the tolerance) overlaps the target."""
+    out = np.zeros(len(centres), dtype=bool)
+    rows = near_box(target, centres, float(np.hypot(radius, half_length)))
+    if len(rows) and isinstance(target.body, BoxBody):
+        rows = rows[~_separated_from_box(target, centres[rows], axes[rows], radius, half_length)]
+    for i in rows:
+        rod = FclBody(rod_geometry, rotation_to_align_z(axes[i]), centres[i])
+        out[i] = collide(rod, target.fcl)
+    if isinstance(target.body, MeshBody):
+        rest = rows[~out[rows]]
+        if len(rest):
+            local = target.local(centres[rest])
+            _, dist, _ = target.body.distance.closest(local)
+            out[rest] = target.body.distance.inside(local, dist)
+    return out
