@@ -17,9 +17,11 @@ unit = st.tuples(*(st.floats(-1, 1),) * 3).map(np.array).filter(lambda v: np.lin
 def test_tangent_frames_match_rotation_to_align_z(v):
     n = v / np.linalg.norm(v)
     t1, t2 = tangent_frames(n[None])
-    R = rotation_to_align_z(n)
-    assert np.allclose(t1[0], R[:, 0], atol=1e-9)
-    assert np.allclose(t2[0], R[:, 1], atol=1e-9)
+    R = rotation_to_align_z(n)  # both snap to a fixed frame within 1e-6 of ±z, hence the 2e-6
+    assert np.allclose(t1[0], R[:, 0], atol=2e-6)
+    assert np.allclose(t2[0], R[:, 1], atol=2e-6)
+    frame = np.stack((t1[0], t2[0], n), axis=1)
+    assert np.allclose(frame.T @ frame, np.eye(3), atol=2e-6)
 
 
 def test_antipodal_normal_is_the_180_degree_turn_about_y():
@@ -37,7 +39,7 @@ def test_patch_points_lie_on_the_tangent_circle_120_degrees_apart(v, radius):
     offsets = pts - p
     assert pts.shape == (3, 3)
     assert np.allclose(np.linalg.norm(offsets, axis=1), radius, rtol=1e-12)
-    assert np.allclose(offsets @ n, 0.0, atol=1e-12)
+    assert np.allclose(offsets @ n, 0.0, atol=2e-6 * radius)  # exact but for the ±z snap
     cosines = [offsets[i] @ offsets[(i + 1) % 3] / radius**2 for i in range(3)]
     assert np.allclose(cosines, -0.5, atol=1e-12)
     # the first point lies along the frame's x axis (0°), as the reference orders them

@@ -22,10 +22,18 @@ BOUNDARY_TOLERANCE = 1e-9
 
 
 def active_fingers(points: np.ndarray, normals: np.ndarray) -> np.ndarray:
-    """(…, n) bool: which fingers touch the object."""
+    """(…, n) bool: which fingers touch the object (a NaN normal counts as free)."""
     finite = np.isfinite(points).all(axis=-1)
-    length2 = np.einsum("...i,...i->...", np.nan_to_num(normals), np.nan_to_num(normals))
-    return finite & (length2 > ACTIVE_NORMAL_LENGTH**2)
+    return finite & ((normals * normals).sum(axis=-1) > ACTIVE_NORMAL_LENGTH**2)
+
+
+def first_code(conditions: list[np.ndarray], codes: list[int], default: int) -> np.ndarray:
+    """Like ``np.select`` (the first true condition wins) but a few times cheaper on the tiny
+    arrays of single planner queries."""
+    out = np.full(np.shape(conditions[0]), default)
+    for condition, code in zip(reversed(conditions), reversed(codes)):
+        out = np.where(condition, code, out)
+    return out
 
 
 def pose_frame(pose: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

@@ -22,13 +22,16 @@ ANTIPODAL = 1e-6  # |n_xy| below this: n is ±z (same threshold as rotation_to_a
 def tangent_frames(normals: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """First two columns (m, 3) each of the minimal rotation taking +z onto each unit normal (m, 3).
 
-    Closed form of Rodrigues' formula for the axis e_z × n; for n = −z it is the 180° turn
-    about y, matching ``rotation_to_align_z``.
+    Closed form of Rodrigues' formula for the axis e_z × n, with 1/(1 + n_z) written as
+    (1 − n_z)/(n_x² + n_y²) on the lower half so it stays accurate next to −z; for n = −z
+    it is the 180° turn about y, matching ``rotation_to_align_z``.
     """
     n = np.asarray(normals, dtype=float)
     nx, ny, nz = n[:, 0], n[:, 1], n[:, 2]
-    flipped = (np.hypot(nx, ny) < ANTIPODAL) & (nz < 0.0)
-    k = 1.0 / np.where(flipped, 1.0, 1.0 + nz)
+    sideways2 = nx * nx + ny * ny
+    flipped = (sideways2 < ANTIPODAL**2) & (nz < 0.0)
+    one_plus_nz = np.where(nz >= 0.0, 1.0 + nz, sideways2 / np.maximum(1.0 - nz, 1.0))
+    k = 1.0 / np.where(flipped, 1.0, one_plus_nz)
     t1 = np.stack((1.0 - nx * nx * k, -nx * ny * k, -nx), axis=1)
     t2 = np.stack((-nx * ny * k, 1.0 - ny * ny * k, -ny), axis=1)
     if flipped.any():

@@ -29,7 +29,14 @@ import numpy as np
 
 from hidex.errors import HidexError
 from hidex.geometry.pose import transform_points
-from hidex.robots.assignment import BOUNDARY_TOLERANCE, TOUCH_TOLERANCE, active_fingers, as_batch, pose_frame
+from hidex.robots.assignment import (
+    BOUNDARY_TOLERANCE,
+    TOUCH_TOLERANCE,
+    active_fingers,
+    as_batch,
+    first_code,
+    pose_frame,
+)
 from hidex.robots.base import FEASIBLE, Feasibility, IKResult, SceneQueries
 from hidex.robots.contact_patches import expand_contacts
 from hidex.robots.ddhand_kinematics import (
@@ -100,7 +107,7 @@ class DDHandModel:
         codes = np.where(active, codes, OK)
         both = active.all(axis=1)
         gap = np.hypot(hand[:, 1, 0] - hand[:, 0, 0], hand[:, 1, 2] - hand[:, 0, 2])
-        pair = np.select(
+        pair = first_code(
             [both & (hand[:, 1, 0] < hand[:, 0, 0] - BOUNDARY_TOLERANCE), both & (gap < self.min_separation)],
             [FINGERS_CROSS, CONTACTS_TOO_CLOSE],
             OK,

@@ -18,6 +18,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from hidex.robots.assignment import first_code
 from hidex.robots.two_link import two_link_fk, two_link_ik
 
 OK = 0
@@ -96,7 +97,7 @@ def finger_joints(
     g = geometry
     theta1, theta2, reachable = two_link_ik(qx, qz, g.proximal, g.distal)
     rho2 = qx * qx + qz * qz
-    code = np.select(
+    code = first_code(
         [
             ~reachable & (rho2 >= (g.proximal + g.distal) ** 2),
             ~reachable,

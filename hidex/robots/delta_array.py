@@ -36,7 +36,7 @@ from hidex.robots.linear_delta import (
 )
 from hidex.robots.paths import LIFT_FRACTIONS, path_length, polyline
 from hidex.robots.sphere_fingertips import SphereFingertips
-from hidex.scenario.model import DeltaArray
+from hidex.scenario.model import DeltaArray, SurfacePoints
 
 SEPARATION_FACTOR = 3.0  # fingertips at least 3·r apart in x–y
 TRAVERSE_LEVELS = 13  # candidate traverse heights between the park height and the cylinder top
@@ -52,9 +52,13 @@ class DeltaArrayModel:
         rigs: tuple[DeltaRig, ...] | None = None,
         geometry: LinearDeltaGeometry | None = None,
         relocation_distance: float | None = None,
+        surface: SurfacePoints | None = None,
     ):
-        """``relocation_distance``: how far a relocating fingertip backs off the surface (default r)."""
+        """``relocation_distance``: how far a relocating fingertip backs off the surface (default r).
+        ``surface``: the object's surface points, whose normals ``points_in_workspace`` uses
+        when it is asked about exactly these points without normals."""
         self.spec = spec
+        self.surface = surface
         self.finger_count = n = len(spec.locations)
         self.metres_per_unit = m = float(metres_per_unit)
         self.geometry = geometry or LinearDeltaGeometry()
@@ -150,12 +154,22 @@ class DeltaArrayModel:
     def points_in_workspace(
         self, pose: np.ndarray, surface_points: np.ndarray, finger: int, surface_normals: np.ndarray | None = None
     ) -> np.ndarray:
-        """Surface points whose fingertip sphere centre lies in robot ``finger``'s cylinder (needs the normals)."""
+        """Surface points whose fingertip sphere centre lies in robot ``finger``'s cylinder.
+
+        The centre is p − r·n, so the test needs the normals: given, or those of the model's
+        own surface when ``surface_points`` are its points.
+        """
         if surface_normals is None:
-            raise ValueError("the delta array's workspace test needs the surface normals (sphere centre = p − r·n)")
+            surface_normals = self._known_normals(surface_points)
         R, t = pose_frame(pose)
         centres = (np.asarray(surface_points) - self.radius * np.asarray(surface_normals)) @ R.T + t
         return np.flatnonzero(self._inside(finger, centres))
+
+    def _known_normals(self, surface_points: np.ndarray) -> np.ndarray:
+        known = self.surface
+        if known is None or not (surface_points is known.points or np.array_equal(surface_points, known.points)):
+            raise ValueError("the delta array's workspace test needs the surface normals (sphere centre = p − r·n)")
+        return known.normals
 
     # ---------------------------------------------------------------- relocation
     def park_positions(self) -> np.ndarray:

@@ -16,15 +16,17 @@ DELTA_METRES_PER_UNIT = 0.01
 
 
 def make_robot(
-    spec: RobotSpec, *, metres_per_unit: float | None = None, surface: SurfacePoints | None = None
+    spec: RobotSpec | Scenario, *, metres_per_unit: float | None = None, surface: SurfacePoints | None = None
 ) -> RobotModel:
-    """The model of ``spec``.
+    """The model of ``spec`` (or of a whole scenario's robot, see ``robot_for_scenario``).
 
     ``metres_per_unit`` converts scenario lengths to SI for the execution side; by default 1
     for free spheres, 1/scale for the DDHand (its ``scale`` is units per metre) and 0.01 for
     the delta array. ``surface`` (the object's surface points) is needed by the DDHand's
-    relocation walk.
+    relocation walk and gives the delta array the normals of its workspace test.
     """
+    if isinstance(spec, Scenario):
+        return robot_for_scenario(spec)
     if isinstance(spec, FreeSpheres):
         return FreeSpheresModel(spec, metres_per_unit=1.0 if metres_per_unit is None else metres_per_unit)
     if isinstance(spec, DDHand):
@@ -34,7 +36,8 @@ def make_robot(
             )
         return DDHandModel(spec, surface=surface)
     if isinstance(spec, DeltaArray):
-        return DeltaArrayModel(spec, metres_per_unit=DELTA_METRES_PER_UNIT if metres_per_unit is None else metres_per_unit)
+        mpu = DELTA_METRES_PER_UNIT if metres_per_unit is None else metres_per_unit
+        return DeltaArrayModel(spec, metres_per_unit=mpu, surface=surface)
     raise HidexError(f"unknown robot spec {type(spec).__name__}")
 
 

@@ -18,12 +18,14 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from hidex.robots.assignment import first_code
 from hidex.robots.base import FEASIBLE, Feasibility
 
 OK = 0
 LEG_TOO_SHORT = 1
 CARRIAGE_LOW = 2
 CARRIAGE_HIGH = 3
+LIMIT_SLACK = 1e-12  # metres: a carriage computed exactly at its limit counts as inside despite rounding
 
 
 @dataclass(frozen=True)
@@ -59,16 +61,19 @@ def delta_ik(geometry: LinearDeltaGeometry, points: np.ndarray) -> tuple[np.ndar
     d2 = np.einsum("tki,tki->tk", dxy, dxy)
     L2 = geometry.leg**2
     heights = p[:, 2:3] - np.sqrt(np.maximum(L2 - d2, 0.0))
-    failures = np.stack((d2 > L2, heights < geometry.carriage_min, heights > geometry.carriage_max))  # (3, T, 3)
+    low, high = geometry.carriage_min - LIMIT_SLACK, geometry.carriage_max + LIMIT_SLACK
+    failures = np.stack((d2 > L2, heights < low, heights > high))  # (3, T, 3)
     per_kind = failures.any(axis=2)
-    code = np.select(list(per_kind), [LEG_TOO_SHORT, CARRIAGE_LOW, CARRIAGE_HIGH], OK)
+    code = first_code(list(per_kind), [LEG_TOO_SHORT, CARRIAGE_LOW, CARRIAGE_HIGH], OK)
     kind = np.clip(code - 1, 0, 2)
     rail = np.argmax(failures[kind, np.arange(len(p))], axis=1)
     return heights, code, rail
 
 
 def delta_fk(geometry: LinearDeltaGeometry, heights: np.ndarray) -> np.ndarray:
-    """Platform centres (T, 3) for carriage heights (T, 3); NaN rows where the legs cannot meet.
+    """Platform centres (T, 3) for carriage heights (T, 3); NaN rows where the legs cannot meet
+    in the working mode, every leg rising from its carriage to the platform (the mode the IK
+    produces; a platform below a carriage would need that leg to hang down).
 
     Subtracting the first sphere equation from the others leaves two linear equations that
     give (x, y) = e + f·z; substituting into the first gives a quadratic in z (upper root).
@@ -87,6 +92,7 @@ def delta_fk(geometry: LinearDeltaGeometry, heights: np.ndarray) -> np.ndarray:
     C = np.einsum("ti,ti->t", w, w) + h[:, 0] ** 2 - geometry.leg**2
     disc = B * B - A * C
     z = (-B + np.sqrt(np.where(disc >= 0.0, disc, np.nan))) / A
+    z = np.where(z >= h.max(axis=1), z, np.nan)
     xy = e + f * z[:, None]
     return np.column_stack((xy, z))
 

@@ -36,7 +36,7 @@ def two_link_ik(
     """
     rho2 = x * x + z * z
     reachable = (rho2 > (a - b) ** 2) & (rho2 < (a + b) ** 2)
-    cos_phi = np.clip((rho2 - a * a - b * b) / (2.0 * a * b), -1.0, 1.0)
+    cos_phi = np.minimum(np.maximum((rho2 - a * a - b * b) / (2.0 * a * b), -1.0), 1.0)
     phi = elbow * np.arccos(cos_phi)
     theta1 = np.arctan2(z, x) - np.arctan2(b * np.sin(phi), a + b * cos_phi)
     theta2 = wrap_angle(theta1 + phi)

@@ -1,0 +1,167 @@
+"""Free sphere fingertips: workspace boxes, the outside-the-surface sphere, contacts, collision, IK, relocation."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from test_robots_fakes import TableAndBox
+
+from hidex.errors import HidexError
+from hidex.robots import FreeSpheresModel, make_robot
+from hidex.scenario.model import DDHand, FreeSpheres
+
+INHAND_BOXES = (
+    np.array([-0.75, -0.25, -0.625, 0.625, -0.625, 0.625]),
+    np.array([0.25, 0.75, -0.625, 0.625, -0.625, 0.625]),
+    np.array([-0.625, 0.625, -0.75, -0.25, -0.625, 0.625]),
+    np.array([-0.625, 0.625, 0.25, 0.75, -0.625, 0.625]),
+)
+IDENTITY = np.array([0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0])
+ON_TABLE = np.array([0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0])  # a 2 × 2 × 2 box resting on z = 0
+
+
+@pytest.fixture(scope="module")
+def boxed() -> FreeSpheresModel:
+    return make_robot(FreeSpheres(count=4, radius=0.1, workspaces=INHAND_BOXES))
+
+
+@pytest.fixture(scope="module")
+def free() -> FreeSpheresModel:
+    return make_robot(FreeSpheres(count=2, radius=0.15))
+
+
+def one(n: int, finger: int, point, normal):
+    points, normals = np.full((n, 3), np.nan), np.zeros((n, 3))
+    points[finger], normals[finger] = point, normal
+    return points, normals
+
+
+def test_workspace_boxes_constrain_the_contact_point_inclusively(boxed):
+    corner = np.array([-0.25, 0.625, -0.625])  # a corner of box 1
+    n = np.array([1.0, 0.0, 0.0])
+    assert boxed.kinematic_feasibility(IDENTITY, *one(4, 0, corner, n))
+    verdict = boxed.kinematic_feasibility(IDENTITY, *one(4, 0, corner + [1e-6, 0, 0], n))
+    assert not verdict and verdict.reason.startswith("finger 1: contact point x")
+    verdict = boxed.kinematic_feasibility(IDENTITY, *one(4, 1, corner, n))  # finger 2 may only use box 2
+    assert not verdict and verdict.reason.startswith("finger 2")
+    turned = np.array([0.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0])  # 180° about z: the contact point moves to +x
+    assert boxed.kinematic_feasibility(turned, *one(4, 1, corner, n))
+
+
+def test_no_workspace_means_always_reachable(free):
+    far = one(2, 0, np.array([1e3, -1e3, 5.0]), np.array([0.0, 0.0, 1.0]))
+    assert free.kinematic_feasibility(IDENTITY, *far)
+    assert free.kinematic_feasibility_many(IDENTITY, *(np.array([a]) for a in far)).tolist() == [True]
+
+
+def test_batched_feasibility_matches_single_calls(boxed):
+    rng = np.random.default_rng(5)
+    points = rng.uniform(-0.8, 0.8, size=(300, 4, 3))
+    normals = np.tile([0.0, 0.0, 1.0], (300, 4, 1))
+    points[rng.random((300, 4)) < 0.5] = np.nan
+    pose = np.array([0.05, 0.0, 0.0, 0.0, 0.0, math.sin(0.1), math.cos(0.1)])
+    many = boxed.kinematic_feasibility_many(pose, points, normals)
+    assert many.tolist() == [bool(boxed.kinematic_feasibility(pose, p, n)) for p, n in zip(points, normals)]
+    assert 0 < many.sum() < len(many)
+
+
+def test_sphere_centre_sits_outside_the_surface(free):
+    pose = np.array([1.0, 2.0, 3.0, 0.0, math.sin(0.25), 0.0, math.cos(0.25)])  # 30° about y
+    p, n = np.array([0.5, 0.1, -0.2]), np.array([-1.0, 0.0, 0.0])
+    centre = free.fingertip_positions(pose, *one(2, 1, p, n))
+    c, s = math.cos(0.5), math.sin(0.5)
+    Ry = np.array([[c, 0, s], [0, 1, 0], [-s, 0, c]])
+    assert np.allclose(centre[1], Ry @ (p + 0.15 * np.array([1.0, 0, 0])) + pose[:3])
+    assert np.isnan(centre[0]).all()
+
+
+def test_points_in_workspace(boxed):
+    pts = np.array([[-0.5, 0.0, 0.0], [0.5, 0.0, 0.0], [0.0, -0.5, 0.0], [-0.75, 0.625, 0.625]])
+    assert boxed.points_in_workspace(IDENTITY, pts, 0).tolist() == [0, 3]
+    assert boxed.points_in_workspace(IDENTITY, pts, 2).tolist() == [2]
+
+
+def test_patch_and_point_contact_models():
+    p, n = np.array([[0.0, 0.0, 1.0], [np.nan] * 3]), np.array([[0.0, 0.0, -1.0], [0.0] * 3])
+    patch = make_robot(FreeSpheres(count=2, radius=0.2)).point_contacts(IDENTITY, p, n)
+    assert patch[0].shape == (3, 3) and np.allclose(np.linalg.norm(patch[0] - p[0], axis=1), 0.2)
+    assert np.allclose(patch[0][:, 2], 1.0)  # tangent plane of the top face
+    point = make_robot(FreeSpheres(count=2, radius=0.2, patch_contact=False)).point_contacts(IDENTITY, p, n)
+    assert np.array_equal(point[0], p[:1]) and point[2].tolist() == [0]
+
+
+def test_collision_with_environment_and_object(free):
+    scene = TableAndBox(table_z=0.0, half_extents=(1.0, 1.0, 1.0))
+    side = one(2, 0, np.array([-1.0, 0.0, 0.0]), np.array([1.0, 0.0, 0.0]))
+    assert free.collision_feasibility(ON_TABLE, *side, scene)  # touching the object is not a collision
+    low = one(2, 0, np.array([-1.0, 0.0, -0.9]), np.array([1.0, 0.0, 0.0]))  # centre 0.1 above the table
+    verdict = free.collision_feasibility(ON_TABLE, *low, scene)
+    assert not verdict and verdict.reason == "finger 1: fingertip sphere collides with the environment"
+    edge = one(2, 1, np.array([-0.95, 0.0, 1.0]), np.array([0.0, 0.0, -1.0]))  # top face, sphere over the edge
+    assert free.collision_feasibility(ON_TABLE, *edge, scene)
+    batch = np.stack((side[0], low[0])), np.stack((side[1], low[1]))
+    scene.calls.clear()
+    assert free.collision_feasibility_many(ON_TABLE, *batch, scene).tolist() == [True, False]
+    assert scene.calls == [("spheres", 2, True)]
+
+
+def test_ik_is_the_identity_within_the_grown_boxes():
+    model = make_robot(FreeSpheres(count=4, radius=0.1, workspaces=INHAND_BOXES), metres_per_unit=0.01)
+    lo, hi = model.joint_limits()
+    assert np.allclose(lo[:3], [-0.0085, -0.00725, -0.00725]) and np.allclose(hi[:3], [-0.0015, 0.00725, 0.00725])
+    tips = np.array([[[-0.005, 0.0, 0.0], [0.005, 0.0, 0.0], [0.0, -0.005, 0.0], [0.0, 0.005, 0.0]]])
+    result = model.inverse_kinematics(tips)
+    assert result.ok.all() and np.array_equal(result.joints, tips.reshape(1, -1))
+    assert np.array_equal(model.forward_kinematics(result.joints), tips)
+    bad = tips.copy()
+    bad[0, 1, 0] = 0.01
+    result = model.inverse_kinematics(np.concatenate((bad, np.full((1, 4, 3), np.nan))))
+    assert result.ok.tolist() == [False, False]
+    assert result.reasons[0].startswith("finger 2: joint finger2_x = 0.01 m outside")
+    assert result.reasons[1] == "finger 1: no fingertip target"
+    assert np.isfinite(result.joints).all()
+    assert model.joint_names[:3] == ("finger1_x", "finger1_y", "finger1_z")
+
+
+def test_relocation_backs_off_goes_straight_and_approaches(free):
+    scene = TableAndBox(table_z=0.0, half_extents=(1.0, 1.0, 1.0))
+    start = np.array([-1.0, 0.0, 0.0]), np.array([1.0, 0.0, 0.0])
+    end = np.array([-1.0, 0.5, 0.5]), np.array([1.0, 0.0, 0.0])
+    path = free.relocation_path(ON_TABLE, 0, start, end, scene)
+    centres = [free.fingertip_positions(ON_TABLE, *one(2, 0, *c))[0] for c in (start, end)]
+    assert np.allclose(path[0], centres[0]) and np.allclose(path[-1], centres[1])
+    backed = centres[0] + [-0.3, 0.0, 0.0]  # backed off by 2·r, then straight to the approach point
+    approach = centres[1] + [-0.3, 0.0, 0.0]
+    k, m = (int(np.argmin(np.linalg.norm(path - q, axis=1))) for q in (backed, approach))
+    assert np.allclose(path[k], backed) and np.allclose(path[m], approach) and 0 < k < m < len(path) - 1
+    assert np.allclose(np.cross(path[k:m] - backed, approach - backed), 0.0)
+    assert (np.linalg.norm(np.diff(path, axis=0), axis=1) <= 0.15 + 1e-9).all()
+    assert not scene.spheres_collide(ON_TABLE, path, 0.147).any()
+
+
+def test_relocation_through_the_object_is_none(free):
+    scene = TableAndBox(table_z=0.0, half_extents=(1.0, 1.0, 1.0))
+    left = np.array([-1.0, 0.0, 0.0]), np.array([1.0, 0.0, 0.0])
+    right = np.array([1.0, 0.0, 0.0]), np.array([-1.0, 0.0, 0.0])
+    assert free.relocation_path(ON_TABLE, 0, left, right, scene) is None
+
+
+def test_release_and_arrival(free):
+    scene = TableAndBox(table_z=0.0, half_extents=(1.0, 1.0, 1.0))
+    top = np.array([0.0, 0.0, 1.0]), np.array([0.0, 0.0, -1.0])
+    release = free.relocation_path(ON_TABLE, 1, top, None, scene)
+    assert np.allclose(release, [[0.0, 0.0, 2.15], [0.0, 0.0, 2.45]])
+    arrival = free.relocation_path(ON_TABLE, 1, None, top, scene)
+    assert np.allclose(arrival[0], [0.0, 0.0, 2.45]) and np.allclose(arrival[-1], [0.0, 0.0, 2.15])
+    from_above = free.relocation_path(ON_TABLE, 1, None, top, scene, free_position=np.array([0.0, 0.0, 4.0]))
+    assert np.allclose(from_above[0], [0.0, 0.0, 4.0]) and np.allclose(from_above[-1], [0.0, 0.0, 2.15])
+    assert free.relocation_path(ON_TABLE, 1, None, None, scene).shape == (0, 3)
+
+
+def test_make_robot_dispatch_and_unit_checks():
+    assert make_robot(FreeSpheres(count=1, radius=0.2)).kind == "free_spheres"
+    with pytest.raises(HidexError, match="scale"):
+        make_robot(DDHand(hand_pose=IDENTITY), metres_per_unit=1.0)
+    assert make_robot(DDHand(hand_pose=IDENTITY), metres_per_unit=0.01).metres_per_unit == 0.01

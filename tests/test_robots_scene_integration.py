@@ -1,0 +1,51 @@
+"""The robot models against the real ``hidex.scene.Scene`` on reference tasks loaded in place."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from hidex.robots import make_robot
+from hidex.scenario import load
+
+scene_module = pytest.importorskip("hidex.scene.scene")
+
+
+def single_finger_batch(points: np.ndarray, normals: np.ndarray, fingers: int, finger: int):
+    batch_points = np.full((len(points), fingers, 3), np.nan)
+    batch_normals = np.zeros((len(points), fingers, 3))
+    batch_points[:, finger], batch_normals[:, finger] = points, normals
+    return batch_points, batch_normals
+
+
+def test_ddhand_rods_against_the_occluded_grasp_scene(reference_data):
+    scenario = load(reference_data / "ddhand_tasks" / "ddhand_occluded_grasp")
+    robot = make_robot(scenario)
+    scene = scene_module.Scene.from_scenario(scenario)
+    surface = scenario.object.surface
+    batch = single_finger_batch(surface.points, surface.normals, 2, 0)
+    clear = robot.collision_feasibility_many(scenario.start, *batch, scene)
+    single = [bool(robot.collision_feasibility(scenario.start, p, n, scene)) for p, n in zip(*batch)]
+    assert clear.tolist() == single
+    bottom = surface.normals[:, 2] > 0.5  # inward +z: the face on the table
+    assert not clear[bottom].any()
+    top = surface.normals[:, 2] < -0.5
+    top_left = top & (surface.points[:, 0] < 1.0)  # away from block_2 on the right
+    assert clear[top_left].all()
+    # a relocation across the top face keeps every waypoint clear of the table and block_2
+    k = np.flatnonzero(top_left)
+    start, end = (surface.points[k[0]], surface.normals[k[0]]), (surface.points[k[-1]], surface.normals[k[-1]])
+    path = robot.relocation_path(scenario.start, 0, start, end, scene)
+    assert path is not None and len(path) >= 4
+
+
+def test_delta_reference_fingertips_are_collision_free_in_the_passage_scene(reference_data):
+    folder = reference_data / "delta_array_tasks" / "passage"
+    scenario = load(folder)
+    robot = make_robot(scenario)
+    scene = scene_module.Scene.from_scenario(scenario)
+    rows = np.genfromtxt(folder / "output.csv", delimiter=",", max_rows=20)
+    n = robot.finger_count
+    for row in rows:
+        fingers = row[: 6 * n].reshape(n, 6)
+        assert robot.collision_feasibility(row[6 * n :], fingers[:, :3], fingers[:, 3:], scene)
