@@ -1,0 +1,240 @@
+"""Execution settings per robot: control rate, motion limits, safety bounds, link and stream.
+
+Defaults are the robot configuration the stack ships with; a rig file (``--rig RIG.yaml``)
+overrides any of them and names the real link. Position limits are not here: they come
+from the robot model (``RobotModel.joint_limits``), the single source shared with the
+planner. Velocity, acceleration and jerk limits of the real motors are not published
+(robots.md §6); the defaults are conservative guesses for quasi-static manipulation and
+are meant to be measured and set per rig.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import yaml
+
+from hidex.errors import HidexError
+
+ROBOT_KINDS = ("ddhand", "delta_array")
+
+
+class RigError(HidexError):
+    """A rig file that cannot be used; names the file and the field."""
+
+    def __init__(self, file: str, field_name: str, message: str):
+        super().__init__(f"{file}: {field_name}: {message}" if field_name else f"{file}: {message}")
+
+
+@dataclass(frozen=True)
+class MotionLimits:
+    """Per-joint velocity, acceleration and jerk limits (SI: rad or m per s, s², s³)."""
+
+    velocity: float | tuple[float, ...]
+    acceleration: float | tuple[float, ...]
+    jerk: float | tuple[float, ...]
+
+    def per_joint(self, n: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        out = []
+        for name in ("velocity", "acceleration", "jerk"):
+            v = np.broadcast_to(np.asarray(getattr(self, name), dtype=float), (n,)).copy()
+            out.append(v)
+        return out[0], out[1], out[2]
+
+
+@dataclass(frozen=True)
+class Safety:
+    tracking_error_bound: float  # host aborts when |measured - target| exceeds this (rad or m)
+    path_deviation_bound_m: float  # retimed fingertip path vs planned path
+    feedback_timeout_s: float  # host watchdog: no feedback for this long (wall clock) -> abort
+    device_watchdog_s: float  # device watchdog: no host frame for this long (device time) -> brake
+    done_timeout_s: float = 5.0  # wall time allowed for the device to report the end of a stream
+
+
+@dataclass(frozen=True)
+class CanLink:
+    """python-can bus settings; ``options`` are passed through to ``can.Bus`` unchanged."""
+
+    interface: str = "virtual"
+    channel: str = "hidex-sim"
+    fd: bool = True
+    nominal_bitrate: int = 1_000_000
+    data_bitrate: int = 5_000_000
+    node_id: int = 0
+    options: dict = field(default_factory=dict)
+
+
+@dataclass(frozen=True)
+class SerialLink:
+    port: str = ""
+    baudrate: int = 57_600
+
+
+@dataclass(frozen=True)
+class CanStream:
+    """How the host feeds the DDHand drive's set-point queue."""
+
+    queue_capacity: int = 1024  # set-points the drive can hold (85 ms at 12 kHz)
+    stream_lead: int = 600  # set-points the host keeps ahead of the last one played (50 ms)
+    feedback_divisor: int = 12  # drive sends feedback every N cycles (1 kHz)
+    status_divisor: int = 120  # drive sends status every N cycles (100 Hz)
+    heartbeat_hz: float = 100.0
+    max_bus_load: float = 0.9  # worst-case (full bit stuffing) load the host accepts
+
+
+@dataclass(frozen=True)
+class ChunkStream:
+    """How the host feeds the delta modules: time-stamped waypoint chunks, interpolated at 500 Hz."""
+
+    waypoint_interval: int = 10  # control ticks between waypoints (20 ms at 500 Hz)
+    waypoints_per_chunk: int = 10  # one chunk = 200 ms of motion
+    chunk_capacity: int = 8  # chunks a module can hold
+    stream_lead_chunks: int = 3  # chunks the host keeps queued ahead of the module's clock
+    robots_per_module: int = 4  # 2 x 2 deltas, 12 actuators
+    module_ids: tuple[int, ...] = ()  # id of module 0, 1, ...; default 1, 2, ...
+    poll_hz: float = 5.0  # per module: feedback and watchdog feed between chunks
+    reply_timeout_s: float = 0.1
+    retries: int = 2
+    max_line_load: float = 0.7
+
+
+@dataclass(frozen=True)
+class RobotConfig:
+    kind: str
+    control_rate_hz: float
+    limits: MotionLimits
+    safety: Safety
+    link: CanLink | SerialLink
+    stream: CanStream | ChunkStream
+    log_decimation: int  # log every N-th joint target
+    hardware: bool = False  # True when loaded from a rig file (a real link)
+    source: str = "defaults"
+
+
+def default_config(kind: str) -> RobotConfig:
+    if kind == "ddhand":
+        return RobotConfig(
+            kind="ddhand",
+            control_rate_hz=12_000.0,
+            limits=MotionLimits(velocity=2.0, acceleration=20.0, jerk=2_000.0),
+            safety=Safety(
+                tracking_error_bound=0.05,
+                path_deviation_bound_m=0.5e-3,
+                feedback_timeout_s=0.25,
+                device_watchdog_s=0.02,
+            ),
+            link=CanLink(),
+            stream=CanStream(),
+            log_decimation=12,
+        )
+    if kind == "delta_array":
+        return RobotConfig(
+            kind="delta_array",
+            control_rate_hz=500.0,
+            limits=MotionLimits(velocity=0.02, acceleration=0.2, jerk=5.0),
+            safety=Safety(
+                tracking_error_bound=2e-3,
+                path_deviation_bound_m=0.5e-3,
+                feedback_timeout_s=0.5,
+                device_watchdog_s=0.1,
+            ),
+            link=SerialLink(),
+            stream=ChunkStream(),
+            log_decimation=1,
+        )
+    raise HidexError(f"robot: '{kind}' has no execution stack (choose one of {', '.join(ROBOT_KINDS)})")
+
+
+# ---- rig files --------------------------------------------------------------------------
+
+_SECTIONS = {"limits": "limits", "safety": "safety", "stream": "stream"}
+
+
+def load_rig(path: Path | str, kind: str | None = None) -> RobotConfig:
+    """A RobotConfig from a minimal rig YAML; every unknown key or bad value names its field.
+
+    ``robot`` is required and must match ``kind`` when given; ``can`` (DDHand) or
+    ``serial`` (delta array) names the link; ``limits``, ``safety``, ``stream``,
+    ``control_rate_hz`` and ``log_decimation`` override the defaults.
+    """
+    path = Path(path)
+    where = str(path)
+    try:
+        doc = yaml.safe_load(path.read_text())
+    except FileNotFoundError:
+        raise RigError(where, "", "no such rig file") from None
+    except yaml.YAMLError as exc:
+        raise RigError(where, "", f"not YAML ({str(exc).splitlines()[0]})") from None
+    if not isinstance(doc, dict):
+        raise RigError(where, "", "expected a mapping at the top level")
+    robot = doc.get("robot")
+    if robot not in ROBOT_KINDS:
+        raise RigError(where, "robot", f"expected one of {', '.join(ROBOT_KINDS)}, got {robot!r}")
+    if kind is not None and robot != kind:
+        raise RigError(where, "robot", f"rig is for '{robot}' but --robot is '{kind}'")
+    base = default_config(robot)
+    link_key, link_default = ("can", base.link) if robot == "ddhand" else ("serial", base.link)
+    allowed = {"robot", link_key, "control_rate_hz", "log_decimation", *_SECTIONS}
+    for key in doc:
+        if key not in allowed:
+            raise RigError(where, str(key), f"unknown key (allowed: {', '.join(sorted(allowed))})")
+    if link_key not in doc:
+        raise RigError(where, link_key, f"missing: a {robot} rig names its {link_key} link")
+    link = _override(link_default, doc[link_key], where, link_key)
+    if isinstance(link, SerialLink) and not link.port:
+        raise RigError(where, "serial.port", "missing: the serial device, e.g. /dev/ttyUSB0")
+    if isinstance(link, CanLink) and not 0 <= link.node_id <= 15:
+        raise RigError(where, "can.node_id", f"expected 0..15, got {link.node_id}")
+    sections = {name: _override(getattr(base, name), doc.get(name), where, name) for name in _SECTIONS}
+    scalars = {}
+    for key, kind_ in (("control_rate_hz", float), ("log_decimation", int)):
+        if key in doc:
+            scalars[key] = _value(doc[key], getattr(base, key), where, key)
+    return dataclasses.replace(base, link=link, hardware=True, source=where, **sections, **scalars)
+
+
+def _override(default: Any, values: Any, where: str, section: str) -> Any:
+    if values is None:
+        return default
+    if not isinstance(values, dict):
+        raise RigError(where, section, "expected a mapping")
+    fields = {f.name: f for f in dataclasses.fields(default)}
+    out = {}
+    for key, value in values.items():
+        if key not in fields:
+            raise RigError(where, f"{section}.{key}", f"unknown key (allowed: {', '.join(fields)})")
+        out[key] = _value(value, getattr(default, key), where, f"{section}.{key}")
+    return dataclasses.replace(default, **out)
+
+
+def _value(value: Any, default: Any, where: str, name: str) -> Any:
+    """``value`` checked against the type of ``default``; numbers must be positive (node ids ≥ 0)."""
+    if isinstance(default, bool):
+        if not isinstance(value, bool):
+            raise RigError(where, name, f"expected true or false, got {value!r}")
+        return value
+    if isinstance(default, str):
+        if not isinstance(value, str):
+            raise RigError(where, name, f"expected a string, got {value!r}")
+        return value
+    if isinstance(default, dict):
+        if not isinstance(value, dict):
+            raise RigError(where, name, "expected a mapping")
+        return value
+    if isinstance(default, tuple) or isinstance(value, list):
+        if not isinstance(value, list) or not value:
+            raise RigError(where, name, f"expected a non-empty list, got {value!r}")
+        element = (default[0] if default else 1) if isinstance(default, tuple) else default
+        return tuple(_value(v, element, where, f"{name}[{i}]") for i, v in enumerate(value))
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise RigError(where, name, f"expected a number, got {value!r}")
+    if isinstance(default, int) and not isinstance(value, int):
+        raise RigError(where, name, f"expected an integer, got {value!r}")
+    minimum = 0 if name.endswith("node_id") else None
+    if (minimum is None and not value > 0) or (minimum is not None and value < minimum):
+        raise RigError(where, name, f"expected a positive number, got {value!r}")
+    return type(default)(value) if isinstance(default, (int, float)) else value
