@@ -1,0 +1,119 @@
+"""Start a peer on the other end of a simulated wire, for ``hidex-run --sim`` and the tests.
+
+DDHand: a python-can virtual bus channel of its own, the drive peer in a thread. Delta
+array: a pty pair, the module peers in a thread behind the master side; the host opens
+the slave path with pyserial exactly as it opens a USB-serial adapter.
+"""
+
+from __future__ import annotations
+
+import os
+import threading
+import uuid
+from contextlib import contextmanager
+from dataclasses import dataclass
+from typing import Callable, Iterator
+
+import can
+import numpy as np
+
+from hidex.hardware.config import CanLink, CanStream, ChunkStream, RobotConfig, SerialLink
+from hidex.hardware.faults import Injection
+from hidex.sim.peers.ddhand_drive import DrivePeer, DriveSettings, serve as serve_drive
+from hidex.sim.peers.delta_module import ModuleSettings, ModuleBank, serve as serve_modules
+from hidex.sim.peers.faults import PEER_KINDS, PeerFault
+from hidex.sim.peers.links import BusOffAfter, open_pty_pair
+
+
+@dataclass
+class SimulatedDDHand:
+    bus_factory: Callable[[], can.BusABC]
+    peer: DrivePeer
+    link: CanLink
+
+
+@dataclass
+class SimulatedDelta:
+    port: str
+    bank: ModuleBank
+    link: SerialLink
+
+
+def _peer_fault(injection: Injection | None, rate_hz: float, duration_s: float, link_kind: str) -> PeerFault:
+    if injection is None or injection.kind not in PEER_KINDS or injection.kind == link_kind:
+        return PeerFault()
+    return PeerFault(injection.kind, injection.tick(rate_hz, duration_s))
+
+
+@contextmanager
+def simulated_ddhand(
+    config: RobotConfig,
+    lower: np.ndarray,
+    upper: np.ndarray,
+    home: np.ndarray,
+    injection: Injection | None = None,
+    duration_s: float = 0.0,
+) -> Iterator[SimulatedDDHand]:
+    """A mock DDHand drive on a fresh virtual CAN FD bus; yields the host's bus factory and the peer."""
+    stream = config.stream
+    assert isinstance(stream, CanStream)
+    link = CanLink(interface="virtual", channel=f"hidex-sim-{uuid.uuid4().hex[:8]}")
+    settings = DriveSettings(
+        node=link.node_id, rate_hz=config.control_rate_hz, queue_capacity=stream.queue_capacity,
+        feedback_divisor=stream.feedback_divisor, status_divisor=stream.status_divisor,
+        watchdog_ticks=int(round(config.safety.device_watchdog_s * config.control_rate_hz)),
+        lower=np.asarray(lower, float), upper=np.asarray(upper, float), home=np.asarray(home, float),
+    )
+    peer = DrivePeer(settings, fault=_peer_fault(injection, config.control_rate_hz, duration_s, "bus-off"))
+    device_bus = can.Bus(interface="virtual", channel=link.channel, fd=True)
+    stop = threading.Event()
+    thread = threading.Thread(target=serve_drive, args=(peer, device_bus, stop), name="ddhand-peer", daemon=True)
+
+    def factory() -> can.BusABC:
+        bus = can.Bus(interface="virtual", channel=link.channel, fd=True)
+        if injection is not None and injection.kind == "bus-off":
+            return BusOffAfter(bus, injection.tick(config.control_rate_hz, duration_s), link.node_id)
+        return bus
+
+    thread.start()
+    try:
+        yield SimulatedDDHand(factory, peer, link)
+    finally:
+        stop.set()
+        thread.join(timeout=5.0)
+        device_bus.shutdown()
+
+
+@contextmanager
+def simulated_delta(
+    config: RobotConfig,
+    lower: np.ndarray,
+    upper: np.ndarray,
+    home: np.ndarray,
+    injection: Injection | None = None,
+    duration_s: float = 0.0,
+) -> Iterator[SimulatedDelta]:
+    """Mock delta modules behind a pty; yields the serial port path the host opens."""
+    stream = config.stream
+    assert isinstance(stream, ChunkStream)
+    master, slave, path = open_pty_pair()
+    settings = ModuleSettings(
+        rate_hz=config.control_rate_hz, chunk_capacity=stream.chunk_capacity,
+        watchdog_ticks=int(round(config.safety.device_watchdog_s * config.control_rate_hz)),
+    )
+    bank = ModuleBank.for_joints(settings, stream, np.asarray(lower, float), np.asarray(upper, float),
+                                 np.asarray(home, float),
+                                 fault=_peer_fault(injection, config.control_rate_hz, duration_s, ""))
+    stop = threading.Event()
+    thread = threading.Thread(target=serve_modules, args=(bank, master, stop), name="delta-peer", daemon=True)
+    thread.start()
+    try:
+        yield SimulatedDelta(path, bank, SerialLink(port=path, baudrate=config.link.baudrate))
+    finally:
+        stop.set()
+        thread.join(timeout=5.0)
+        for fd in (master, slave):
+            try:
+                os.close(fd)
+            except OSError:
+                pass
