@@ -12,9 +12,10 @@ from hypothesis import strategies as st
 
 from hidex.errors import ScenarioError
 from hidex.scenario import load
+from hidex.scenario.options import option_names
 from hidex.scenario.shipped import shipped_folder
 from hidex.scenario.surface import disabled_mask, parse_points_csv, subsample_indices
-from tests.conftest import REFERENCE_DATA
+from tests.conftest import REFERENCE_DATA, REPO
 
 
 def test_load_by_name_path_and_relative_path(tmp_path, monkeypatch):
@@ -119,3 +120,28 @@ def test_exponents_without_a_dot_are_numbers(tmp_path):
     text = (shipped_folder() / "pick_card.yaml").read_text().replace("tolerance: 0.35", "tolerance: 35e-2")
     (tmp_path / "card.yaml").write_text(text)
     assert load(tmp_path / "card.yaml").goal.tolerance == 0.35
+
+
+DOC = REPO / "docs" / "scenario-format.md"
+
+
+def test_every_planner_option_is_documented():
+    sections = option_names()
+    leaves = [
+        ".".join(filter(None, (section, name)))
+        for section, names in sections.items()
+        for name in names
+        if ".".join(filter(None, (section, name))) not in sections
+    ]
+    text = DOC.read_text()
+    assert len(leaves) >= 27
+    assert [leaf for leaf in leaves if f"`planner.{leaf}`" not in text] == []
+
+
+def test_the_documented_examples_load(tmp_path):
+    blocks = [b.split("```")[0] for b in DOC.read_text().split("```yaml\n")[1:]]
+    examples = [b for b in blocks if b.startswith("format: hidex/1")]
+    assert len(examples) == 2
+    for i, text in enumerate(examples):
+        (tmp_path / f"example_{i}.yaml").write_text(text)
+        assert load(tmp_path / f"example_{i}.yaml").name in ("pick_card", "example_1")

@@ -219,6 +219,12 @@ def test_reference_start_overlap_of_1e4_is_accepted(tmp_path):
     assert load(write(tmp_path, BASE)).start[2] == 0.25  # the table top is at 1e-4
 
 
+def test_ddhand_scale_must_match_the_units(tmp_path, capsys):
+    hand = {"ddhand": {"hand_pose": [0, 0, 8, 0, 0, 0, 1], "scale": 1000}}
+    line = validate(write(tmp_path, edited(units="cm", robot=hand)), capsys)
+    assert "robot.ddhand.scale: must be 100 (scenario units per metre) for units cm" in line
+
+
 def test_circular_extends(tmp_path, capsys):
     write(tmp_path, {"format": "hidex/1", "extends": "b.yaml"}, "a.yaml")
     write(tmp_path, {"format": "hidex/1", "extends": "a.yaml"}, "b.yaml")

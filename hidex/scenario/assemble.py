@@ -38,6 +38,21 @@ def points_table(file: Field, *, skip_malformed: bool = False) -> np.ndarray:
         raise file.error(f"{path.name}: {exc}") from None
 
 
+def inline_points(rows: Field) -> np.ndarray:
+    """The (N, 6) rows written inline as lists."""
+    table = np.array([row.vector(6) for row in rows.items()]).reshape(-1, 6)
+    try:
+        surface.check_points_table(table)
+    except surface.PointsError as exc:
+        raise rows.error(str(exc)) from None
+    return table
+
+
+def directions(listed: Field | None) -> np.ndarray:
+    """(K, 3) unit directions from a list of 3-vectors (none when absent)."""
+    return np.zeros((0, 3)) if listed is None else np.array([d.direction() for d in listed.items()]).reshape(-1, 3)
+
+
 def filtered_points(
     where: Field,
     table: np.ndarray,

@@ -13,7 +13,7 @@ import numpy as np
 from hidex.errors import ScenarioError
 from hidex.geometry.pose import identity_pose
 from hidex.geometry.shapes import Box, Cylinder, Ellipsoid, Shape
-from hidex.scenario import assemble, options, surface
+from hidex.scenario import assemble, options
 from hidex.scenario.checks import check_scenario
 from hidex.scenario.fields import Field, LoadContext, check_sections
 from hidex.scenario.model import (
@@ -156,36 +156,31 @@ def surface_points(spec: Field, body: Shape) -> SurfacePoints:
         ("file", "points", "sample", "coordinates", "normals", "disabled_normals", "max_count", "subset_seed")
     )
     source, value = spec.one_of(("file", "points", "sample"))
-    disabled = np.array([d.direction() for d in spec.get("disabled_normals").items()]) if spec.has(
-        "disabled_normals"
-    ) else np.zeros((0, 3))
+    disabled = assemble.directions(spec.get("disabled_normals"))
     if source == "sample":
         for key in ("coordinates", "normals", "max_count", "subset_seed"):
             if spec.has(key):
                 raise spec.require(key).error("only applies to file or points, not to sample")
         value.check_keys(("count", "seed"))
         count = value.require("count").integer(ge=1)
-        seed = _optional(value, "seed", lambda f: f.integer(ge=0), 0)
-        return assemble.sampled_points(value, body, count, disabled, seed)
-    if source == "file":
-        table = assemble.points_table(value)
-    else:
-        table = np.array([row.vector(6) for row in value.items()]).reshape(-1, 6)
-        try:
-            surface.check_points_table(table)
-        except surface.PointsError as exc:
-            raise value.error(str(exc)) from None
+        return assemble.sampled_points(value, body, count, disabled, _optional(value, "seed", _seed, 0))
+    table = assemble.points_table(value) if source == "file" else assemble.inline_points(value)
+    coordinates = _optional(spec, "coordinates", lambda f: f.string(("unit_shape", "object")), "object")
+    normals = _optional(spec, "normals", lambda f: f.string(("inward", "outward")), "inward")
     return assemble.filtered_points(
         spec,
         table,
         shape=body,
-        unit_shape=_optional(spec, "coordinates", lambda f: f.string(("unit_shape", "object")), "object")
-        == "unit_shape",
-        flip_normals=_optional(spec, "normals", lambda f: f.string(("inward", "outward")), "inward") == "outward",
+        unit_shape=coordinates == "unit_shape",
+        flip_normals=normals == "outward",
         disabled=disabled,
         max_count=_optional(spec, "max_count", lambda f: f.integer(ge=1), None),
-        seed=_optional(spec, "subset_seed", lambda f: f.integer(ge=0), 0),
+        seed=_optional(spec, "subset_seed", _seed, 0),
     )
+
+
+def _seed(f: Field) -> int:
+    return f.integer(ge=0)
 
 
 def inertia(spec: Field | None) -> np.ndarray:

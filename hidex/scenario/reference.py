@@ -188,8 +188,7 @@ def surface_points(root: Field, spec: Field, body: Shape) -> SurfacePoints:
     """The contact file scaled by the shape (unit-shape convention), filtered and capped."""
     limit = root.get("maximum_surface_contact_points")
     max_count = None if limit is None else limit.integer(ge=1)
-    disabled_field = spec.get("disabled_normal_directions")
-    disabled = np.zeros((0, 3)) if disabled_field is None else np.array([d.direction() for d in disabled_field.items()])
+    disabled = assemble.directions(spec.get("disabled_normal_directions"))
     file = spec.require("contact_file")
     if file.string() == "none":
         if max_count is None:

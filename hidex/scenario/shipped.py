@@ -3,11 +3,10 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
-from functools import cache
 from importlib import resources
 from pathlib import Path
 
-import yaml
+from hidex.scenario.yamldoc import parse_yaml
 
 SHIPPED_PACKAGE = "hidex.scenarios"
 ROBOT_KINDS = ("free_spheres", "ddhand", "delta_array")
@@ -37,16 +36,15 @@ def shipped_path(name: str) -> Path | None:
     return path if path.is_file() else None
 
 
-@cache
-def _info(path: Path, mtime: float) -> ScenarioInfo:
+def _info(path: Path) -> ScenarioInfo:
     """Name, robot and description without loading assets (``extends`` is followed)."""
-    doc = yaml.safe_load(path.read_text(encoding="utf-8")) or {}
+    doc = parse_yaml(path.read_text(encoding="utf-8"), path.name) or {}
     base = doc.get("extends")
     inherited = None
     if isinstance(base, str):
         base_path = path.parent / base if base.endswith((".yaml", ".yml")) else shipped_path(base)
         if base_path is not None and base_path.is_file():
-            inherited = _info(base_path, base_path.stat().st_mtime)
+            inherited = _info(base_path)
     robot = doc.get("robot")
     kinds = [k for k in ROBOT_KINDS if isinstance(robot, dict) and k in robot]
     return ScenarioInfo(
@@ -58,5 +56,4 @@ def _info(path: Path, mtime: float) -> ScenarioInfo:
 
 def list_scenarios() -> list[ScenarioInfo]:
     """Every shipped scenario with its robot and one-line description, by name."""
-    folder = shipped_folder()
-    return [_info(folder / f"{n}.yaml", (folder / f"{n}.yaml").stat().st_mtime) for n in shipped_names()]
+    return [_info(shipped_folder() / f"{name}.yaml") for name in shipped_names()]
