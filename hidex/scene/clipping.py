@@ -12,9 +12,6 @@ import math
 
 import numpy as np
 
-Point2 = tuple[float, float, float]  # (u, v, height)
-
-
 def plane_basis(w: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Two unit vectors completing the unit normal ``w`` to a right-handed frame."""
     helper = np.array([1.0, 0.0, 0.0]) if abs(w[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
@@ -36,39 +33,43 @@ def half_planes(polygon: list[tuple[float, float]]) -> list[tuple[float, float, 
     return planes
 
 
-def clip(subject: list[Point2], planes: list[tuple[float, float, float]], eps: float) -> list[Point2]:
+def clip(subject: list[tuple], planes: list[tuple[float, float, float]], eps: float) -> list[tuple]:
     """Sutherland–Hodgman: the part of a convex polygon, segment or point inside every plane.
 
-    A vertex within ``eps`` outside a plane counts as inside, so a vertex lying on a
-    clip line is kept rather than replaced by a near-duplicate intersection.
+    Vertices are tuples ``(u, v, *attributes)``; intersections interpolate every
+    attribute linearly. A vertex within ``eps`` outside a plane counts as inside, so a
+    vertex lying on a clip line is kept rather than replaced by a near-duplicate.
     """
     closed = len(subject) > 2
     points = subject
     for a, b, c in planes:
         if not points:
             break
-        dist = [a * u + b * v - c for u, v, _ in points]
-        out: list[Point2] = []
+        dist = [a * p[0] + b * p[1] - c for p in points]
+        out: list[tuple] = []
         count = len(points)
         for i in range(count if closed else max(count - 1, 1)):
-            j = (i + 1) % count
             p, dp = points[i], dist[i]
             if dp <= eps:
                 out.append(p)
             if count == 1:
                 break
+            j = (i + 1) % count
             q, dq = points[j], dist[j]
             if (dp <= eps) != (dq <= eps):
                 t = dp / (dp - dq)
-                out.append((p[0] + t * (q[0] - p[0]), p[1] + t * (q[1] - p[1]), p[2] + t * (q[2] - p[2])))
+                out.append(tuple(pk + t * (qk - pk) for pk, qk in zip(p, q)))
         if not closed and count == 2 and dist[1] <= eps:
             out.append(points[1])
         points = out
     return points
 
 
-def simplify(polygon: list[Point2], tol: float) -> list[Point2]:
-    """Drop consecutive near-duplicates and vertices within ``tol`` of their neighbours' chord."""
+def simplify(polygon: list[tuple], tol: float) -> list[tuple]:
+    """Drop near-duplicate neighbours and vertices within ``tol`` of their neighbours' chord.
+
+    Compares the first three entries (u, v, height) of each vertex.
+    """
     points = list(polygon)
     changed = True
     while changed and len(points) > 1:
@@ -91,21 +92,24 @@ def simplify(polygon: list[Point2], tol: float) -> list[Point2]:
     return points
 
 
-def closest_between_segments(
-    p0: np.ndarray, p1: np.ndarray, q0: np.ndarray, q1: np.ndarray
-) -> tuple[np.ndarray, np.ndarray]:
-    """Closest points on segments p0–p1 and q0–q1 (Ericson, RTCD §5.1.9)."""
-    d1, d2, r = p1 - p0, q1 - q0, p0 - q0
-    a, e, f = float(d1 @ d1), float(d2 @ d2), float(d2 @ r)
-    c, b = float(d1 @ r), float(d1 @ d2)
+def closest_between_segments(p0, p1, q0, q1) -> tuple[tuple[float, ...], tuple[float, ...]]:
+    """Closest points on segments p0–p1 and q0–q1, 3-sequences of floats (Ericson, RTCD §5.1.9)."""
+    d1 = [p1[k] - p0[k] for k in range(3)]
+    d2 = [q1[k] - q0[k] for k in range(3)]
+    r = [p0[k] - q0[k] for k in range(3)]
+    a = d1[0] * d1[0] + d1[1] * d1[1] + d1[2] * d1[2]
+    e = d2[0] * d2[0] + d2[1] * d2[1] + d2[2] * d2[2]
+    f = d2[0] * r[0] + d2[1] * r[1] + d2[2] * r[2]
+    c = d1[0] * r[0] + d1[1] * r[1] + d1[2] * r[2]
+    b = d1[0] * d2[0] + d1[1] * d2[1] + d1[2] * d2[2]
     denom = a * e - b * b
-    s = min(max((b * f - c * e) / denom, 0.0), 1.0) if denom > 1e-18 * a * e and a > 0.0 else 0.0
+    s = min(max((b * f - c * e) / denom, 0.0), 1.0) if a > 0.0 and denom > 1e-18 * a * e else 0.0
     t = (b * s + f) / e if e > 0.0 else 0.0
     if t < 0.0:
         t, s = 0.0, (min(max(-c / a, 0.0), 1.0) if a > 0.0 else 0.0)
     elif t > 1.0:
         t, s = 1.0, (min(max((b - c) / a, 0.0), 1.0) if a > 0.0 else 0.0)
-    return p0 + s * d1, q0 + t * d2
+    return tuple(p0[k] + s * d1[k] for k in range(3)), tuple(q0[k] + t * d2[k] for k in range(3))
 
 
 def distinct_rows(points: np.ndarray, tol: float) -> np.ndarray:

@@ -107,7 +107,7 @@ def _clip_features(w: np.ndarray, offset: float, ref: np.ndarray, ref_dim: int, 
     if ref_dim == SEGMENT and len(inc) == 2:
         a, b = ref[1] - ref[0], inc[1] - inc[0]
         if np.linalg.norm(np.cross(a, b)) > PARALLEL * np.linalg.norm(a) * np.linalg.norm(b):
-            return closest_between_segments(inc[0], inc[1], ref[0], ref[1])[0][None]
+            return np.array([closest_between_segments(inc[0], inc[1], ref[0], ref[1])[0]])
     if ref_dim == POINT:
         return inc
     e1, e2 = plane_basis(w)

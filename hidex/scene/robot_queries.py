@@ -33,11 +33,21 @@ def point_distances(target: Placed, points: np.ndarray, reach: float = np.inf) -
     return out
 
 
-def box_point_distances(rotations: np.ndarray, centres: np.ndarray, halves: np.ndarray, points: np.ndarray) -> np.ndarray:
-    """(N,) smallest signed distance of each point over M boxes, in one vectorised pass."""
-    local = np.einsum("mnj,mjk->mnk", points[None] - centres[:, None], rotations)
-    phi, _ = box_sdf(local.reshape(-1, 3), np.repeat(halves, len(points), axis=0))
-    return phi.reshape(len(centres), len(points)).min(axis=0)
+class BoxStack:
+    """The environment's boxes stacked, for point distances to all of them in one numpy pass."""
+
+    def __init__(self, placed: list[Placed], rows: list[int]):
+        self.rotations = np.array([placed[i].R for i in rows]).reshape(-1, 3, 3)
+        self.centres = np.array([placed[i].c for i in rows]).reshape(-1, 3)
+        self.halves = np.array([placed[i].body.half for i in rows]).reshape(-1, 3)
+
+    def distances(self, points: np.ndarray) -> np.ndarray:
+        """(N,) smallest signed distance of each point over the boxes (+inf without boxes)."""
+        if len(self.centres) == 0:
+            return np.full(len(points), np.inf)
+        local = np.einsum("mnj,mjk->mnk", points[None] - self.centres[:, None], self.rotations)
+        phi, _ = box_sdf(local.reshape(-1, 3), np.repeat(self.halves, len(points), axis=0))
+        return phi.reshape(len(self.centres), len(points)).min(axis=0)
 
 
 def _separated_from_box(target: Placed, centres: np.ndarray, axes: np.ndarray, radius: float, half_length: float) -> np.ndarray:

@@ -31,7 +31,7 @@ from hidex.scenario.model import EnvironmentPart, Scenario
 from hidex.scene import box_box, convex_pair, vertex_pair
 from hidex.scene.bodies import BoxBody, Placed, make_body
 from hidex.scene.clipping import distinct_rows
-from hidex.scene.robot_queries import box_point_distances, point_distances, rods_collide
+from hidex.scene.robot_queries import BoxStack, point_distances, rods_collide
 from hidex.scene.types import Contacts
 
 RELATIVE_TOLERANCE = 1e-6  # merge / collision tolerance, times the object's bounding radius
@@ -51,13 +51,24 @@ def default_touch_distance(shape: Shape) -> float:
     return min(0.01, TOUCH_FRACTION * float(2.0 * body.local_half.min()))
 
 
-def _pose_rotation(pose) -> tuple[np.ndarray, np.ndarray]:
-    x = np.asarray(pose, dtype=float)
-    q = x[3:7]
-    n = math.sqrt(float(q @ q))
-    if not (n > 0.0 and math.isfinite(n)) or not np.all(np.isfinite(x[:3])):
-        raise HidexError(f"pose {list(x)} is not a valid [x, y, z, qx, qy, qz, qw] pose")
-    return quat_to_rot(q / n), x[:3].copy()
+def _parse_pose(pose) -> tuple[box_box.Mat, box_box.Vec]:
+    """(rotation as row tuples, position) of a pose, in plain floats for the hot path."""
+    try:
+        x, y, z, qx, qy, qz, qw = pose.tolist() if isinstance(pose, np.ndarray) else (float(v) for v in pose)
+    except (TypeError, ValueError):
+        raise HidexError(f"pose {pose!r} is not a valid [x, y, z, qx, qy, qz, qw] pose") from None
+    n = math.sqrt(qx * qx + qy * qy + qz * qz + qw * qw)
+    if not (n > 0.0 and math.isfinite(n) and math.isfinite(x + y + z)):
+        raise HidexError(f"pose {list(pose)} is not a valid [x, y, z, qx, qy, qz, qw] pose")
+    qx, qy, qz, qw = qx / n, qy / n, qz / n, qw / n
+    xx, yy, zz, xy, xz, yz = qx * qx, qy * qy, qz * qz, qx * qy, qx * qz, qy * qz
+    wx, wy, wz = qw * qx, qw * qy, qw * qz
+    R = (
+        (1.0 - 2.0 * (yy + zz), 2.0 * (xy - wz), 2.0 * (xz + wy)),
+        (2.0 * (xy + wz), 1.0 - 2.0 * (xx + zz), 2.0 * (yz - wx)),
+        (2.0 * (xz - wy), 2.0 * (yz + wx), 1.0 - 2.0 * (xx + yy)),
+    )
+    return R, (x, y, z)
 
 
 class Scene:
@@ -72,21 +83,21 @@ class Scene:
         self.object_body = make_body(object_shape)
         self.scale = float(self.object_body.radius)
         self.tolerance = RELATIVE_TOLERANCE * self.scale
+        self._half = tuple(float(v) for v in self.object_body.half) if isinstance(object_shape, Box) else None
+        self._object_box = (tuple(self.object_body.local_center.tolist()), tuple(self.object_body.local_half.tolist()))
         self._placed = []
         for part in self.parts:
             try:
-                R, c = _pose_rotation(part.pose)
+                R, c = _parse_pose(part.pose)
             except HidexError as error:
                 raise HidexError(f"environment part {part.name!r}: {error}") from None
-            self._placed.append(Placed(make_body(part.shape), R, c))
-        self._lo = np.array([p.lo for p in self._placed]).reshape(-1, 3)
-        self._hi = np.array([p.hi for p in self._placed]).reshape(-1, 3)
+            self._placed.append(Placed(make_body(part.shape), np.array(R), np.array(c)))
+        self._bounds = [(tuple(p.lo.tolist()), tuple(p.hi.tolist())) for p in self._placed]
         boxes = [i for i, p in enumerate(self._placed) if isinstance(p.body, BoxBody)]
-        self._env_boxes = self._stack(boxes)
-        self._box_pairs = self._env_boxes if isinstance(object_shape, Box) and boxes else None
-        self._other = np.array(
-            [i for i in range(len(self.parts)) if self._box_pairs is None or i not in boxes], dtype=int
-        )
+        self._env_boxes = BoxStack(self._placed, boxes)
+        self._box_pairs = [self._box_part(i) for i in boxes] if isinstance(object_shape, Box) else []
+        paired = {p.index for p in self._box_pairs}
+        self._other = [i for i in range(len(self.parts)) if i not in paired]
         self._other_env = [i for i in range(len(self.parts)) if i not in boxes]
         self._rod_geometry: dict[tuple[float, float], fcl.Cylinder] = {}
 
@@ -94,24 +105,38 @@ class Scene:
     def from_scenario(cls, s: Scenario) -> "Scene":
         return cls(s.environment, s.object.shape, default_touch_distance(s.object.shape))
 
-    def _stack(self, rows: list[int]) -> box_box.BoxParts:
-        placed = [self._placed[i] for i in rows]
-        return box_box.BoxParts(
-            index=np.array(rows, dtype=int),
-            rotations=np.array([p.R for p in placed]).reshape(-1, 3, 3),
-            centres=np.array([p.c for p in placed]).reshape(-1, 3),
-            halves=np.array([p.body.half for p in placed]).reshape(-1, 3),
+    def _box_part(self, index: int) -> box_box.BoxPart:
+        placed = self._placed[index]
+        R = tuple(tuple(float(v) for v in row) for row in placed.R)
+        return box_box.BoxPart(
+            index, R, tuple(float(v) for v in placed.c), tuple(float(v) for v in placed.body.half),
+            aligned=bool(np.array_equal(placed.R, np.eye(3))),
         )
 
     # ------------------------------------------------------------------ object ↔ environment
 
     def _object_at(self, pose) -> Placed:
-        R, c = _pose_rotation(pose)
-        return Placed(self.object_body, R, c)
+        R, c = _parse_pose(pose)
+        return Placed(self.object_body, np.array(R), np.array(c))
 
-    def _near_parts(self, obj: Placed, reach: float) -> np.ndarray:
-        """(M,) bool: parts whose bounding box comes within ``reach`` of the object's."""
-        return np.all((obj.lo - reach <= self._hi) & (obj.hi + reach >= self._lo), axis=1)
+    def _near_parts(self, R: box_box.Mat, c: box_box.Vec, reach: float) -> list[bool]:
+        """Per part: does its bounding box come within ``reach`` of the object's?
+
+        Plain floats: for the ≤ 20 parts of a scene this beats a numpy pass (~3 vs ~10 µs).
+        """
+        (l0, l1, l2), (h0, h1, h2) = self._object_box
+        lo, hi = [], []
+        for k in range(3):
+            Rk = R[k]
+            centre = c[k] + Rk[0] * l0 + Rk[1] * l1 + Rk[2] * l2
+            half = abs(Rk[0]) * h0 + abs(Rk[1]) * h1 + abs(Rk[2]) * h2 + reach
+            lo.append(centre - half)
+            hi.append(centre + half)
+        return [
+            lo[0] <= p_hi[0] and lo[1] <= p_hi[1] and lo[2] <= p_hi[2]
+            and hi[0] >= p_lo[0] and hi[1] >= p_lo[1] and hi[2] >= p_lo[2]
+            for p_lo, p_hi in self._bounds
+        ]
 
     def _pair(self, obj: Placed, index: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         env = self._placed[index]
@@ -126,27 +151,29 @@ class Scene:
         the object, signed distances (positive separated, negative penetrating), part
         indices. Ordered by part, then by object-frame position; near-duplicates merged.
         """
-        obj = self._object_at(pose)
-        touch = self.touch_distance
-        near = self._near_parts(obj, touch)
-        found: list[tuple[int, tuple[np.ndarray, np.ndarray, np.ndarray]]] = []
-        if self._box_pairs is not None:
-            rows = np.flatnonzero(near[self._box_pairs.index])
-            if len(rows):
-                half = self.object_body.half
-                sep = box_box.separation(obj.R, obj.c, half, self._box_pairs, rows, self.tolerance)
-                for k in np.flatnonzero(sep.value <= touch):
-                    index = int(self._box_pairs.index[rows[k]])
-                    result = box_box.manifold(
-                        half, self._box_pairs.halves[rows[k]], sep.rel[k], sep.t[k],
-                        int(sep.kind[k]), int(sep.axis[k]), touch, self.tolerance,
-                    )
-                    if len(result[2]) == 0:  # separated corner to corner: no face or edge axis sees it
-                        result = self._closest_point_contact(obj, index)
-                    found.append((index, result))
-        for index in self._other[near[self._other]]:
-            found.append((int(index), self._pair(obj, int(index))))
-        return self._assemble(sorted(found, key=lambda item: item[0]))
+        R, c = _parse_pose(pose)
+        touch, tol = self.touch_distance, self.tolerance
+        near = self._near_parts(R, c, touch)
+        found: list[tuple[int, list, list, list]] = []  # (part, points, normals, distances)
+        obj = None
+        for part in self._box_pairs:
+            if not near[part.index]:
+                continue
+            axis = box_box.separating_axis(R, c, self._half, part, touch, tol)
+            if axis is None:
+                continue
+            kept, normal = box_box.manifold(self._half, part.half, axis, touch, tol)
+            if kept:
+                found.append((part.index, [p for p, _ in kept], [normal] * len(kept), [d for _, d in kept]))
+                continue
+            obj = obj or self._object_at(pose)  # separated corner to corner: no face or edge axis sees it
+            found.append((part.index, *(v.tolist() for v in self._closest_point_contact(obj, part.index))))
+        for index in (i for i in self._other if near[i]):
+            obj = obj or self._object_at(pose)
+            points, normals, distances = self._pair(obj, index)
+            keep = distinct_rows(points, tol)
+            found.append((index, points[keep].tolist(), normals[keep].tolist(), distances[keep].tolist()))
+        return self._assemble(found)
 
     def _closest_point_contact(self, obj: Placed, index: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         normal, d, witness = convex_pair.closest_pair(obj, self._placed[index], self.tolerance)
@@ -154,33 +181,33 @@ class Scene:
             return np.zeros((0, 3)), np.zeros((0, 3)), np.zeros(0)
         return ((witness - obj.c) @ obj.R)[None], (normal @ obj.R)[None], np.array([d])
 
-    def _assemble(self, found) -> Contacts:
-        chunks = []
-        for index, (points, normals, distances) in found:
-            if len(distances) == 0:
-                continue
-            keep = distinct_rows(points, self.tolerance)
-            points, normals, distances = points[keep], normals[keep], distances[keep]
-            key = np.round(points / self.tolerance)
-            order = np.lexsort((key[:, 2], key[:, 1], key[:, 0]))
-            chunks.append((points[order], normals[order], distances[order], np.full(len(order), index)))
-        if not chunks:
+    def _assemble(self, found: list[tuple[int, list, list, list]]) -> Contacts:
+        """Contacts ordered by part, then by object-frame position on a grid of the merge tolerance."""
+        q = 1.0 / self.tolerance
+        rows = []
+        for index, points, normals, distances in sorted(found, key=lambda item: item[0]):
+            entries = [(round(p[0] * q), round(p[1] * q), round(p[2] * q), k) for k, p in enumerate(points)]
+            for *_, k in sorted(entries):
+                rows.append((points[k], normals[k], distances[k], index))
+        if not rows:
             return Contacts.empty()
-        points, normals, distances, parts = (np.concatenate(c) for c in zip(*chunks))
-        return Contacts(points, normals, distances, parts.astype(int))
+        points, normals, distances, parts = zip(*rows)
+        return Contacts(np.array(points), np.array(normals), np.array(distances), np.array(parts, dtype=int))
 
     def max_penetration(self, pose) -> float:
         """The deepest penetration of the object into any part (0 when nothing penetrates)."""
-        obj = self._object_at(pose)
-        near = self._near_parts(obj, 0.0)
+        R, c = _parse_pose(pose)
+        near = self._near_parts(R, c, 0.0)
         deepest = 0.0
-        if self._box_pairs is not None:
-            rows = np.flatnonzero(near[self._box_pairs.index])
-            if len(rows):
-                sep = box_box.separation(obj.R, obj.c, self.object_body.half, self._box_pairs, rows, self.tolerance)
-                deepest = max(deepest, float(-sep.deepest.min()))
-        for index in self._other[near[self._other]]:
-            env = self._placed[int(index)]
+        for part in self._box_pairs:
+            if near[part.index]:
+                axis = box_box.separating_axis(R, c, self._half, part, 0.0, self.tolerance)
+                if axis is not None:
+                    deepest = max(deepest, -axis.deepest)
+        obj = None
+        for index in (i for i in self._other if near[i]):
+            obj = obj or self._object_at(pose)
+            env = self._placed[index]
             if obj.body.convex and env.body.convex:
                 sep = convex_pair.separation(obj, env, self.tolerance)
             else:
@@ -202,9 +229,8 @@ class Scene:
     def _env_distances(self, centres: np.ndarray, reach: float) -> np.ndarray:
         out = np.full(len(centres), np.inf)
         finite = np.flatnonzero(np.isfinite(centres).all(axis=1))
-        boxes = self._env_boxes
-        if len(boxes.index) and len(finite):
-            out[finite] = box_point_distances(boxes.rotations, boxes.centres, boxes.halves, centres[finite])
+        if len(finite):
+            out[finite] = self._env_boxes.distances(centres[finite])
         for index in self._other_env:
             out = np.minimum(out, point_distances(self._placed[index], centres, reach))
         return out
