@@ -209,6 +209,18 @@ def test_unknown_placeholder(tmp_path, capsys):
     assert "unknown placeholder ${data}" in line
 
 
+def test_a_mesh_object_starting_inside_a_rotated_part(tmp_path, capsys):
+    tilted = {"name": "ramp", "box": {"size": [4, 4, 0.2]}, "pose": [0, 0, -0.2, 0, 0.0872, 0, 0.9962]}  # 10° about y
+    doc = edited(
+        object__shape={"mesh": {"file": "${assets}/apple.stl"}},
+        object__surface_points={"file": "${assets}/apple.csv", "coordinates": "unit_shape"},
+        environment=[tilted],
+        start=[0, 0, 0.3, 0, 0, 0, 1],
+    )
+    line = validate(write(tmp_path, doc), capsys, "--assets", str(YCB_ASSETS))
+    assert "start: the object starts" in line and "deep inside environment part 'ramp'" in line
+
+
 def test_non_unit_quaternions_are_normalised(tmp_path):
     s = load(write(tmp_path, edited(start=[0, 0, 0.25, 0, 0, 0, 2], goal__pose=[2.5, 0, 1.5, 0, -2, 0, 2])))
     np.testing.assert_allclose(s.start[3:], [0, 0, 0, 1])

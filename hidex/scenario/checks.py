@@ -4,12 +4,7 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 
-import fcl
-import numpy as np
-
 from hidex.errors import ScenarioError
-from hidex.geometry.rotation import quat_to_rot
-from hidex.geometry.shapes import Box, Cylinder, Ellipsoid, Shape
 from hidex.scenario.model import FreeSpheres, Scenario
 
 PENETRATION_LIMIT = 0.05  # the planner aborts deeper than this (algorithm.md Appendix A), scenario units
@@ -44,34 +39,14 @@ def check_scenario(scenario: Scenario, file: str, fields: Mapping[str, str] | No
 
 
 def start_penetration(scenario: Scenario) -> tuple[float, str]:
-    """Deepest penetration of the object into any environment part at the start pose, and that part.
+    """Deepest penetration of the object into any environment part at the start pose, and that part."""
+    # hidex.scene imports the scenario model, so importing it at module level would be circular.
+    from hidex.scene import Scene
 
-    A small python-fcl signed-distance query (``hidex.scene.Scene`` was not available when
-    this was written); a mesh is tested by its convex hull, so a concave object may be
-    reported deeper than it is.
-    """
-    deepest, name = 0.0, ""
-    body = _fcl_object(scenario.object.shape, scenario.start)
-    for part in scenario.environment:
-        result = fcl.DistanceResult()
-        distance = fcl.distance(body, _fcl_object(part.shape, part.pose), _SIGNED, result)
-        if -distance > deepest:
-            deepest, name = -distance, part.name
-    return deepest, name
-
-
-_SIGNED = fcl.DistanceRequest(enable_signed_distance=True)
-
-
-def _fcl_object(shape: Shape, pose: np.ndarray) -> fcl.CollisionObject:
-    if isinstance(shape, Box):
-        geometry = fcl.Box(*shape.size)
-    elif isinstance(shape, Cylinder):
-        geometry = fcl.Cylinder(shape.radius, shape.height)
-    elif isinstance(shape, Ellipsoid):
-        geometry = fcl.Ellipsoid(*shape.semi_axes)
-    else:
-        hull = shape.mesh.convex_hull
-        faces = np.column_stack((np.full(len(hull.faces), 3), hull.faces)).ravel()
-        geometry = fcl.Convex(hull.vertices, len(hull.faces), faces)
-    return fcl.CollisionObject(geometry, fcl.Transform(quat_to_rot(pose[3:]), pose[:3]))
+    if not scenario.environment:
+        return 0.0, ""
+    contacts = Scene.from_scenario(scenario).contacts(scenario.start)
+    if len(contacts) == 0 or contacts.distances.min() >= 0:
+        return 0.0, ""
+    deepest = int(contacts.distances.argmin())
+    return float(-contacts.distances[deepest]), scenario.environment[int(contacts.parts[deepest])].name
