@@ -23,12 +23,10 @@ finger with no target (a NaN row) is sent to its park point, the default linkage
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 
 from hidex.errors import HidexError
-from hidex.geometry.pose import transform_points
+from hidex.geometry.pose import inverse_transform_points, transform_points
 from hidex.robots.assignment import (
     BOUNDARY_TOLERANCE,
     TOUCH_TOLERANCE,
@@ -87,7 +85,7 @@ class DDHandModel:
     # ---------------------------------------------------------------- planner side
     def fingertip_positions(self, pose: np.ndarray, points: np.ndarray, normals: np.ndarray) -> np.ndarray:
         active = active_fingers(points, normals)
-        return np.where(active[:, None], transform_points(pose, np.nan_to_num(points)), np.nan)
+        return np.where(active[..., None], transform_points(pose, np.nan_to_num(points)), np.nan)
 
     def _hand_points(self, pose: np.ndarray, points: np.ndarray) -> np.ndarray:
         """Hand-frame coordinates (scenario units) of object-frame points (…, 3) at ``pose``."""
@@ -128,14 +126,16 @@ class DDHandModel:
                 args = (qx[0, f], qz[0, f], t1[0, f], t2[0, f])
                 return Feasibility(False, finger_failure(self.geometry, int(codes[0, f]), f, *args))
         if pair[0] != OK:
-            return Feasibility(False, self._pair_reason(int(pair[0]), hand[0, :, 0], gap[0], self.min_separation))
+            return Feasibility(False, self._pair_reason(int(pair[0]), hand[0, :, 0], gap[0]))
         return FEASIBLE
 
-    @staticmethod
-    def _pair_reason(code: int, hand_x: np.ndarray, gap: float, limit: float) -> str:
+    def _pair_reason(self, code: int, hand_x: np.ndarray, gap: float) -> str:
         if code == FINGERS_CROSS:
             return f"fingers cross: finger 2 (hand x {hand_x[1]:.4g}) is left of finger 1 (hand x {hand_x[0]:.4g})"
-        return f"fingers 1 and 2: contacts {gap:.4g} apart in the hand x–z plane, closer than 2.5·r_tip = {limit:.4g}"
+        return (
+            f"fingers 1 and 2: contacts {gap:.4g} apart in the hand x–z plane, "
+            f"closer than 2.5·r_tip = {self.min_separation:.4g}"
+        )
 
     def _bodies(self, world_points: np.ndarray, world_normals: np.ndarray, scene: SceneQueries, pose, check_object):
         """Which fingers' collision bodies (robots.md §2.9) hit the scene, for world points/normals (k, 3)."""
@@ -244,7 +244,7 @@ class DDHandModel:
         S, N = self.surface.points, self.surface.normals
         if start is None:
             origin = self.park_positions()[finger] if free_position is None else np.asarray(free_position, float)
-            origin_obj = self._to_object(pose, origin[None])[0]
+            origin_obj = inverse_transform_points(pose, origin[None])[0]
             nearest = int(np.argmin(np.linalg.norm(S - d * N - origin_obj, axis=1)))
             walk_from, head = S[nearest], [origin_obj, S[nearest] - d * N[nearest]]
             head_normals = [N[nearest], N[nearest]]
@@ -263,10 +263,6 @@ class DDHandModel:
             ):
                 best = path
         return None if best is None else transform_points(pose, best)
-
-    def _to_object(self, pose: np.ndarray, world: np.ndarray) -> np.ndarray:
-        R, t = pose_frame(pose)
-        return (world - t) @ R
 
     def _waypoints_ok(self, pose, finger: int, points: np.ndarray, normals: np.ndarray, scene) -> bool:
         if not self._single_finger_ok(pose, points, finger).all():

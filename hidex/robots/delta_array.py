@@ -35,14 +35,14 @@ from hidex.robots.linear_delta import (
     rig_covers_cylinder,
 )
 from hidex.robots.paths import LIFT_FRACTIONS, path_length, polyline
-from hidex.robots.sphere_fingertips import SphereFingertips
+from hidex.robots.sphere_fingertips import SphereFingertipRobot, SphereFingertips
 from hidex.scenario.model import DeltaArray, SurfacePoints
 
 SEPARATION_FACTOR = 3.0  # fingertips at least 3·r apart in x–y
 TRAVERSE_LEVELS = 13  # candidate traverse heights between the park height and the cylinder top
 
 
-class DeltaArrayModel:
+class DeltaArrayModel(SphereFingertipRobot):
     kind = "delta_array"
 
     def __init__(
@@ -81,9 +81,6 @@ class DeltaArrayModel:
         self.joint_names = tuple(f"robot{i + 1}_carriage{k + 1}" for i in range(n) for k in range(3))
 
     # ---------------------------------------------------------------- planner side
-    def fingertip_positions(self, pose: np.ndarray, points: np.ndarray, normals: np.ndarray) -> np.ndarray:
-        return self.tips.centres(pose, points, normals)
-
     def _within(self, rel: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Horizontal distance to the axis, height above the bottom and the inside-mask for
         centres (…, 3) relative to their cylinder's bottom centre (bounds inclusive)."""
@@ -141,15 +138,6 @@ class DeltaArrayModel:
                 f"3·r = {SEPARATION_FACTOR * self.radius:.4g}",
             )
         return FEASIBLE
-
-    def collision_feasibility(self, pose, points, normals, scene: SceneQueries) -> Feasibility:
-        return self.tips.collision_feasibility(pose, points, normals, scene)
-
-    def collision_feasibility_many(self, pose, points, normals, scene: SceneQueries) -> np.ndarray:
-        return self.tips.collision_feasibility_many(pose, points, normals, scene)
-
-    def point_contacts(self, pose: np.ndarray, points: np.ndarray, normals: np.ndarray):
-        return self.tips.point_contacts(points, normals)
 
     def points_in_workspace(
         self, pose: np.ndarray, surface_points: np.ndarray, finger: int, surface_normals: np.ndarray | None = None

@@ -17,13 +17,13 @@ from hidex.geometry.pose import transform_points
 from hidex.robots.assignment import BOUNDARY_TOLERANCE, active_fingers, as_batch, pose_frame
 from hidex.robots.base import FEASIBLE, Feasibility, IKResult, SceneQueries
 from hidex.robots.paths import LIFT_FRACTIONS, polyline
-from hidex.robots.sphere_fingertips import SphereFingertips
+from hidex.robots.sphere_fingertips import SphereFingertipRobot, SphereFingertips
 from hidex.scenario.model import FreeSpheres
 
 AXES = "xyz"
 
 
-class FreeSpheresModel:
+class FreeSpheresModel(SphereFingertipRobot):
     kind = "free_spheres"
 
     def __init__(self, spec: FreeSpheres, metres_per_unit: float = 1.0, relocation_distance: float | None = None):
@@ -46,9 +46,6 @@ class FreeSpheresModel:
         self._joint_upper = ((self.upper + r) * self.metres_per_unit).reshape(-1)
 
     # ---------------------------------------------------------------- planner side
-    def fingertip_positions(self, pose: np.ndarray, points: np.ndarray, normals: np.ndarray) -> np.ndarray:
-        return self.tips.centres(pose, points, normals)
-
     def _outside_boxes(self, pose: np.ndarray, points: np.ndarray, normals: np.ndarray) -> np.ndarray:
         """(B, n) bool: active fingers whose world contact point is outside their box."""
         active = active_fingers(points, normals)
@@ -77,15 +74,6 @@ class FreeSpheresModel:
             f"finger {f + 1}: contact point {AXES[a]} = {world[a]:.4g} outside its workspace box "
             f"[{self.lower[f, a]:.4g}, {self.upper[f, a]:.4g}]",
         )
-
-    def collision_feasibility(self, pose, points, normals, scene: SceneQueries) -> Feasibility:
-        return self.tips.collision_feasibility(pose, points, normals, scene)
-
-    def collision_feasibility_many(self, pose, points, normals, scene: SceneQueries) -> np.ndarray:
-        return self.tips.collision_feasibility_many(pose, points, normals, scene)
-
-    def point_contacts(self, pose: np.ndarray, points: np.ndarray, normals: np.ndarray):
-        return self.tips.point_contacts(points, normals)
 
     def points_in_workspace(
         self, pose: np.ndarray, surface_points: np.ndarray, finger: int, surface_normals: np.ndarray | None = None

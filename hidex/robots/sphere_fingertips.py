@@ -83,3 +83,21 @@ class SphereFingertips:
         if not clear.any():
             return None
         return np.stack((centre, backed[int(np.argmax(clear))]))
+
+
+class SphereFingertipRobot:
+    """The planner answers shared by robots whose fingertips are spheres (free spheres, delta array)."""
+
+    tips: SphereFingertips
+
+    def fingertip_positions(self, pose: np.ndarray, points: np.ndarray, normals: np.ndarray) -> np.ndarray:
+        return self.tips.centres(pose, points, normals)
+
+    def collision_feasibility(self, pose, points, normals, scene: SceneQueries) -> Feasibility:
+        return self.tips.collision_feasibility(pose, points, normals, scene)
+
+    def collision_feasibility_many(self, pose, points, normals, scene: SceneQueries) -> np.ndarray:
+        return self.tips.collision_feasibility_many(pose, points, normals, scene)
+
+    def point_contacts(self, pose: np.ndarray, points: np.ndarray, normals: np.ndarray):
+        return self.tips.point_contacts(points, normals)
