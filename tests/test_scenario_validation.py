@@ -269,7 +269,7 @@ def test_unknown_shipped_name_suggests_the_closest(capsys):
 def reference_copy(tmp_path: Path, task: str, edit) -> Path:
     """A task folder whose setup.yaml is the reference one after ``edit(text)``; assets read in place."""
     folder = tmp_path / task
-    folder.mkdir()
+    folder.mkdir(parents=True)
     text = edit((REFERENCE_DATA / task / "setup.yaml").read_text())
     (folder / "setup.yaml").write_text(text.replace('"assets/', f'"{REFERENCE_DATA / task}/assets/'))
     return folder
@@ -311,3 +311,15 @@ def test_reference_inhand_without_workspaces(tmp_path, capsys):
 
 def test_folder_without_setup_yaml(tmp_path, capsys):
     assert f"error: {tmp_path}: not a task folder: no setup.yaml" in validate(tmp_path, capsys)
+
+
+def test_reference_delta_locations_with_a_gap(tmp_path, capsys):
+    folder = reference_copy(tmp_path, "delta_array_tasks/passage", lambda t: t.replace("    robot_5:", "    robot_7:"))
+    line = validate(folder, capsys)
+    assert "delta_array.locations.robot_7: one too many: robot_5 is missing before it" in line
+
+
+def test_reference_workspace_box_beyond_the_finger_count(tmp_path, capsys):
+    folder = reference_copy(tmp_path, "inhand", lambda t: t.replace("number_of_contacts: 4", "number_of_contacts: 3", 1))
+    line = validate(folder, capsys)
+    assert "free_sphere_robot.workspace_limits.box_4: one too many: the robot has 3 fingers" in line

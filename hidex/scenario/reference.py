@@ -245,10 +245,16 @@ Initial = tuple[InitialContact | None, ...] | None
 def _numbered(spec: Field, prefix: str, count: int | None) -> list[Field | None]:
     """``prefix_1 … prefix_n`` entries (n = ``count``, or read until the first gap when None)."""
     mapping = spec.mapping()
+    fixed = count is not None
     if count is None:
         count = 0
         while f"{prefix}_{count + 1}" in mapping:
             count += 1
+    for key in mapping:
+        number = key.removeprefix(f"{prefix}_")
+        if key.startswith(f"{prefix}_") and number.isdigit() and int(number) > count:
+            why = f"the robot has {count} fingers" if fixed else f"{prefix}_{count + 1} is missing before it"
+            raise spec.require(key).error(f"one too many: {why}")
     spec.check_keys([f"{prefix}_{i}" for i in range(1, count + 1)])
     return [spec.get(f"{prefix}_{i}") for i in range(1, count + 1)]
 
