@@ -188,3 +188,29 @@ def test_max_penetration_and_in_collision(cube_on_table):
     assert cube_on_table.max_penetration([0, 0, 0.6] + IDENTITY) == 0.0
     assert cube_on_table.in_collision([0, 0, 0.4999] + IDENTITY)
     assert not cube_on_table.in_collision([0, 0, 0.4999] + IDENTITY, margin=1e-3)
+
+
+def test_flat_box_on_a_knife_edge_uses_the_object_face():
+    # A block turned 45° about x presents an edge along x at z = √2/2; the object's bottom face
+    # is the reference, and the contact is that edge clipped to the object's extent.
+    ridge = part("ridge", (3, 1, 1), (0, 0, 0), roll(math.pi / 4))
+    scene = Scene([ridge], Box((2, 2, 0.5)))
+    top = math.sqrt(2) / 2
+    pose = np.array([0.2, 0.1, top + 0.25 - 1e-4] + IDENTITY)
+    c = scene.contacts(pose)
+    np.testing.assert_allclose(c.points, [[-1.0, -0.1, -0.25], [1.0, -0.1, -0.25]], atol=1e-9)
+    np.testing.assert_allclose(c.normals, [[0, 0, 1]] * 2, atol=1e-12)
+    np.testing.assert_allclose(c.distances, -1e-4, atol=1e-9)
+
+
+def test_corner_to_corner_within_the_band_gives_the_closest_points():
+    block = part("block", (1, 1, 1), (0, 0, 0))
+    scene = Scene([block], Box((1, 1, 1)))
+    gap = 0.004  # along the diagonal: no face or edge axis separates the corners by that much
+    offset = 1.0 + gap / math.sqrt(3)
+    pose = np.array([offset, offset, offset] + IDENTITY)
+    c = scene.contacts(pose)
+    assert len(c) == 1
+    np.testing.assert_allclose(c.points[0], [-0.5, -0.5, -0.5], atol=1e-9)
+    np.testing.assert_allclose(c.normals[0], np.ones(3) / math.sqrt(3), atol=1e-9)
+    assert c.distances[0] == pytest.approx(gap, abs=1e-9)

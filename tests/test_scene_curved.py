@@ -114,3 +114,13 @@ def test_curved_penetration_depths():
     assert scene.max_penetration([0, 0, 0.31] + IDENTITY) == 0.0
     standing = Scene([TABLE], Cylinder(0.5, 2.0))
     assert standing.max_penetration([0, 0, 0.97] + IDENTITY) == pytest.approx(0.03, abs=1e-12)
+
+
+def test_box_resting_on_an_environment_dome_touches_at_one_point():
+    dome = EnvironmentPart("dome", Ellipsoid((2.0, 1.0, 0.5)), np.array([0, 0, 0] + IDENTITY))
+    scene = Scene([dome], Box((1, 1, 1)))
+    c = scene.contacts([0.0, 0.0, 1.0 - 1e-4] + IDENTITY)
+    assert len(c) == 1
+    np.testing.assert_allclose(c.points[0], [0, 0, -0.5], atol=1e-12)
+    np.testing.assert_allclose(c.normals[0], [0, 0, 1], atol=1e-12)
+    np.testing.assert_allclose(c.distances, -1e-4, atol=1e-12)

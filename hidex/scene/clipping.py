@@ -12,12 +12,17 @@ import math
 
 import numpy as np
 
-def plane_basis(w: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def plane_basis(w) -> tuple[np.ndarray, np.ndarray]:
     """Two unit vectors completing the unit normal ``w`` to a right-handed frame."""
-    helper = np.array([1.0, 0.0, 0.0]) if abs(w[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
-    e1 = np.cross(w, helper)
-    e1 /= np.linalg.norm(e1)
-    return e1, np.cross(w, e1)
+    w0, w1, w2 = float(w[0]), float(w[1]), float(w[2])
+    if abs(w0) < 0.9:  # e1 = w × x̂
+        e1 = (0.0, w2, -w1)
+    else:  # e1 = w × ŷ
+        e1 = (-w2, 0.0, w0)
+    n = math.sqrt(e1[0] * e1[0] + e1[1] * e1[1] + e1[2] * e1[2])
+    e1 = (e1[0] / n, e1[1] / n, e1[2] / n)
+    e2 = (w1 * e1[2] - w2 * e1[1], w2 * e1[0] - w0 * e1[2], w0 * e1[1] - w1 * e1[0])
+    return np.array(e1), np.array(e2)
 
 
 def half_planes(polygon: list[tuple[float, float]]) -> list[tuple[float, float, float]]:

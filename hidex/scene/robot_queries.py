@@ -16,7 +16,7 @@ import numpy as np
 from hidex.geometry.rotation import rotation_to_align_z
 from hidex.scene.bodies import BoxBody, MeshBody, Placed
 from hidex.scene.fcl_bridge import FclBody, collide
-from hidex.scene.sdf import box_sdf
+from hidex.scene.sdf import box_distance
 
 
 def near_box(target: Placed, points: np.ndarray, reach: float) -> np.ndarray:
@@ -46,17 +46,18 @@ class BoxStack:
         if len(self.centres) == 0:
             return np.full(len(points), np.inf)
         local = np.einsum("mnj,mjk->mnk", points[None] - self.centres[:, None], self.rotations)
-        phi, _ = box_sdf(local.reshape(-1, 3), np.repeat(self.halves, len(points), axis=0))
+        phi = box_distance(local.reshape(-1, 3), np.repeat(self.halves, len(points), axis=0))
         return phi.reshape(len(self.centres), len(points)).min(axis=0)
 
 
 def _separated_from_box(target: Placed, centres: np.ndarray, axes: np.ndarray, radius: float, half_length: float) -> np.ndarray:
     """(N,) True where some separating axis proves the rod clear of the box."""
     B = target.R.T  # box axes as rows
-    crosses = np.cross(axes[:, None, :], B[None, :, :])  # (N, 3, 3)
-    length = np.linalg.norm(crosses, axis=2, keepdims=True)
-    valid = length[..., 0] > 1e-9
-    crosses = np.where(length > 1e-9, crosses / np.where(length > 1e-9, length, 1.0), 0.0)
+    x, y, z = axes[:, 0:1], axes[:, 1:2], axes[:, 2:3]  # (N, 1) each, against the 3 box axes
+    crosses = np.stack((y * B[:, 2] - z * B[:, 1], z * B[:, 0] - x * B[:, 2], x * B[:, 1] - y * B[:, 0]), axis=2)
+    length = np.sqrt((crosses * crosses).sum(axis=2))
+    valid = length > 1e-9
+    crosses /= np.where(valid, length, 1.0)[..., None]
     U = np.concatenate((np.broadcast_to(B, (len(axes), 3, 3)), axes[:, None, :], crosses), axis=1)  # (N, 7, 3)
     valid = np.concatenate((np.ones((len(axes), 4), dtype=bool), valid), axis=1)
     d = centres - target.c

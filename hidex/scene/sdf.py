@@ -14,6 +14,13 @@ import numpy as np
 ELLIPSOID_NEWTON_ITERATIONS = 80  # quadratic convergence; the cap only binds next to a degenerate axis
 
 
+def box_distance(x: np.ndarray, half: np.ndarray) -> np.ndarray:
+    """Signed distance only (robot queries need no gradient): half the work of ``box_sdf``."""
+    q = np.abs(x) - half
+    outside = np.maximum(q, 0.0)
+    return np.sqrt(np.einsum("ij,ij->i", outside, outside)) + np.minimum(q.max(axis=1), 0.0)
+
+
 def box_sdf(x: np.ndarray, half: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Box of half extents ``half`` centred on the origin."""
     q = np.abs(x) - half

@@ -69,21 +69,21 @@ def reduce_patches(points: np.ndarray, normals: np.ndarray, distances: np.ndarra
 
 
 def _hull(points: np.ndarray, normals: np.ndarray, tol: float, index: list[int]) -> list[int]:
+    """The members of one patch on its convex hull in the contact plane (both ends if collinear)."""
     if len(points) <= 2:
         return index
     mean = normals.sum(axis=0)
     e1, e2 = plane_basis(mean / np.linalg.norm(mean))
     flat = np.column_stack((points @ e1, points @ e2))
-    spread = flat - flat.mean(axis=0)
-    _, s, vt = np.linalg.svd(spread, full_matrices=False)
-    if s[-1] <= tol * np.sqrt(len(points)):  # collinear: the two ends of the line
-        along = spread @ vt[0]
-        return [index[int(np.argmin(along))], index[int(np.argmax(along))]]
     try:
-        return [index[int(k)] for k in ConvexHull(flat).vertices]
+        hull = ConvexHull(flat)
+        if hull.volume > tol * np.ptp(flat, axis=0).max():  # area above a sliver of width tol
+            return [index[int(k)] for k in hull.vertices]
     except QhullError:
-        along = spread @ vt[0]
-        return [index[int(np.argmin(along))], index[int(np.argmax(along))]]
+        pass
+    spread = flat - flat.mean(axis=0)
+    along = spread @ np.linalg.svd(spread, full_matrices=False)[2][0]
+    return [index[int(np.argmin(along))], index[int(np.argmax(along))]]
 
 
 def manifold(obj: Placed, env: Placed, touch: float, tol: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
