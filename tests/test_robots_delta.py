@@ -234,17 +234,22 @@ def test_relocation_to_a_target_outside_the_cylinder_is_none(array):
     assert array.relocation_path(pose, 0, start, far, scene) is None
 
 
-def test_release_and_arrival(array):
+def test_release_retracts_and_arrival_rises_from_the_retracted_point(array):
     scene = TableAndBox(table_z=0.0, half_extents=(1.0, 1.0, 1.0))
-    pose = np.array([2.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0])  # robot 1's park point is clear of the box
-    contact = np.array([-1.0, 0.0, 0.0]), np.array([1.0, 0.0, 0.0])
+    pose = np.array([1.2, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0])
+    contact = np.array([-1.0, 0.0, 0.0]), np.array([1.0, 0.0, 0.0])  # centre (−0.55, 0, 1), backed (−1.3, 0, 1)
     release = array.relocation_path(pose, 0, contact, None, scene)
-    assert release.shape == (2, 3) and np.allclose(release[1] - release[0], [-r, 0.0, 0.0])
+    assert np.allclose(release[0], [-0.55, 0.0, 1.0]) and np.allclose(release[-1], [-1.3, 0.0, r])
+    assert any(np.allclose(q, [-1.3, 0.0, 1.0]) for q in release)
     arrival = array.relocation_path(pose, 0, None, contact, scene)
-    assert np.allclose(arrival[0], array.park_positions()[0])
-    assert np.allclose(arrival[-1], array.fingertip_positions(pose, *one(3, 0, *contact))[0])
-    blocked = np.array([1.2, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0])  # the park point is 0.2 from the box: cannot rise
-    assert array.relocation_path(blocked, 0, None, contact, scene) is None
+    assert np.allclose(arrival[0], [-1.3, 0.0, r]) and np.allclose(arrival[-1], [-0.55, 0.0, 1.0])
+    assert np.allclose(arrival[: len(release)][::-1], release)  # the same route, reversed
+    under = np.array([0.8, 0.0, r])  # retracted under the box: rising there is blocked
+    assert array.relocation_path(pose, 0, None, contact, scene, free_position=under) is None
+    shelf = TableAndBox(table_z=0.0, half_extents=(1.0, 1.0, 1.0))
+    shelf.table_z = 0.2  # a raised floor: the finger cannot retract, so it holds at the back-off point
+    held = array.relocation_path(pose, 0, contact, None, shelf)
+    assert held is not None and np.allclose(held[-1], [-1.3, 0.0, 1.0])
 
 
 def test_reference_delta_tasks_build_and_their_plans_are_mostly_feasible(reference_data):

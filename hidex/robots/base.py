@@ -129,9 +129,11 @@ class RobotModel(Protocol):
         """World reference-point waypoints (K, 3) moving ``finger`` from contact ``start`` to ``end``.
 
         ``start``/``end`` are object-frame (point, inward normal), or None for a free finger:
-        ``end`` None releases the contact (the finger backs off and is held there);
-        ``start`` None brings the finger from ``free_position`` (world reference point; by
-        default the model's park point, if it has one). Returns None when no feasible path exists.
+        ``end`` None releases the contact (the finger backs off and is held there; a delta
+        fingertip also retracts); ``start`` None brings the finger from ``free_position``
+        (world reference point; by default the model's own free position: the DDHand's park
+        point, the delta's retracted point under the target, the free sphere's approach point).
+        The first waypoint is where the finger already is. Returns None when no feasible path exists.
         """
         ...
 

@@ -15,8 +15,6 @@ Execution. Joints are the three carriage heights of each robot in metres,
 
 from __future__ import annotations
 
-from functools import partial
-
 import numpy as np
 
 from hidex.errors import HidexError
@@ -164,6 +162,13 @@ class DeltaArrayModel(SphereFingertipRobot):
         """World fingertip centres (n, 3), scenario units, of retracted fingers: on the axis, r above the bottom."""
         return self.locations + np.array([0.0, 0.0, self.radius])
 
+    def _retracted(self, finger: int, point: np.ndarray) -> np.ndarray:
+        """The retracted position below ``point``: r above the bottom of the finger's cylinder."""
+        return np.array([point[0], point[1], self.locations[finger, 2] + self.radius])
+
+    def _blocked(self, pose, finger: int, waypoints: np.ndarray, scene: SceneQueries) -> np.ndarray:
+        return self.tips.collide(scene, pose, waypoints) | ~self._inside(finger, waypoints)
+
     def relocation_path(
         self,
         pose: np.ndarray,
@@ -173,23 +178,36 @@ class DeltaArrayModel(SphereFingertipRobot):
         scene: SceneQueries,
         free_position: np.ndarray | None = None,
     ) -> np.ndarray | None:
-        """World sphere-centre waypoints inside the finger's cylinder: back off, lift, traverse, lower, approach.
+        """World sphere-centre waypoints inside the finger's cylinder: back off, lift or sink, traverse, approach.
 
-        The back-off along the outward normal is the longest (≤ ``relocation_distance``) that
-        stays in the cylinder; the traverse height is the one giving the shortest path whose
-        waypoints (every r/2, all but the first) are collision-free. None when the target is
-        outside the cylinder or no height works. Release (``end`` None) backs off and holds
-        there; arrival (``start`` None) comes from ``free_position`` or the park point.
+        A fingertip off the object is *retracted*: lowered to r above its cylinder's bottom.
+        Contact to contact: back off along the outward normal (the longest back-off up to
+        ``relocation_distance`` that stays in the cylinder), change height to a traverse level,
+        traverse, go to the target's back-off point and approach; the level is the one giving
+        the shortest path whose waypoints (every r/2, all but the first) are inside the
+        cylinder and collision-free. Release (``end`` None): back off and retract straight
+        down, or hold at the back-off point if that is blocked. Arrival (``start`` None): from
+        ``free_position``, by default rising from the retracted point under the target's
+        back-off point. None when the target is outside the cylinder or nothing is clear.
         """
-        inside = partial(self._inside, finger)
+        step = 0.5 * self.radius
         if end is None:
-            return np.zeros((0, 3)) if start is None else self.tips.lift_off(pose, start, self.relocation_distance, inside, scene)
+            if start is None:
+                return np.zeros((0, 3))
+            centre, backed = self._backed_off(pose, finger, start)
+            if backed is None:
+                return None
+            for corners in ([centre, backed, self._retracted(finger, backed)], [centre, backed]):
+                path = polyline(corners, step)
+                if not self._blocked(pose, finger, path[1:], scene).any():
+                    return path
+            return None
         end_centre, end_backed = self._backed_off(pose, finger, end)
         if end_backed is None:
             return None
         if start is None:
-            origin = self.park_positions()[finger] if free_position is None else np.asarray(free_position, float)
-            head = [origin, origin]  # no back-off: the lift starts where the finger is
+            origin = self._retracted(finger, end_backed) if free_position is None else np.asarray(free_position, float)
+            head = [origin, origin]  # no back-off: the height change starts where the finger is
         else:
             start_centre, start_backed = self._backed_off(pose, finger, start)
             if start_backed is None:
@@ -202,10 +220,9 @@ class DeltaArrayModel(SphereFingertipRobot):
         candidates = []
         for z in levels:
             corners = head + [np.array([*head[1][:2], z]), np.array([*end_backed[:2], z]), end_backed, end_centre]
-            candidates.append(polyline(corners, 0.5 * self.radius))
+            candidates.append(polyline(corners, step))
         candidates.sort(key=path_length)
-        checked = np.concatenate([c[1:] for c in candidates])
-        hits = self.tips.collide(scene, pose, checked) | ~inside(checked)
+        hits = self._blocked(pose, finger, np.concatenate([c[1:] for c in candidates]), scene)
         offsets = np.cumsum([0] + [len(c) - 1 for c in candidates])
         for k, path in enumerate(candidates):
             if not hits[offsets[k] : offsets[k + 1]].any():
