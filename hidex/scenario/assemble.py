@@ -6,10 +6,8 @@ import numpy as np
 
 from hidex.geometry.shapes import Mesh, Shape
 from hidex.scenario import surface
-from hidex.scenario.fields import Field
+from hidex.scenario.fields import MIN_NORM, Field
 from hidex.scenario.model import InitialContact, SurfacePoints
-
-INITIAL_CONTACT_MIN_NORMAL = 1e-9
 
 
 def mesh_shape(file: Field, scale: float) -> Mesh:
@@ -83,7 +81,7 @@ def sampled_points(where: Field, shape: Shape, count: int, disabled: np.ndarray,
 
 def initial_contact(point: np.ndarray, normal: np.ndarray, where: Field) -> InitialContact:
     norm = float(np.linalg.norm(normal))
-    if norm < INITIAL_CONTACT_MIN_NORMAL:
+    if norm < MIN_NORM:
         raise where.error("the contact normal is zero")
     return InitialContact(np.asarray(point, dtype=float), np.asarray(normal, dtype=float) / norm)
 

@@ -26,7 +26,7 @@ from hidex.geometry.pose import as_pose
 
 ASSETS_ENV = "HIDEX_ASSETS"
 _PLACEHOLDER = re.compile(r"\$\{([^}]*)\}")
-QUATERNION_MIN_NORM = 1e-9
+MIN_NORM = 1e-9  # below this a quaternion or direction counts as zero
 
 
 @dataclass
@@ -202,14 +202,14 @@ class Field:
         """A 3-vector scaled to unit length."""
         v = self.vector(3)
         norm = float(np.linalg.norm(v))
-        if norm < QUATERNION_MIN_NORM:
+        if norm < MIN_NORM:
             raise self.error("must be a non-zero direction, got [0, 0, 0]")
         return v / norm
 
     def pose(self) -> np.ndarray:
         """``[x, y, z, qx, qy, qz, qw]``; the quaternion is normalised, a zero one is an error."""
         v = self.vector(7)
-        if np.linalg.norm(v[3:]) < QUATERNION_MIN_NORM:
+        if np.linalg.norm(v[3:]) < MIN_NORM:
             raise self.error("quaternion [qx, qy, qz, qw] has zero length; identity is [0, 0, 0, 1]")
         return as_pose(v)
 

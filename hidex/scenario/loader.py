@@ -231,10 +231,12 @@ def friction(spec: Field | None) -> Friction:
 def robot_spec(spec: Field, units: str) -> RobotSpec:
     spec.check_keys(("free_spheres", "ddhand", "delta_array"))
     kind, body = spec.one_of(("free_spheres", "ddhand", "delta_array"))
-    return {"free_spheres": free_spheres, "ddhand": ddhand, "delta_array": delta_array}[kind](body, units)
+    if kind == "ddhand":
+        return ddhand(body, units)
+    return free_spheres(body) if kind == "free_spheres" else delta_array(body)
 
 
-def free_spheres(spec: Field, units: str) -> FreeSpheres:
+def free_spheres(spec: Field) -> FreeSpheres:
     spec.check_keys(("count", "radius", "patch_contact", "workspaces"))
     count = spec.require("count").integer(ge=1)
     workspaces: tuple[np.ndarray | None, ...] = ()
@@ -250,6 +252,7 @@ def free_spheres(spec: Field, units: str) -> FreeSpheres:
 
 
 def ddhand(spec: Field, units: str) -> DDHand:
+    """The hand's ``scale`` follows from ``units`` unless they are unitless."""
     spec.check_keys(
         ("hand_pose", "finger_type", "scale", "relocation_distance", "calibration_location", "default_locations")
     )
@@ -272,7 +275,7 @@ def ddhand(spec: Field, units: str) -> DDHand:
     )
 
 
-def delta_array(spec: Field, units: str) -> DeltaArray:
+def delta_array(spec: Field) -> DeltaArray:
     spec.check_keys(("locations", "finger_radius", "workspace_radius", "workspace_height", "patch_contact"))
     locations = spec.require("locations").items()
     if not locations:
