@@ -323,3 +323,10 @@ def test_reference_workspace_box_beyond_the_finger_count(tmp_path, capsys):
     folder = reference_copy(tmp_path, "inhand", lambda t: t.replace("number_of_contacts: 4", "number_of_contacts: 3", 1))
     line = validate(folder, capsys)
     assert "free_sphere_robot.workspace_limits.box_4: one too many: the robot has 3 fingers" in line
+
+
+def test_unreadable_mesh(tmp_path, capsys):
+    (tmp_path / "broken.stl").write_text("solid nothing here\n")
+    doc = edited(object__shape={"mesh": {"file": "broken.stl"}}, object__surface_points={"sample": {"count": 10}})
+    line = validate(write(tmp_path, doc), capsys)
+    assert "object.shape.mesh.file: " in line and "broken.stl" in line
