@@ -11,9 +11,10 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from hidex.errors import HidexError
-from hidex.geometry import Box, quat_to_rot, transform_points
+from hidex.geometry import Box, inverse_transform_points, quat_to_rot, transform_points
 from hidex.scenario.model import EnvironmentPart
 from hidex.scene import Scene
+from hidex.scene.sdf import box_sdf
 
 IDENTITY = [0.0, 0.0, 0.0, 1.0]
 
@@ -161,15 +162,22 @@ def test_contacts_lie_on_the_object_surface_within_the_band():
     rng = np.random.default_rng(3)
     block = part("block", (1.5, 1.0, 0.8), (0, 0, 0), [0.1, 0.2, 0.3, 0.927])
     scene = Scene([block], Box((1.0, 0.7, 0.5)))
+    block_pose = np.concatenate((block.pose[:3], block.pose[3:] / np.linalg.norm(block.pose[3:])))
     seen = 0
     for _ in range(300):
-        c = scene.contacts(_random_pose(rng, 1.0))
+        pose = _random_pose(rng, 1.0)
+        c = scene.contacts(pose)
         if len(c):
             seen += 1
             assert np.all(c.distances <= scene.touch_distance + 1e-12)
             on_face = np.isclose(np.abs(c.points), [0.5, 0.35, 0.25], atol=1e-9).any(axis=1)
             assert on_face.all()
             np.testing.assert_allclose(np.linalg.norm(c.normals, axis=1), 1.0, atol=1e-12)
+            # Stepping back by the distance along the normal lands on the environment surface.
+            points, normals = c.in_world(pose)
+            partner = inverse_transform_points(block_pose, points - c.distances[:, None] * normals)
+            phi, _ = box_sdf(partner, np.array([0.75, 0.5, 0.4]))
+            np.testing.assert_allclose(phi, 0.0, atol=1e-9)
     assert seen > 20
 
 
