@@ -4,10 +4,12 @@ from __future__ import annotations
 
 import math
 
+import fcl
 import numpy as np
 import pytest
 
 from hidex.geometry import Box, Cylinder, Ellipsoid, Mesh
+from hidex.geometry.rotation import quat_to_rot, rotation_to_align_z
 from hidex.scenario.model import EnvironmentPart
 from hidex.scene import Scene
 
@@ -115,3 +117,28 @@ def test_queries_against_a_mesh_object(ycb_assets):
     rods = np.array([centre, top + [0, 0, r + 1e-3], top + [0, 0, r - 1e-3]])
     axes = np.array([[1.0, 0, 0]] * 3)
     np.testing.assert_array_equal(scene.cylinders_collide(pose, rods, axes, r, 0.05), [True, False, True])
+
+
+def test_random_rods_agree_with_fcl_away_from_the_boundary():
+    rng = np.random.default_rng(11)
+    q = np.array([0.2, -0.1, 0.4, 0.89])
+    q /= np.linalg.norm(q)
+    block = EnvironmentPart("block", Box((1.0, 0.6, 0.4)), np.concatenate(([0.1, 0.2, 0.3], q)))
+    scene = Scene([block], Box((1, 1, 1)))
+    box = fcl.CollisionObject(fcl.Box(1.0, 0.6, 0.4), fcl.Transform(quat_to_rot(q), [0.1, 0.2, 0.3]))
+    centres = rng.uniform(-1.0, 1.2, size=(400, 3))
+    axes = rng.normal(size=(400, 3))
+    axes /= np.linalg.norm(axes, axis=1, keepdims=True)
+    r, length, margin = 0.1, 0.8, 1e-3
+    ours = scene.cylinders_collide(FAR, centres, axes, r, length, check_object=False)
+
+    def fcl_hits(grow: float) -> np.ndarray:
+        rod = fcl.Cylinder(r + grow, length + 2 * grow)
+        return np.array([
+            fcl.collide(fcl.CollisionObject(rod, fcl.Transform(rotation_to_align_z(a), c)), box, fcl.CollisionRequest(), fcl.CollisionResult()) > 0
+            for c, a in zip(centres, axes)
+        ])
+
+    assert np.all(ours[fcl_hits(-margin)])  # clearly overlapping: we collide
+    assert not np.any(ours[~fcl_hits(margin)])  # clearly apart: we do not
+    assert 20 < ours.sum() < 380

@@ -4,12 +4,14 @@
 exactly on a surface does not collide. Spheres use the exact signed distance of their
 centres. Rods are finite cylinders, shrunk by the tolerance; against boxes a
 separating-axis test over 7 axes (box faces, rod axis, rod axis × box edges) settles
-every rod it can prove separated, in numpy, and only the rest go to python-fcl
+every rod it can prove separated, and only the rest go to python-fcl
 (GJK), which also handles curved targets. A rod lying wholly inside a mesh crosses
 no triangle, so for meshes the rod centre's inside test is added.
 """
 
 from __future__ import annotations
+
+import math
 
 import numpy as np
 
@@ -51,21 +53,30 @@ class BoxStack:
 
 
 def _separated_from_box(target: Placed, centres: np.ndarray, axes: np.ndarray, radius: float, half_length: float) -> np.ndarray:
-    """(N,) True where some separating axis proves the rod clear of the box."""
-    B = target.R.T  # box axes as rows
-    x, y, z = axes[:, 0:1], axes[:, 1:2], axes[:, 2:3]  # (N, 1) each, against the 3 box axes
-    crosses = np.stack((y * B[:, 2] - z * B[:, 1], z * B[:, 0] - x * B[:, 2], x * B[:, 1] - y * B[:, 0]), axis=2)
-    length = np.sqrt((crosses * crosses).sum(axis=2))
-    valid = length > 1e-9
-    crosses /= np.where(valid, length, 1.0)[..., None]
-    U = np.concatenate((np.broadcast_to(B, (len(axes), 3, 3)), axes[:, None, :], crosses), axis=1)  # (N, 7, 3)
-    valid = np.concatenate((np.ones((len(axes), 4), dtype=bool), valid), axis=1)
-    d = centres - target.c
-    along = np.einsum("nkj,nj->nk", U, axes)
-    rod = half_length * np.abs(along) + radius * np.sqrt(np.maximum(0.0, 1.0 - along * along))
-    box = np.abs(U @ target.R) @ target.body.half
-    sep = np.abs(np.einsum("nkj,nj->nk", U, d)) - box - rod
-    return np.any(valid & (sep >= 0.0), axis=1)
+    """(N,) True where one of 7 axes (box faces, rod axis, rod axis × box edges) proves the rod clear.
+
+    Plain floats per rod after one numpy change of frame: a rod is ~7 axes of scalar
+    work, far below the ~40 numpy calls a vectorised version costs at these sizes.
+    """
+    h0, h1, h2 = target.body.half.tolist()
+    out = np.zeros(len(centres), dtype=bool)
+    for n, ((d0, d1, d2), (a0, a1, a2)) in enumerate(zip(target.local(centres).tolist(), (axes @ target.R).tolist())):
+        out[n] = (
+            abs(d0) - h0 - half_length * abs(a0) - radius * math.sqrt(max(0.0, 1.0 - a0 * a0)) >= 0.0
+            or abs(d1) - h1 - half_length * abs(a1) - radius * math.sqrt(max(0.0, 1.0 - a1 * a1)) >= 0.0
+            or abs(d2) - h2 - half_length * abs(a2) - radius * math.sqrt(max(0.0, 1.0 - a2 * a2)) >= 0.0
+            or abs(d0 * a0 + d1 * a1 + d2 * a2) - h0 * abs(a0) - h1 * abs(a1) - h2 * abs(a2) - half_length >= 0.0
+            or any(
+                abs(du * uu + dv * vv) - hu * abs(uu) - hv * abs(vv) - radius * length >= 0.0
+                for du, dv, uu, vv, hu, hv, length in (  # u = axis × e_k, unnormalised: |u| = length
+                    (d1, d2, a2, -a1, h1, h2, math.hypot(a1, a2)),
+                    (d2, d0, a0, -a2, h2, h0, math.hypot(a2, a0)),
+                    (d0, d1, a1, -a0, h0, h1, math.hypot(a0, a1)),
+                )
+                if length > 1e-9
+            )
+        )
+    return out
 
 
 def rods_collide(

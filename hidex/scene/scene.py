@@ -1,11 +1,11 @@
 """The scene: one object among fixed environment parts, and every geometric query on it.
 
 ``contacts(pose)`` is the planner's innermost query (one per integration step), so the
-scene precomputes everything per part (placement, world bounding box, stacked box
-data) and per query does one numpy bounding-box rejection, then dispatches each
+scene precomputes everything per part (placement, world bounding box, box data as
+float tuples) and per query does one bounding-box rejection, then dispatches each
 surviving pair to the routine that is exact for it:
 
-- object box vs environment box → ``box_box`` (vectorised separating axes + clipping);
+- object box vs environment box → ``box_box`` (separating axes + face clipping);
 - other convex primitive pairs → ``convex_pair`` (support-function axes + features);
 - any pair with a mesh → ``vertex_pair`` (vertices in the touch band, hull per patch).
 
@@ -25,7 +25,6 @@ import fcl
 import numpy as np
 
 from hidex.errors import HidexError
-from hidex.geometry.rotation import quat_to_rot
 from hidex.geometry.shapes import Box, Shape
 from hidex.scenario.model import EnvironmentPart, Scenario
 from hidex.scene import box_box, convex_pair, vertex_pair
@@ -42,10 +41,10 @@ TOUCH_FRACTION = 0.01  # default band: 1 % of the object's thinnest extent, at m
 def default_touch_distance(shape: Shape) -> float:
     """The touch band for an object: 0.01, or 1 % of its thinnest extent for small objects.
 
-    The planner's thresholds are absolute (algorithm.md §3) and the shipped objects are
-    0.5–20 units across, where 0.01 matches the reference's contact margin. A small
-    object would see a fixed 0.01 band reach across a sizeable part of itself, so the
-    band shrinks with the object's thinnest bounding-box side.
+    The planner's thresholds are absolute (algorithm.md §3: projection succeeds within
+    0.02) and the shipped objects are 0.5–20 units across, where 0.01 is the top of the
+    suggested 0.005–0.01·L band. A small object would see a fixed 0.01 band reach
+    across a sizeable part of itself, so the band shrinks with its thinnest side.
     """
     body = make_body(shape)
     return min(0.01, TOUCH_FRACTION * float(2.0 * body.local_half.min()))
