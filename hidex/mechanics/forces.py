@@ -80,16 +80,19 @@ class ForceProblem:
         return loaded + len(self.robot_points)
 
 
+def balances(wrenches: np.ndarray, external_wrench: np.ndarray) -> bool:
+    """∃ λ ≥ 0 with ``wrenches @ λ = -external_wrench`` (NNLS residual zero up to BALANCE_TOL)."""
+    if wrenches.shape[1] == 0:
+        return False
+    _, res = nnls(wrenches, -external_wrench)
+    return res <= BALANCE_TOL * (1.0 + float(np.linalg.norm(external_wrench)))
+
+
 def quasistatic(problem: ForceProblem) -> bool:
     """Can the contacts balance the external wrench with the object at rest in this mode?"""
     if problem.contact_count == 0:
         return False
-    W = problem.generators().wrenches
-    if W.shape[1] == 0:
-        return False
-    f_ext = problem.external_wrench
-    _, res = nnls(W, -f_ext)
-    return res <= BALANCE_TOL * (1.0 + float(np.linalg.norm(f_ext)))
+    return balances(problem.generators().wrenches, problem.external_wrench)
 
 
 def force_closure(problem: ForceProblem) -> bool:

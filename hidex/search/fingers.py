@@ -1,0 +1,66 @@
+"""Finger sets: which surface point each finger touches (-1 = free), and their uniform sampling.
+
+The reference encodes every finger set as one integer over
+Σ_a C(n_f, a)·P(N_s, a) sets and samples indices uniformly (overflowing a C int for 5
+fingers × 100 points, B25). We keep sets as tuples and draw from the same uniform
+distribution directly: the active count a with probability ∝ C(n_f, a)·P(N_s, a), then a
+uniform subset of fingers, then a uniform ordered tuple of distinct points.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+FingerSet = tuple[int, ...]
+
+
+def free(n_fingers: int) -> FingerSet:
+    return (-1,) * n_fingers
+
+
+def is_free(f: FingerSet) -> bool:
+    return all(i < 0 for i in f)
+
+
+def active(f: FingerSet) -> list[int]:
+    return [k for k, i in enumerate(f) if i >= 0]
+
+
+def changed_fingers(a: FingerSet, b: FingerSet) -> int:
+    """How many fingers differ between two sets (a finger placed or released counts)."""
+    return sum(1 for x, y in zip(a, b) if x != y)
+
+
+class UniformFingerSets:
+    """Uniform draws over every finger set of ``n_fingers`` fingers on ``n_points`` points."""
+
+    def __init__(self, n_fingers: int, n_points: int):
+        self.n_fingers = n_fingers
+        self.n_points = n_points
+        counts = [
+            math.comb(n_fingers, a) * math.perm(n_points, a) if a <= n_points else 0 for a in range(n_fingers + 1)
+        ]
+        total = sum(counts)
+        self.active_probability = np.array([c / total for c in counts])
+        self.total = total
+
+    def draw(self, rng: np.random.Generator) -> FingerSet:
+        return self.draw_many(rng, 1)[0]
+
+    def draw_many(self, rng: np.random.Generator, count: int) -> list[FingerSet]:
+        """``count`` independent uniform draws, vectorised (random keys sorted give uniform subsets)."""
+        n, m = self.n_fingers, self.n_points
+        cumulative = np.cumsum(self.active_probability)
+        actives = np.minimum(np.searchsorted(cumulative, rng.random(count), side="right"), n)
+        finger_order = np.argsort(rng.random((count, n)), axis=1)
+        point_order = np.argsort(rng.random((count, m)), axis=1)[:, :n]
+        out = []
+        for a, fingers, points in zip(actives.tolist(), finger_order.tolist(), point_order.tolist()):
+            chosen = sorted(fingers[:a])
+            f = [-1] * n
+            for k, p in zip(chosen, points[:a]):
+                f[k] = p
+            out.append(tuple(f))
+        return out

@@ -1,0 +1,421 @@
+"""Level 2: robot contact relocations along a fixed object trajectory (algorithm.md §9).
+
+State (t, F): from timestep t the fingers touch the surface points F. An action
+(t_c, F') relocates to F' at t_c. Feasibility predicates (kinematics, collision,
+relocation, force) are memoised per trajectory: every node asks them again for the same
+(F, t). ``max_forward`` gives t_max, the last timestep the current fingers can carry the
+object to; new actions pick t_c ≤ t_max + 1 with the paper's eq. (6) weights.
+"""
+
+from __future__ import annotations
+
+import math
+from itertools import combinations
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from hidex.contact.modes import conservative_cs, conservative_mode_from_velocity, mode_from_velocity, with_cs
+from hidex.geometry.pose import relative_twist
+from hidex.search import rewards
+from hidex.search.fingers import FingerSet, changed_fingers, free
+from hidex.search.rewards import Level1Features, Level2Features
+from hidex.search.states import ObjectState, SearchSettings
+from hidex.search.task import Task
+
+L2_TRACK = (0.25, 0.3)  # contact tracking (distance, cos) for the conservative cs reading
+GOAL_FINGER_THRESHOLD = 1.0
+
+
+@dataclass(eq=False)
+class L2Node:
+    t: int
+    fingers: FingerSet
+    parent: "L2Node | None" = None
+    t_max: int | None = None
+    value: float = 0.0
+    visits: int = 0
+    children: dict[tuple[int, FingerSet], "L2Node"] = field(default_factory=dict)
+
+    def path(self) -> list["L2Node"]:
+        out = []
+        n: L2Node | None = self
+        while n is not None:
+            out.append(n)
+            n = n.parent
+        return out[::-1]
+
+
+@dataclass(frozen=True)
+class _Step:
+    """What the predicates need at timestep t, precomputed once per trajectory."""
+
+    pose: np.ndarray
+    next_pose: np.ndarray | None
+    twist: np.ndarray
+    qs_mode: tuple[int, ...]
+    qd_mode: tuple[int, ...]
+    next_twist: np.ndarray | None  # Δ(pose_t, pose_t+1) for the relocation check
+
+
+class Level2:
+    def __init__(self, task: Task, trajectory: list[ObjectState], settings: SearchSettings,
+                 goal_fingertips: list[np.ndarray | None] | None = None):
+        self.task = task
+        self.traj = trajectory
+        self.T = len(trajectory)
+        self.s = settings
+        self.rng = task.rng
+        self.goal_fingertips = goal_fingertips
+        self.steps = [self._step(t) for t in range(self.T)]
+        self._valid: dict[tuple[FingerSet, int], bool] = {}
+        self._transition: dict[tuple[FingerSet, FingerSet, int], bool] = {}
+        self.root = L2Node(t=0, fingers=free(task.n_fingers))
+        self.nodes = 1
+
+    # ---- per-timestep data (§9.5 is_finger_valid, step 1) ----
+    def _step(self, t: int) -> _Step:
+        s = self.traj[t]
+        k = len(s.contacts)
+        if t < self.T - 1:
+            nxt = self.traj[t + 1]
+            ref = s.mode
+            ref = (0,) * k if ref is None else conservative_cs(ref, _cs_from_tracking(s.contacts, nxt.contacts))
+            target = nxt.path[1] if len(nxt.path) > 1 else nxt.pose
+            twist = relative_twist(s.pose, target)
+            next_pose, next_twist = nxt.pose, relative_twist(s.pose, nxt.pose)
+        else:
+            ref, twist, next_pose, next_twist = (0,) * k, np.zeros(6), None, None
+        qs = conservative_mode_from_velocity(s.contacts, ref, twist)
+        qd = with_cs(mode_from_velocity(s.contacts, twist), ref)
+        return _Step(s.pose, next_pose, twist, qs, qd, next_twist)
+
+    # ---- predicates ----
+    def finger_valid(self, fingers: FingerSet, t: int) -> bool:
+        """Can ``fingers`` hold the object during the motion from t to t + 1?"""
+        key = (fingers, t)
+        hit = self._valid.get(key)
+        if hit is not None:
+            return hit
+        st = self.steps[t]
+        task = self.task
+        ok = task.robot_feasible(fingers, st.pose) and (
+            st.next_pose is None or task.robot_feasible(fingers, st.next_pose)
+        )
+        if ok:
+            contacts = self.traj[t].contacts
+            slow = float(np.linalg.norm(st.twist)) < 1e-6
+            mode = st.qs_mode if (task.dynamics != "quasidynamic" or slow) else st.qd_mode
+            ok = task.mechanics(fingers, st.pose, contacts, mode, st.twist)
+        self._valid[key] = ok
+        return ok
+
+    def max_forward(self, fingers: FingerSet, t: int) -> int:
+        """The last timestep τ ≥ t such that ``fingers`` are valid at every u in t..τ (t - 1 if none)."""
+        u = t
+        while u < self.T and self.finger_valid(fingers, u):
+            u += 1
+        return u - 1
+
+    def transition_valid(self, before: FingerSet, after: FingerSet, t: int) -> bool:
+        """Relocation at t: the staying fingers hold the object (env sticking) and movers have a path."""
+        relocating = [k for k, (a, b) in enumerate(zip(before, after)) if a >= 0 and a != b]
+        if not relocating:
+            return True
+        key = (before, after, t)
+        hit = self._transition.get(key)
+        if hit is not None:
+            return hit
+        holding = tuple(a if a == b else -1 for a, b in zip(before, after))
+        st = self.steps[t]
+        ok = self.task.relocation_feasible(holding, st.pose, self.traj[t].contacts, st.next_twist)
+        if ok and self.s.check_relocation_paths:
+            ok = self._paths_exist(before, after, st.pose)
+        self._transition[key] = ok
+        return ok
+
+    def _paths_exist(self, before: FingerSet, after: FingerSet, pose: np.ndarray) -> bool:
+        task = self.task
+        for k, (a, b) in enumerate(zip(before, after)):
+            if a == b:
+                continue
+            start = None if a < 0 else (task.surface_points[a], task.surface_normals[a])
+            end = None if b < 0 else (task.surface_points[b], task.surface_normals[b])
+            if task.robot.relocation_path(pose, k, start, end, task.scene) is None:
+                return False
+        return True
+
+    # ---- node helpers ----
+    def t_max(self, n: L2Node) -> int:
+        if n.t_max is None:
+            n.t_max = self.max_forward(n.fingers, n.t)
+        return n.t_max
+
+    def terminal(self, n: L2Node) -> bool:
+        if n.t >= self.T - 1:
+            return True
+        if self.t_max(n) == self.T - 1:
+            return self.goal_fingertips is None or self._goal_distance(n.fingers) < GOAL_FINGER_THRESHOLD
+        return False
+
+    def reached_end(self, n: L2Node) -> bool:
+        return self.t_max(n) == self.T - 1
+
+    # ---- weights (§9.3) ----
+    def grasp_measure(self, fingers: FingerSet, t: int) -> float:
+        length = self.task.scenario.planner.grasp_measure_length
+        pts = [self.task.surface_points[i] for i in fingers if i >= 0]
+        env = self.traj[t].contacts.points
+        allp = np.vstack([np.array(pts).reshape(-1, 3), env]) if len(env) or pts else np.zeros((0, 3))
+        if len(allp) == 0:
+            return 0.0
+        return float(np.linalg.norm(allp.mean(axis=0))) / length
+
+    def _goal_distance(self, fingers: FingerSet) -> float:
+        total = 0.0
+        for k, g in enumerate(self.goal_fingertips or []):
+            if g is None:
+                continue
+            p = self.task.surface_points[fingers[k]] if fingers[k] >= 0 else np.zeros(3)
+            total += float(np.linalg.norm(p - g))
+        return total / self.task.n_fingers
+
+    def weight(self, fingers: FingerSet, t: int) -> float:
+        if self.goal_fingertips is not None:
+            return rewards.sigma(4.48413179 * self._goal_distance(fingers) - 2.2420659)
+        if self.task.scenario.planner.grasp_measure_length <= 0 or t < 0:
+            return 1.0
+        return rewards.grasp_term(self.grasp_measure(fingers, t))
+
+    # ---- action sampling (§9.4) ----
+    def _sample_timestep(self, n: L2Node) -> int:
+        tau = self.t_max(n)
+        span = tau + 1 - n.t
+        if self.rng.random() > 0.5 or span <= 1:
+            tc = tau + 1
+        else:
+            tc = n.t + 1 + int(self.rng.integers(span))
+        return min(max(tc, 0), self.T - 1)
+
+    def _candidates(self, n: L2Node, tc: int) -> list[FingerSet]:
+        count = self.s.level2_candidates
+        if self.task.scenario.planner.level_2_sampler == "inhand":
+            return self._inhand_candidates(n.fingers, tc, count)
+        return [self.task.uniform.draw(self.rng) for _ in range(count)]
+
+    def _inhand_candidates(self, current: FingerSet, tc: int, count: int) -> list[FingerSet]:
+        """The reference's in-hand sampler (§9.3): keep a subset that can hold, move the others."""
+        task = self.task
+        nf = task.n_fingers
+        pose = self.traj[tc].pose
+        nxt = self.traj[min(tc + 1, self.T - 1)].pose
+        reach = []
+        for k in range(nf):
+            a = set(task.points_in_workspace(pose, k).tolist())
+            b = set(task.points_in_workspace(nxt, k).tolist())
+            reach.append(np.array(sorted(a & b), dtype=int))
+        contacts = self.traj[tc].contacts
+        sticking = (0,) * (3 * len(contacts))
+
+        def holds(fs: FingerSet) -> bool:
+            return task.mechanics(fs, pose, contacts, sticking, np.zeros(6))
+
+        reach_sets = [set(r.tolist()) for r in reach]
+        keepers = []
+        for size in range(nf):
+            for subset in _subsets(nf, size):
+                if all(current[k] >= 0 and current[k] in reach_sets[k] for k in subset):
+                    kept = tuple(current[k] if k in subset else -1 for k in range(nf))
+                    if holds(kept):
+                        keepers.append(subset)
+        out: list[FingerSet] = []
+        rng = self.rng
+        for _ in range(count):
+            if keepers:
+                subset = keepers[int(rng.integers(len(keepers)))]
+                draw = []
+                for k in range(nf):
+                    if k in subset:
+                        draw.append(current[k])
+                    elif len(reach[k]) == 0 or rng.random() < 0.3:
+                        draw.append(-1)
+                    else:
+                        draw.append(int(reach[k][rng.integers(len(reach[k]))]))
+                fs = tuple(draw)
+                if _distinct(fs):
+                    out.append(fs)
+                continue
+            draw, holding = [], []
+            for k in range(nf):
+                pts = reach[k]
+                if len(pts) == 0:
+                    draw.append(-1)
+                    holding.append(-1)
+                    continue
+                c = current[k]
+                if c < 0:
+                    if rng.random() < 0.8:
+                        p = int(pts[rng.integers(len(pts))])
+                        draw.append(p)
+                        holding.append(p)
+                    else:
+                        draw.append(-1)
+                        holding.append(-1)
+                elif c not in reach_sets[k]:
+                    if rng.random() < 0.7:
+                        draw.append(int(pts[rng.integers(len(pts))]))
+                    else:
+                        draw.append(-1)
+                    holding.append(c)
+                else:
+                    u = rng.random()
+                    if u < 0.7:
+                        draw.append(c)
+                    elif u < 0.94:
+                        draw.append(int(pts[rng.integers(len(pts))]))
+                    else:
+                        draw.append(-1)
+                    holding.append(c)
+            fs, hs = tuple(draw), tuple(holding)
+            if _distinct(fs) and _distinct(hs) and holds(fs) and holds(hs):
+                out.append(fs)
+        return out
+
+    def sample_action(self, n: L2Node) -> tuple[int, FingerSet] | None:
+        tc = self._sample_timestep(n)
+        cands = self._candidates(n, tc)
+        if not cands:
+            return None
+        w = np.array([self.weight(f, tc) for f in cands])
+        if not np.all(np.isfinite(w)) or w.sum() <= 0:
+            w = np.ones(len(cands))
+        order = self.rng.choice(len(cands), size=len(cands), p=w / w.sum())
+        tried: set[FingerSet] = set()
+        for j in order:
+            f = cands[int(j)]
+            if f in tried:
+                continue
+            tried.add(f)
+            if self.finger_valid(f, tc) and self.transition_valid(n.fingers, f, tc):
+                return tc, f
+        return None
+
+    # ---- MCTS (§9.4, §9.6) ----
+    def select(self, n: L2Node) -> tuple[int, FingerSet] | None:
+        eta = self.s.eta_level2
+        best, u_max = None, -1.0
+        root_n = math.sqrt(n.visits)
+        for action, c in n.children.items():
+            u = (c.value * c.visits) / (c.visits + 1) + eta * root_n / (1 + c.visits)
+            if u > u_max:
+                best, u_max = action, u
+        if best is not None and eta * root_n < u_max:
+            return best
+        new = self.sample_action(n)
+        return new if new is not None else best
+
+    def child(self, n: L2Node, action: tuple[int, FingerSet]) -> L2Node:
+        c = n.children.get(action)
+        if c is None:
+            c = L2Node(t=action[0], fingers=action[1], parent=n)
+            n.children[action] = c
+            self.nodes += 1
+        return c
+
+    def evaluate(self, n: L2Node) -> float:
+        if not self.terminal(n) or not self.reached_end(n):
+            return 0.0
+        if n.visits > 0:
+            return n.value
+        return self.score(n.path())
+
+    def grow(self, start: L2Node, budget: int) -> None:
+        for _ in range(budget):
+            n = start
+            depth = 0
+            while not self.terminal(n) and depth < self.s.level2_max_depth:
+                depth += 1
+                a = self.select(n)
+                if a is None:
+                    break
+                n = self.child(n, a)
+                self.t_max(n)
+            r = self.evaluate(n)
+            m: L2Node | None = n
+            while m is not None:
+                m.value = (m.visits * m.value + r) / (m.visits + 1)
+                m.visits += 1
+                m = m.parent
+
+    def search(self, first_budget: int, budget: int, start: L2Node | None = None) -> L2Node:
+        cur = start or self.root
+        if not self.terminal(cur):
+            self.grow(cur, first_budget)
+            if cur.children:
+                cur = _best_child(cur)
+        while not self.terminal(cur):
+            self.grow(cur, budget)
+            if not cur.children:
+                break
+            cur = _best_child(cur)
+        return cur
+
+    # ---- features and rewards (§10) ----
+    def total_finger_change(self, path: list[L2Node]) -> float:
+        nf = self.task.n_fingers
+        return sum(changed_fingers(a.fingers, b.fingers) for a, b in zip(path, path[1:])) / nf
+
+    def level2_features(self, path: list[L2Node]) -> Level2Features:
+        t_last = max(self.t_max(path[-1]), 1)
+        ratio = self.total_finger_change(path) / t_last
+        if self.task.scenario.planner.grasp_measure_length > 0 and len(path) > 1:
+            grasp = sum(self.grasp_measure(n.fingers, n.t) for n in path[1:]) / (len(path) - 1)
+        else:
+            grasp = -1.0
+        goal = -1.0
+        if self.goal_fingertips is not None:
+            dists = [self._goal_distance(n.fingers) * self.task.n_fingers for n in path]
+            goal = (sum(dists) + len(path) * dists[-1]) / self.task.n_fingers / (2 * len(path))
+        return Level2Features(ratio, grasp, goal)
+
+    def score(self, path: list[L2Node]) -> float:
+        opts = self.task.scenario.planner
+        l2 = self.level2_features(path)
+        if self.s.reference_reward_wiring:
+            l1 = level1_features(self.task, self.traj, self.total_finger_change(path) / max(self.t_max(path[-1]), 1))
+            return rewards.reference_level2_score(opts.level_1_reward, opts.level_2_reward, l1, l2)
+        return rewards.LEVEL2_REWARDS[opts.level_2_reward](l2)
+
+
+def level1_features(task: Task, traj: list[ObjectState], finger_change_ratio: float) -> Level1Features:
+    """Level-1 features of an object trajectory and a finger-change ratio (§10.2)."""
+    poses = [s.pose for s in traj]
+    travel = sum(task.metric(a, b) for a, b in zip(poses, poses[1:]))
+    direct = task.metric(task.scenario.start, task.scenario.goal.pose)
+    env_changes = sum(1 for a, b in zip(traj, traj[1:]) if len(a.contacts) != len(b.contacts))
+    return Level1Features(travel / max(direct, 1e-9), float(len(traj)), finger_change_ratio, float(env_changes))
+
+
+def _cs_from_tracking(a, b) -> tuple[int, ...]:
+    """Per contact of ``a``: 0 if it is still there in ``b`` (Level-2 tracking), else 1."""
+    if len(a) == 0:
+        return ()
+    if len(b) == 0:
+        return (1,) * len(a)
+    close = np.linalg.norm(a.points[:, None, :] - b.points[None, :, :], axis=2) < L2_TRACK[0]
+    aligned = a.normals @ b.normals.T > L2_TRACK[1]
+    return tuple(0 if row.any() else 1 for row in close & aligned)
+
+
+def _best_child(n: L2Node) -> L2Node:
+    return max(n.children.values(), key=lambda c: c.value)
+
+
+def _subsets(n: int, size: int) -> list[set[int]]:
+    return [set(c) for c in combinations(range(n), size)]
+
+
+def _distinct(fs: FingerSet) -> bool:
+    used = [i for i in fs if i >= 0]
+    return len(used) == len(set(used))
+

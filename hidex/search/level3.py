@@ -1,0 +1,114 @@
+"""Level 3: check the mechanics of the final trajectory step by step and compute the controls.
+
+The paper's Level 3 outputs, per step, the robot positions and optimal contact forces as
+the control u(t); the reference only checks feasibility. Here each step gets the
+fingertip reference points from the robot model and the minimum-norm contact forces
+(``mechanics.forces.optimal_forces``) of the fingers on the object, in the world frame.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from hidex.geometry.pose import rotate_vectors
+from hidex.mechanics.forces import ForceProblem, optimal_forces
+from hidex.plan import FingerContact, Plan, PlanStep
+from hidex.search.fingers import FingerSet, is_free
+from hidex.search.level2 import L2Node, Level2
+from hidex.search.states import ObjectState
+from hidex.search.task import Task
+
+
+@dataclass(frozen=True)
+class StepCheck:
+    t: int
+    ok: bool
+    reason: str = ""
+
+
+def fingers_per_step(path: list[L2Node], T: int) -> list[FingerSet]:
+    """The finger set in force at each timestep: the last action with t_c ≤ t."""
+    out: list[FingerSet] = []
+    j = 0
+    for t in range(T):
+        while j + 1 < len(path) and path[j + 1].t <= t:
+            j += 1
+        out.append(path[j].fingers)
+    return out
+
+
+def check_steps(l2: Level2, path: list[L2Node]) -> list[StepCheck]:
+    """Re-check every step: the fingers hold the object from t to t+1, and every relocation is valid."""
+    T = l2.T
+    fingers = fingers_per_step(path, T)
+    out = []
+    for t in range(T):
+        if not l2.finger_valid(fingers[t], t):
+            out.append(StepCheck(t, False, f"fingers {fingers[t]} cannot hold the object at step {t}"))
+            continue
+        if t > 0 and fingers[t] != fingers[t - 1] and not l2.transition_valid(fingers[t - 1], fingers[t], t):
+            out.append(StepCheck(t, False, f"relocation {fingers[t - 1]} → {fingers[t]} infeasible at step {t}"))
+            continue
+        out.append(StepCheck(t, True))
+    return out
+
+
+def _finger_forces(task: Task, fingers: FingerSet, state: ObjectState, mode: tuple[int, ...]) -> list[np.ndarray | None]:
+    """World-frame net force of each finger on the object (None for free fingers or when none balances)."""
+    out: list[np.ndarray | None] = [None] * task.n_fingers
+    if is_free(fingers):
+        return out
+    a = task.assignment(fingers)
+    pts, nrm, owner = task.robot.point_contacts(state.pose, a.points, a.normals)
+    problem = ForceProblem(state.contacts, mode, pts, nrm, task.external_wrench(state.pose), task.mu_env,
+                           task.mu_robot)
+    forces = optimal_forces(problem)
+    if forces is None:
+        return out
+    world = rotate_vectors(state.pose, forces.robot)
+    for k in range(task.n_fingers):
+        if fingers[k] >= 0:
+            out[k] = world[np.asarray(owner) == k].sum(axis=0)
+    return out
+
+
+def build_steps(task: Task, l2: Level2, path: list[L2Node]) -> list[PlanStep]:
+    traj = l2.traj
+    fingers = fingers_per_step(path, len(traj))
+    steps = []
+    for t, state in enumerate(traj):
+        f = fingers[t]
+        a = task.assignment(f)
+        tips = task.robot.fingertip_positions(state.pose, a.points, a.normals)
+        mode = l2.steps[t].qs_mode
+        steps.append(
+            PlanStep(
+                pose=state.pose,
+                env_contacts=state.contacts.to_json(),
+                env_mode=list(state.mode) if state.mode is not None else None,
+                fingers=[
+                    None if i < 0 else FingerContact(task.surface_points[i], task.surface_normals[i]) for i in f
+                ],
+                fingertips=[None if i < 0 else tips[k] for k, i in enumerate(f)],
+                forces=_finger_forces(task, f, state, mode),
+                path=np.asarray(state.path).reshape(-1, 7),
+            )
+        )
+    return steps
+
+
+def make_plan(task: Task, l2: Level2, path: list[L2Node], seed: int, planner: dict, statistics: dict) -> Plan:
+    scn = task.scenario
+    return Plan(
+        scenario_name=scn.name,
+        scenario_hash=scn.content_hash,
+        robot=scn.robot.kind,
+        units=scn.units,
+        finger_count=task.n_fingers,
+        seed=seed,
+        steps=build_steps(task, l2, path),
+        planner=planner,
+        statistics=statistics,
+    )

@@ -1,0 +1,125 @@
+"""The planner's entry point: scenario in, plan and statistics out (algorithm.md §1.3, §8.7, §11)."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import asdict, dataclass
+
+import numpy as np
+
+from hidex.plan import Plan
+from hidex.robots import make_robot
+from hidex.scenario.model import Scenario
+from hidex.scene import Scene
+from hidex.search.level1 import Clock, L1Node, Level1, refine
+from hidex.search.level2 import L2Node, Level2, level1_features
+from hidex.search.level3 import check_steps, make_plan
+from hidex.search.states import SearchSettings
+from hidex.search.task import Task
+
+
+@dataclass
+class PlanResult:
+    solved: bool
+    plan: Plan | None
+    statistics: dict
+    failure: str = ""  # why no plan was returned
+
+
+def _best_complete(l2: Level2) -> list[L2Node] | None:
+    """The highest-scoring root→node path of the tree whose fingers carry the object to the end."""
+    best, best_score = None, 0.0
+    stack = [l2.root]
+    while stack:
+        n = stack.pop()
+        stack.extend(n.children.values())
+        if l2.reached_end(n) and (l2.goal_fingertips is None or l2.terminal(n)):
+            score = l2.score(n.path())
+            if score > best_score:
+                best, best_score = n.path(), score
+    return best
+
+
+def _finalise(l1: Level1, leaf: L1Node) -> tuple[Level2, list[L2Node]] | None:
+    """§8.7: continue the leaf's own Level-2 tree with the final budgets, keep its best complete path."""
+    task, opts = l1.task, l1.opts
+    if leaf.value <= 0 or not l1.terminal(leaf):
+        return None
+    l2 = leaf.level2
+    if l2 is None:
+        l2 = Level2(task, refine(task, l1.trajectory(leaf), opts, l1.s), l1.s, l1._goal_fingertips())
+    l2.search(opts.mcts.final_l2_first_iterations, opts.mcts.final_l2_iterations)
+    path = _best_complete(l2)
+    return None if path is None else (l2, path)
+
+
+def _statistics(l1: Level1, leaf: L1Node, final: tuple[Level2, list[L2Node]] | None, clock: Clock,
+                seed: int) -> dict:
+    task = l1.task
+    stats = {
+        "solved": final is not None,
+        "solution_found_time_s": clock.first_solution,
+        "planning_time_s": clock.elapsed(),
+        "nodes_in_tree": l1.node_count,
+        "rrt_nodes": len(l1.rrt.nodes),
+        "solution_length": None,
+        "travel_distance_ratio": None,
+        "finger_relocations": None,
+        "finger_change": None,
+        "env_contact_changes": None,
+        "grasp_centroid_distance": None,
+        "reward": float(leaf.value) if final is not None else 0.0,
+        "seed": seed,
+        "time_limit_hit": l1.time_limit_hit,
+    }
+    if final is None:
+        return stats
+    l2, path = final
+    feats = level1_features(task, l2.traj, 0.0)
+    length = task.scenario.planner.grasp_measure_length
+    grasp = l2.level2_features(path).grasp_centroid_distance
+    stats.update(
+        solution_length=len(l2.traj),
+        travel_distance_ratio=feats.travel_distance_ratio,
+        finger_relocations=len(path) - 1,
+        finger_change=l2.total_finger_change(path),
+        env_contact_changes=int(feats.env_contact_changes),
+        grasp_centroid_distance=grasp * length if length > 0 else -1.0,
+        level2_nodes=l2.nodes,
+    )
+    return stats
+
+
+def plan_scenario(
+    scenario: Scenario,
+    seed: int = 0,
+    time_limit: float | None = None,
+    settings: SearchSettings | None = None,
+    progress: Callable[[Level1], None] | None = None,
+) -> PlanResult:
+    """Plan ``scenario`` with ``seed``; ``time_limit`` (s) caps the whole search (default: the scenario's)."""
+    settings = settings or SearchSettings()
+    rng = np.random.default_rng(seed)
+    scene = Scene.from_scenario(scenario)
+    robot = make_robot(scenario)
+    task = Task(scenario, scene, robot, rng)
+    clock = Clock(limit=scenario.planner.mcts.max_time if time_limit is None else time_limit)
+    l1 = Level1(task, settings, clock, progress)
+    leaf = l1.search()
+    final = _finalise(l1, leaf)
+    failure = ""
+    if final is not None:
+        l2, path = final
+        bad = [c for c in check_steps(l2, path) if not c.ok]
+        if bad:
+            final, failure = None, bad[0].reason
+    elif clock.first_solution is None:
+        failure = f"no solution within {clock.limit:g} s"
+    else:
+        failure = "the final Level-2 search found no complete contact sequence"
+    stats = _statistics(l1, leaf, final, clock, seed)
+    if final is None:
+        return PlanResult(False, None, stats, failure)
+    l2, path = final
+    planner = {"seed": seed, "time_limit_s": clock.limit, "settings": asdict(settings)}
+    return PlanResult(True, make_plan(task, l2, path, seed, planner, stats), stats)

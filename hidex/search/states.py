@@ -1,0 +1,54 @@
+"""Level-1 object states and the search settings shared by the levels."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from hidex.contact.modes import CsMode
+from hidex.scene.types import Contacts
+
+
+@dataclass
+class ObjectState:
+    """One state of an object trajectory (algorithm.md §1.2).
+
+    ``mode_index`` indexes ``modes``: the cs mode the object follows to the next state
+    (-1 for the last state and for refinement cuts). ``path`` holds the dense poses
+    integrated from the previous state to this one (just ``[pose]`` for the first).
+    """
+
+    pose: np.ndarray
+    contacts: Contacts
+    modes: list[CsMode]
+    mode_index: int
+    path: np.ndarray
+
+    @property
+    def mode(self) -> CsMode | None:
+        if 0 <= self.mode_index < len(self.modes):
+            return self.modes[self.mode_index]
+        return None
+
+
+@dataclass(frozen=True)
+class SearchSettings:
+    """Knobs of the search beyond the scenario's planner options; defaults are the improved behaviour.
+
+    The ``reference_*`` switches reproduce the reference's behaviour where it differs
+    (algorithm.md §13.1), for comparing against its numbers.
+    """
+
+    eta_level1: float = 0.1
+    eta_level2: float = 0.1
+    widening_alpha: float = 0.4
+    level1_selection: str = "reference"  # "reference": Q = v + v_est, uniform p; "paper": λ and mode prior
+    level2_mode: str = "relocation"  # "relocation" (HiDex) or "per_timestep" (the Fig. 5 baseline)
+    level2_candidates: int = 300
+    level2_max_depth: int = 10
+    enumerate_sliding: bool = False  # extend with every sliding mode, not only sticking + cs-only
+    check_relocation_paths: bool = True  # Level 2 asks the robot for a free-space relocation path
+    reference_reward_wiring: bool = False  # B1/B2: score Level 2 with the Level-1 reward object
+    reference_refine_distance: bool = False  # B11: the reference's refinement distance is always 1.0
+    persist_until_time_limit: bool = True  # keep searching (no early give-up) until a solution or the limit

@@ -1,0 +1,260 @@
+"""The planning task: one scenario's scene, robot and mechanics, behind the questions the search asks.
+
+Levels 1 and 2 never touch the scene, the robot model or the force checks directly;
+they ask this object "which contacts here", "can finger set F hold the object in this
+mode", "can these fingers hold it while the others relocate". Answers that repeat
+(the same finger set at the same pose) are memoised, since Level 2 asks them again
+and again along one object trajectory.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from hidex.contact.modes import CsMode, cs_modes, mode_from_velocity, with_cs
+from hidex.geometry.pose import PoseMetric, world_wrench_in_object
+from hidex.mechanics.constraints import environment_generators, sticking_generators
+from hidex.mechanics.forces import H_TIME, ForceProblem, balances, force_closure, quasidynamic
+from hidex.mechanics.integrate import Integrator
+from hidex.robots.base import RobotModel
+from hidex.scenario.model import Scenario
+from hidex.scene.types import Contacts
+from hidex.search.fingers import FingerSet, UniformFingerSets, is_free
+
+PRUNING_SAMPLES = 100  # finger sets tried by the relaxation "exists a feasible robot contact"
+RELOCATION_H_TIME = 1.0
+
+
+@dataclass(frozen=True)
+class Assignment:
+    """A finger set as the robot model's arrays: object-frame points (NaN when free) and normals."""
+
+    points: np.ndarray
+    normals: np.ndarray
+
+
+class Task:
+    def __init__(self, scenario: Scenario, scene, robot: RobotModel, rng: np.random.Generator):
+        self.scenario = scenario
+        self.scene = scene
+        self.robot = robot
+        self.rng = rng
+        opts = scenario.planner
+        self.metric = PoseMetric(opts.characteristic_length, opts.rrt.weight_translation, opts.rrt.weight_rotation)
+        self.integrator = Integrator(scene.contacts, self.metric, opts.characteristic_length)
+        self.surface_points = scenario.object.surface.points
+        self.surface_normals = scenario.object.surface.normals
+        self.n_fingers = robot.finger_count
+        self.n_points = len(self.surface_points)
+        self.uniform = UniformFingerSets(self.n_fingers, self.n_points)
+        self.dynamics = scenario.dynamics
+        self.mu_env = scenario.friction.environment
+        self.mu_robot = scenario.friction.robot
+        self._robot_memo: dict[tuple, bool] = {}
+        self._mechanics_memo: dict[tuple, bool] = {}
+        self._contact_memo: dict[tuple, tuple[np.ndarray, np.ndarray]] = {}
+        self._wrench_memo: dict[tuple, np.ndarray] = {}
+        self._env_memo: dict[tuple, np.ndarray] = {}
+
+    # ---- geometry ----
+    def contacts(self, pose: np.ndarray) -> Contacts:
+        return self.scene.contacts(pose)
+
+    def modes(self, contacts: Contacts) -> list[CsMode]:
+        return cs_modes(contacts)
+
+    def external_wrench(self, pose: np.ndarray) -> np.ndarray:
+        return world_wrench_in_object(pose, self.scenario.object.weight)
+
+    def assignment(self, fingers: FingerSet) -> Assignment:
+        idx = np.asarray(fingers)
+        on = idx >= 0
+        points = np.full((self.n_fingers, 3), np.nan)
+        normals = np.zeros((self.n_fingers, 3))
+        points[on] = self.surface_points[idx[on]]
+        normals[on] = self.surface_normals[idx[on]]
+        return Assignment(points, normals)
+
+    # ---- robot ----
+    def robot_feasible(self, fingers: FingerSet, pose: np.ndarray) -> bool:
+        """Kinematics and collision of finger set ``fingers`` at ``pose`` (memoised)."""
+        if is_free(fingers):
+            return True
+        key = (fingers, pose.tobytes())
+        hit = self._robot_memo.get(key)
+        if hit is not None:
+            return hit
+        a = self.assignment(fingers)
+        ok = bool(self.robot.kinematic_feasibility(pose, a.points, a.normals)) and bool(
+            self.robot.collision_feasibility(pose, a.points, a.normals, self.scene)
+        )
+        self._robot_memo[key] = ok
+        return ok
+
+    def robot_feasible_many(self, sets: list[FingerSet], pose: np.ndarray) -> np.ndarray:
+        """``robot_feasible`` for many finger sets at one pose, in two batched robot calls."""
+        out = np.ones(len(sets), dtype=bool)
+        pose_key = pose.tobytes()
+        todo = []
+        for j, f in enumerate(sets):
+            if is_free(f):
+                continue
+            hit = self._robot_memo.get((f, pose_key))
+            if hit is None:
+                todo.append(j)
+            else:
+                out[j] = hit
+        if todo:
+            arrays = [self.assignment(sets[j]) for j in todo]
+            pts = np.stack([a.points for a in arrays])
+            nrm = np.stack([a.normals for a in arrays])
+            ok = np.asarray(self.robot.kinematic_feasibility_many(pose, pts, nrm), dtype=bool)
+            reach = np.flatnonzero(ok)
+            if len(reach):
+                ok[reach] = self.robot.collision_feasibility_many(pose, pts[reach], nrm[reach], self.scene)
+            for j, v in zip(todo, ok.tolist()):
+                self._robot_memo[(sets[j], pose_key)] = v
+            out[todo] = ok
+        return out
+
+    def _finger_contacts(self, finger: int, point: int, pose: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Point contacts one finger makes on one surface point (cached; they depend on the orientation only)."""
+        key = (finger, point, pose[3:].tobytes())
+        hit = self._contact_memo.get(key)
+        if hit is None:
+            pts = np.full((self.n_fingers, 3), np.nan)
+            nrm = np.zeros((self.n_fingers, 3))
+            pts[finger] = self.surface_points[point]
+            nrm[finger] = self.surface_normals[point]
+            p, n, _ = self.robot.point_contacts(pose, pts, nrm)
+            hit = (np.asarray(p, dtype=float).reshape(-1, 3), np.asarray(n, dtype=float).reshape(-1, 3))
+            self._contact_memo[key] = hit
+        return hit
+
+    def robot_point_contacts(self, fingers: FingerSet, pose: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Object-frame point contacts of a finger set (the robot's contact model: point, patch or line)."""
+        blocks = [self._finger_contacts(k, i, pose) for k, i in enumerate(fingers) if i >= 0]
+        if not blocks:
+            return np.zeros((0, 3)), np.zeros((0, 3))
+        return np.vstack([b[0] for b in blocks]), np.vstack([b[1] for b in blocks])
+
+    def _finger_wrenches(self, finger: int, point: int, pose: np.ndarray) -> np.ndarray:
+        key = (finger, point, pose[3:].tobytes())
+        hit = self._wrench_memo.get(key)
+        if hit is None:
+            p, n = self._finger_contacts(finger, point, pose)
+            hit = sticking_generators(p, n, self.mu_robot).wrenches
+            self._wrench_memo[key] = hit
+        return hit
+
+    def _env_wrenches(self, contacts: Contacts, mode: tuple[int, ...]) -> np.ndarray:
+        key = (contacts.points.tobytes(), contacts.normals.tobytes(), mode)
+        hit = self._env_memo.get(key)
+        if hit is None:
+            hit = environment_generators(contacts, mode, self.mu_env).wrenches
+            self._env_memo[key] = hit
+        return hit
+
+    # ---- mechanics ----
+    def mechanics(
+        self,
+        fingers: FingerSet,
+        pose: np.ndarray,
+        contacts: Contacts,
+        full_mode: tuple[int, ...],
+        twist: np.ndarray,
+        h_time: float = H_TIME,
+    ) -> bool:
+        """Do the task mechanics hold for these robot and environment contacts (§6.2–§6.4)?"""
+        if self.dynamics == "none":
+            return True
+        key = (fingers, pose.tobytes(), contacts.points.tobytes(), full_mode, twist.tobytes(), h_time)
+        hit = self._mechanics_memo.get(key)
+        if hit is not None:
+            return hit
+        if self.dynamics == "quasistatic":
+            blocks = [self._env_wrenches(contacts, full_mode)]
+            blocks += [self._finger_wrenches(k, i, pose) for k, i in enumerate(fingers) if i >= 0]
+            ok = balances(np.hstack(blocks), self.external_wrench(pose))
+            self._mechanics_memo[key] = ok
+            return ok
+        pts, nrm = self.robot_point_contacts(fingers, pose)
+        problem = ForceProblem(contacts, full_mode, pts, nrm, self.external_wrench(pose), self.mu_env, self.mu_robot)
+        if self.dynamics == "quasidynamic":
+            opts = self.scenario.planner.rrt
+            ok = quasidynamic(
+                problem, twist, self.scenario.object.inertia, opts.weight_translation, opts.weight_rotation, h_time
+            )
+        else:
+            ok = force_closure(problem)
+        self._mechanics_memo[key] = ok
+        return ok
+
+    def robot_contact_feasible(
+        self, fingers: FingerSet, pose: np.ndarray, cs: CsMode, twist: np.ndarray, contacts: Contacts
+    ) -> bool:
+        """§6.6: robot kinematics/collision, then the mechanics with the mode read off the twist."""
+        if not self.robot_feasible(fingers, pose):
+            return False
+        full = with_cs(mode_from_velocity(contacts, twist), cs)
+        return self.mechanics(fingers, pose, contacts, full, twist)
+
+    def relocation_feasible(
+        self, holding: FingerSet, pose: np.ndarray, contacts: Contacts, next_twist: np.ndarray | None
+    ) -> bool:
+        """Can the fingers that stay hold the object, all env contacts sticking, while others move?
+
+        ``next_twist`` is None at the last timestep, where the quasidynamic check passes.
+        """
+        if self.dynamics == "none":
+            return True
+        sticking = (0,) * (3 * len(contacts))
+        if self.dynamics == "quasidynamic":
+            if next_twist is None:
+                return True
+            return self.mechanics(holding, pose, contacts, sticking, next_twist, RELOCATION_H_TIME)
+        return self.mechanics(holding, pose, contacts, sticking, np.zeros(6))
+
+    # ---- the relaxation "exists any feasible robot contact" ----
+    def pruning_check(self, pose: np.ndarray, cs: CsMode, twist: np.ndarray, contacts: Contacts) -> FingerSet | None:
+        """A finger set that can hold the object moving along ``twist`` in mode ``cs``, or None.
+
+        Tries the empty set first (the environment alone may carry the object), then up
+        to 100 random sets — the reference's sampler with its distribution.
+        """
+        sets = list(dict.fromkeys(self.candidate_sets(pose, PRUNING_SAMPLES)))
+        full = with_cs(mode_from_velocity(contacts, twist), cs)
+        for fingers, reachable in zip(sets, self.robot_feasible_many(sets, pose)):
+            if reachable and self.mechanics(fingers, pose, contacts, full, twist):
+                return fingers
+        return None
+
+    def candidate_sets(self, pose: np.ndarray, count: int) -> list[FingerSet]:
+        """The empty set, then ``count`` draws from the scenario's pose-only sampler (§9.3)."""
+        out: list[FingerSet] = [(-1,) * self.n_fingers]
+        if self.scenario.planner.level_2_sampler == "inhand":
+            out += self.inhand_draws(pose, count)
+        else:
+            out += self.uniform.draw_many(self.rng, count)
+        return out
+
+    def points_in_workspace(self, pose: np.ndarray, finger: int) -> np.ndarray:
+        return self.robot.points_in_workspace(pose, self.surface_points, finger)
+
+    def inhand_draws(self, pose: np.ndarray, count: int) -> list[FingerSet]:
+        """Each finger active with probability 0.9 on a random point inside its workspace at ``pose``."""
+        reach = [self.points_in_workspace(pose, k) for k in range(self.n_fingers)]
+        out = []
+        for _ in range(count):
+            chosen = []
+            for k in range(self.n_fingers):
+                if len(reach[k]) and self.rng.random() < 0.9:
+                    chosen.append(int(reach[k][self.rng.integers(len(reach[k]))]))
+                else:
+                    chosen.append(-1)
+            used = [i for i in chosen if i >= 0]
+            if len(used) == len(set(used)):
+                out.append(tuple(chosen))
+        return out

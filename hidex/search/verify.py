@@ -1,0 +1,101 @@
+"""Re-check a plan against its scenario from scratch (``hidex-plan --verify``).
+
+Nothing of the planner's state is reused: contacts and modes are recomputed from the
+plan's poses, and every step's fingers are checked again for reach, collision,
+relocation and the task mechanics. Every plan the planner returns must pass.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from hidex.contact.modes import cs_modes
+from hidex.plan import Plan
+from hidex.robots import make_robot
+from hidex.scenario.model import Scenario
+from hidex.scene import Scene
+from hidex.search.level2 import Level2
+from hidex.search.states import ObjectState, SearchSettings
+from hidex.search.task import Task
+
+CONTINUITY = 0.5  # largest pose-metric jump between consecutive dense poses (snapping included)
+PENETRATION = 0.05  # the planner's penetration-abort depth
+SAME_POINT = 1e-9
+
+
+def verify_plan(plan: Plan, scenario: Scenario, settings: SearchSettings | None = None) -> list[str]:
+    """Every problem found, one line each; an empty list means the plan is valid."""
+    problems: list[str] = []
+    if plan.scenario_hash != scenario.content_hash:
+        problems.append(
+            f"plan was made for scenario '{plan.scenario_name}' ({plan.scenario_hash[:12]}), "
+            f"not '{scenario.name}' ({scenario.content_hash[:12]})"
+        )
+    if plan.robot != scenario.robot.kind or plan.finger_count != scenario.robot.finger_count:
+        problems.append(f"plan is for robot {plan.robot} with {plan.finger_count} fingers, scenario has "
+                        f"{scenario.robot.kind} with {scenario.robot.finger_count}")
+    if problems:
+        return problems
+    scene = Scene.from_scenario(scenario)
+    task = Task(scenario, scene, make_robot(scenario), np.random.default_rng(0))
+    metric = task.metric
+
+    # poses: continuous, start at the start, end in the goal region, no deep penetration
+    prev = None
+    for t, step in enumerate(plan.steps):
+        path = step.path if len(step.path) else step.pose[None, :]
+        if t == 0 and metric(step.pose, scenario.start) > 1e-6:
+            problems.append("step 0: the plan does not start at the scenario's start pose")
+        if prev is not None and metric(path[0], prev) > 1e-6:
+            problems.append(f"step {t}: its path does not start where step {t - 1} ended")
+        if metric(path[-1], step.pose) > 1e-6:
+            problems.append(f"step {t}: its path does not end at its pose")
+        for a, b in zip(path, path[1:]):
+            if metric(a, b) > CONTINUITY:
+                problems.append(f"step {t}: the object jumps {metric(a, b):.3f} between dense poses")
+                break
+        for pose in path:
+            c = scene.contacts(pose)
+            if len(c) and c.distances.min() < -PENETRATION:
+                problems.append(f"step {t}: the object penetrates the environment by {-c.distances.min():.4f}")
+                break
+        prev = step.pose
+    goal_distance = metric(plan.steps[-1].pose, scenario.goal.pose)
+    if goal_distance > scenario.goal.tolerance:
+        problems.append(f"the last pose is {goal_distance:.3f} from the goal (tolerance {scenario.goal.tolerance})")
+
+    # fingers: on candidate surface points
+    fingers_per_step = []
+    for t, step in enumerate(plan.steps):
+        f = []
+        for k, fc in enumerate(step.fingers):
+            if fc is None:
+                f.append(-1)
+                continue
+            d = np.linalg.norm(task.surface_points - fc.point, axis=1) + np.linalg.norm(
+                task.surface_normals - fc.normal, axis=1
+            )
+            i = int(np.argmin(d))
+            if d[i] > SAME_POINT:
+                problems.append(f"step {t}: finger {k} is not on a surface point of the object")
+            f.append(i)
+        fingers_per_step.append(tuple(f))
+    if problems:
+        return problems
+
+    # mechanics, reach, collision and relocations, from recomputed contacts and modes
+    traj = []
+    for step in plan.steps:
+        c = scene.contacts(step.pose)
+        modes = cs_modes(c)
+        index = modes.index(tuple(step.env_mode)) if step.env_mode is not None and tuple(step.env_mode) in modes else -1
+        traj.append(ObjectState(step.pose, c, modes, index, step.path))
+    l2 = Level2(task, traj, settings or SearchSettings())
+    for t, f in enumerate(fingers_per_step):
+        if not task.robot_feasible(f, traj[t].pose):
+            problems.append(f"step {t}: fingers {f} unreachable or colliding")
+        elif not l2.finger_valid(f, t):
+            problems.append(f"step {t}: fingers {f} cannot hold the object ({scenario.dynamics})")
+        if t > 0 and f != fingers_per_step[t - 1] and not l2.transition_valid(fingers_per_step[t - 1], f, t):
+            problems.append(f"step {t}: relocation {fingers_per_step[t - 1]} → {f} is infeasible")
+    return problems
