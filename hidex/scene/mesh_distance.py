@@ -83,16 +83,29 @@ class MeshDistance:
         """(closest points (N,3), unsigned distances (N,), triangle index (N,))."""
         points = np.asarray(points, dtype=float).reshape(-1, 3)
         bound, _ = self._vertex_tree.query(points)
-        lists = self._centroid_tree.query_ball_point(points, bound + self.max_triangle_radius + 1e-12)
-        counts = np.fromiter((len(c) for c in lists), dtype=int, count=len(points))
-        tri = np.fromiter((i for c in lists for i in c), dtype=int, count=int(counts.sum()))
-        owner = np.repeat(np.arange(len(points)), counts)
+        tri, owner = self._candidates(points, bound + self.max_triangle_radius + 1e-12)
         t = self.triangles[tri]
         cand = closest_on_triangles(points[owner], t[:, 0], t[:, 1], t[:, 2])
         d2 = np.nan_to_num(((cand - points[owner]) ** 2).sum(axis=1), nan=np.inf)  # degenerate triangles
         order = np.lexsort((d2, owner))  # per point, nearest candidate first
         first = order[np.searchsorted(owner[order], np.arange(len(points)))]
         return cand[first], np.sqrt(d2[first]), tri[first]
+
+    def near_surface(self, points: np.ndarray, radius: float) -> np.ndarray:
+        """(N,) whether the surface comes closer than ``radius`` to each point (exact, cheaper than ``closest``)."""
+        points = np.asarray(points, dtype=float).reshape(-1, 3)
+        tri, owner = self._candidates(points, np.full(len(points), radius + self.max_triangle_radius))
+        t = self.triangles[tri]
+        cand = closest_on_triangles(points[owner], t[:, 0], t[:, 1], t[:, 2])
+        close = ((cand - points[owner]) ** 2).sum(axis=1) < radius * radius
+        return np.bincount(owner[close], minlength=len(points)) > 0
+
+    def _candidates(self, points: np.ndarray, reach: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(triangle, owning point) pairs with the triangle centroid within ``reach`` of the point."""
+        lists = self._centroid_tree.query_ball_point(points, reach)
+        counts = np.fromiter((len(c) for c in lists), dtype=int, count=len(points))
+        tri = np.fromiter((i for c in lists for i in c), dtype=int, count=int(counts.sum()))
+        return tri, np.repeat(np.arange(len(points)), counts)
 
     def winding_numbers(self, points: np.ndarray) -> np.ndarray:
         """Generalised winding number of each point: ≈1 inside, ≈0 outside (exact, O(F) each)."""
@@ -112,7 +125,7 @@ class MeshDistance:
         return out
 
     def inside(self, points: np.ndarray, distances: np.ndarray) -> np.ndarray:
-        """Inside test for points whose unsigned surface distances are known."""
+        """Inside test, given each point's distance to the surface or a lower bound on it."""
         points = np.asarray(points, dtype=float).reshape(-1, 3)
         result = np.zeros(len(points), dtype=bool)
         in_box = np.all((points > self.lower) & (points < self.upper), axis=1)

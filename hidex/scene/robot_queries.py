@@ -35,6 +35,25 @@ def point_distances(target: Placed, points: np.ndarray, reach: float = np.inf) -
     return out
 
 
+def spheres_hit(target: Placed, centres: np.ndarray, limit: float) -> np.ndarray:
+    """(N,) whether each centre's signed distance to the target is below ``limit``.
+
+    For meshes the sign is only needed where the surface is farther than ``limit``, so
+    the exact distance is never computed.
+    """
+    if not isinstance(target.body, MeshBody):
+        return point_distances(target, centres, limit) < limit
+    out = np.zeros(len(centres), dtype=bool)
+    rows = near_box(target, centres, limit)
+    if len(rows):
+        local = target.local(centres[rows])
+        near = target.body.distance.near_surface(local, limit)
+        far = ~near
+        near[far] = target.body.distance.inside(local[far], np.full(int(far.sum()), limit))
+        out[rows] = near
+    return out
+
+
 class BoxStack:
     """The environment's boxes stacked, for point distances to all of them in one numpy pass."""
 
@@ -90,10 +109,9 @@ def rods_collide(
     for i in rows:
         rod = FclBody(rod_geometry, rotation_to_align_z(axes[i]), centres[i])
         out[i] = collide(rod, target.fcl)
-    if isinstance(target.body, MeshBody):
+    if isinstance(target.body, MeshBody):  # no triangle crosses these rods: inside or out as a whole
         rest = rows[~out[rows]]
         if len(rest):
-            local = target.local(centres[rest])
-            _, dist, _ = target.body.distance.closest(local)
-            out[rest] = target.body.distance.inside(local, dist)
+            clear = np.full(len(rest), min(radius, half_length))  # the surface is at least this far
+            out[rest] = target.body.distance.inside(target.local(centres[rest]), clear)
     return out

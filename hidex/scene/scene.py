@@ -30,7 +30,7 @@ from hidex.scenario.model import EnvironmentPart, Scenario
 from hidex.scene import box_box, convex_pair, vertex_pair
 from hidex.scene.bodies import BoxBody, Placed, make_body
 from hidex.scene.clipping import distinct_rows
-from hidex.scene.robot_queries import BoxStack, point_distances, rods_collide
+from hidex.scene.robot_queries import BoxStack, point_distances, rods_collide, spheres_hit
 from hidex.scene.types import Contacts
 
 RELATIVE_TOLERANCE = 1e-6  # merge / collision tolerance, times the object's bounding radius
@@ -223,24 +223,28 @@ class Scene:
     def sphere_distances(self, object_pose, centres, radius: float) -> tuple[np.ndarray, np.ndarray]:
         """Signed distances (N,) of sphere surfaces to the environment and to the object."""
         centres = np.asarray(centres, dtype=float).reshape(-1, 3)
-        return self._env_distances(centres, np.inf) - radius, point_distances(self._object_at(object_pose), centres) - radius
+        env = self._box_distances(centres)
+        for index in self._other_env:
+            env = np.minimum(env, point_distances(self._placed[index], centres))
+        return env - radius, point_distances(self._object_at(object_pose), centres) - radius
 
-    def _env_distances(self, centres: np.ndarray, reach: float) -> np.ndarray:
+    def _box_distances(self, centres: np.ndarray) -> np.ndarray:
+        """Smallest signed distance of each centre to the environment boxes (+inf for NaN rows)."""
         out = np.full(len(centres), np.inf)
         finite = np.flatnonzero(np.isfinite(centres).all(axis=1))
         if len(finite):
             out[finite] = self._env_boxes.distances(centres[finite])
-        for index in self._other_env:
-            out = np.minimum(out, point_distances(self._placed[index], centres, reach))
         return out
 
     def spheres_collide(self, object_pose, centres, radius: float, check_object: bool = True) -> np.ndarray:
         """(N,) whether each sphere penetrates the environment (or the object) deeper than the tolerance."""
         centres = np.asarray(centres, dtype=float).reshape(-1, 3)
         limit = radius - self.tolerance
-        hit = self._env_distances(centres, radius) < limit
+        hit = self._box_distances(centres) < limit
+        for index in self._other_env:
+            hit |= spheres_hit(self._placed[index], centres, limit)
         if check_object:
-            hit |= point_distances(self._object_at(object_pose), centres, radius) < limit
+            hit |= spheres_hit(self._object_at(object_pose), centres, limit)
         return hit
 
     def cylinders_collide(
