@@ -52,6 +52,7 @@ class Safety:
     path_deviation_bound_m: float  # retimed fingertip path vs planned path
     feedback_timeout_s: float  # host watchdog: no feedback for this long (wall clock) -> abort
     device_watchdog_s: float  # device watchdog: no host frame for this long (device time) -> brake
+    max_approach: float = 0.0  # rad or m: farthest the robot may start from the trajectory's first sample
     done_timeout_s: float = 5.0  # wall time allowed for the device to report the end of a stream
 
 
@@ -126,6 +127,7 @@ def default_config(kind: str) -> RobotConfig:
                 path_deviation_bound_m=0.5e-3,
                 feedback_timeout_s=0.25,
                 device_watchdog_s=0.02,
+                max_approach=0.3,
             ),
             link=CanLink(),
             stream=CanStream(),
@@ -141,6 +143,7 @@ def default_config(kind: str) -> RobotConfig:
                 path_deviation_bound_m=0.5e-3,
                 feedback_timeout_s=0.5,
                 device_watchdog_s=0.1,
+                max_approach=0.01,
             ),
             link=SerialLink(),
             stream=ChunkStream(),

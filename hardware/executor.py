@@ -18,6 +18,7 @@ from typing import Callable
 
 import numpy as np
 
+from hidex.errors import HidexError
 from hidex.hardware import faults as F
 from hidex.hardware.config import RobotConfig
 from hidex.hardware.driver import Driver
@@ -27,7 +28,7 @@ from hidex.hardware.run_log import RunLog
 
 MAX_BATCH = 2_400  # samples sent per loop iteration at most (keeps feedback checks frequent)
 RESET_TIMEOUT_S = 2.0
-SILENCE_DRILL_S = 1.5  # how long the host-silent drill keeps the host silent (wall clock)
+SILENCE_DRILL_S = 1.5  # how long the host-silent drill keeps the host silent (wall clock, > the sim's grace)
 START_TOLERANCE = 1e-3  # rad or m: measured start farther than this from the stream's start is refused
 
 
@@ -111,6 +112,8 @@ class Executor:
         log: RunLog | None = None,
         injection: Injection | None = None,
         progress: Callable[[float], None] | None = None,
+        approach: Callable[[np.ndarray], Trajectory] | None = None,
+        silence_drill_s: float = SILENCE_DRILL_S,
     ):
         self.driver = driver
         self.trajectory = trajectory
@@ -119,12 +122,15 @@ class Executor:
         self.log = log
         self.injection = injection
         self.progress = progress
+        self.approach = approach
+        self.silence_drill_s = silence_drill_s
         self.rate = config.control_rate_hz
         if abs(trajectory.rate_hz - self.rate) > 1e-9:
             raise ValueError(f"trajectory sampled at {trajectory.rate_hz} Hz, robot runs at {self.rate} Hz")
         n = len(trajectory.positions)
         self._inject_tick = injection.tick(self.rate, trajectory.duration) if injection else None
         self.stream = trajectory.positions
+        self.velocities, self.accelerations = trajectory.velocities, trajectory.accelerations
         self.end = n - 1
         self.report = RunReport(config.kind, self.rate, planned_duration_s=trajectory.duration,
                                 injected_fault=injection.kind if injection else None)
@@ -163,8 +169,14 @@ class Executor:
         measured = d.reset(RESET_TIMEOUT_S)
         offset = float(np.abs(measured - self.stream[0]).max())
         if offset > START_TOLERANCE:
-            raise ExecutionFault(F.DEVICE_FAULT, f"the robot is {offset:.4g} away from the trajectory start "
-                                                 f"(tolerance {START_TOLERANCE:g}); move it to the start first")
+            if self.approach is None:
+                raise ExecutionFault(F.DEVICE_FAULT, f"the robot is {offset:.4g} away from the trajectory start "
+                                                     f"(tolerance {START_TOLERANCE:g}); move it to the start first")
+            try:
+                lead_in = self.approach(measured)
+            except HidexError as exc:
+                raise ExecutionFault(F.PREFLIGHT, str(exc)) from None
+            self._prepend(lead_in)
         sent = self._send(0, d.credits())
         d.start()
         finished = stopping = False
@@ -208,6 +220,17 @@ class Executor:
             raise ExecutionFault(F.INTERRUPTED, f"{name}: stopped under control after "
                                                 f"{self._played / self.rate:.3f} s of {self.trajectory.duration:.3f} s")
 
+    def _prepend(self, lead_in: Trajectory) -> None:
+        """Play ``lead_in`` (the approach to the start) before the trajectory."""
+        n = len(lead_in.positions)
+        self.stream = np.concatenate((lead_in.positions, self.stream))
+        self.velocities = np.concatenate((lead_in.velocities, self.velocities))
+        self.accelerations = np.concatenate((lead_in.accelerations, self.accelerations))
+        self.end += n
+        if self._inject_tick is not None:
+            self._inject_tick += n
+        self._event("info", "approach", f"approaching the start: {n / self.rate:.3f} s")
+
     def _send(self, first: int, count: int) -> int:
         count = min(count, self.end + 1 - first)
         if count <= 0 or self._muted:
@@ -241,12 +264,11 @@ class Executor:
         name = signal.Signals(signum).name
         self._event("warning", "stop", f"{name} received: stopping under control")
         last = sent - 1
-        tail = stop_samples(self.trajectory.positions[last], self.trajectory.velocities[last],
-                            self.trajectory.accelerations[last], self.limits, self.rate)
+        tail = stop_samples(self.stream[last], self.velocities[last], self.accelerations[last], self.limits, self.rate)
         if len(tail) and (np.any(tail < self.limits.lower) or np.any(tail > self.limits.upper)):
             # Braking here would cross a position limit: finish the current segment instead.
-            rest = np.flatnonzero(np.abs(self.trajectory.velocities[sent:]).max(axis=1) < 1e-9)
-            tail = self.trajectory.positions[sent : sent + (rest[0] + 1 if rest.size else 0)]
+            rest = np.flatnonzero(np.abs(self.velocities[sent:]).max(axis=1) < 1e-9)
+            tail = self.stream[sent : sent + (rest[0] + 1 if rest.size else 0)]
         self.stream = np.concatenate((self.stream[:sent], tail))
         self.end = len(self.stream) - 1
         self._inject_tick = None
@@ -268,13 +290,13 @@ class Executor:
 
     def _end_silence_drill(self) -> None:
         """A silent host hears only what the device volunteers; after the drill, ask the device."""
-        if time.monotonic() - self._muted_since < SILENCE_DRILL_S + self.config.safety.device_watchdog_s:
+        if time.monotonic() - self._muted_since < self.silence_drill_s + self.config.safety.device_watchdog_s:
             return
         self._muted_since = None
         self.driver.unmute()
         self.driver.receive(0.05)  # raises the device's fault (host-silent) if it braked
         raise ExecutionFault(F.DEVICE_FAULT, f"host-silent drill: the {self.config.kind} did not brake after "
-                                             f"{SILENCE_DRILL_S:g} s of host silence")
+                                             f"{self.silence_drill_s:g} s of host silence")
 
     # ---- reporting -------------------------------------------------------------------------
     def _event(self, level: str, name: str, message: str) -> None:

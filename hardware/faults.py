@@ -21,6 +21,7 @@ LINK_ERROR = "link-error"  # a frame failed its CRC / length / sequence check
 TRACKING_ERROR = "tracking-error"  # measured joints too far from the targets
 DEVICE_FAULT = "device-fault"  # any other fault the device reported
 INTERRUPTED = "interrupted"  # SIGINT / SIGTERM: controlled stop
+PREFLIGHT = "preflight"  # a check that needs the device (its start position) refused the run
 
 
 @dataclass(frozen=True)

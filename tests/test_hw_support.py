@@ -93,3 +93,138 @@ def test_end_point_hand_round_trips_every_reference_plan(reference_data):
         assert ik.ok.all(), task
         assert np.allclose(hand.forward_kinematics(ik.joints), tips, atol=1e-12)
         assert np.all(ik.joints >= lo) and np.all(ik.joints <= hi), task
+
+
+# ---- synthetic plans for shipped scenarios (execution tests only: no mechanics) -----------
+
+def plan_step(robot, pose, fingers, previous=None, poses=10):
+    """A PlanStep holding ``fingers`` (FingerContact or None) while the object moves from ``previous`` to ``pose``."""
+    from hidex.plan import PlanStep
+
+    pose = np.asarray(pose, dtype=float)
+    points = np.array([f.point if f is not None else [np.nan] * 3 for f in fingers], dtype=float)
+    normals = np.array([f.normal if f is not None else [0.0] * 3 for f in fingers], dtype=float)
+    tips = robot.fingertip_positions(pose, points, normals)
+    path = pose[None] if previous is None else np.array([previous + (pose - previous) * s
+                                                         for s in np.linspace(0, 1, poses)])
+    return PlanStep(pose=pose, env_contacts=[], env_mode=None, fingers=list(fingers),
+                    fingertips=[None if f is None else tips[k] for k, f in enumerate(fingers)],
+                    forces=[None] * len(fingers), path=path)
+
+
+def ddhand_plan(scenario_name: str = "peg_in_hole_side", lift_cm: float = 1.0, relocate: bool = True):
+    """Grasp the peg at its initial contacts, lift it, move one finger, slide it sideways."""
+    from hidex.plan import FingerContact, Plan
+    from hidex.robots import make_robot
+    from hidex.scenario import load
+
+    s = load(scenario_name)
+    robot = make_robot(s)
+    f1, f2 = (FingerContact(c.point, c.normal) for c in s.initial_contacts)
+    x0 = s.start.copy()
+    x1 = x0.copy()
+    x1[2] += lift_cm
+    x2 = x1.copy()
+    x2[0] += 0.5
+    moved = FingerContact(np.array([-0.5, 0.0, 0.555]), np.array([1.0, 0.0, 0.0])) if relocate else f1
+    steps = [plan_step(robot, x0, [f1, f2]), plan_step(robot, x1, [f1, f2], x0),
+             plan_step(robot, x1, [moved, f2], x1, poses=1), plan_step(robot, x2, [moved, f2], x1)]
+    return s, robot, Plan(s.name, s.content_hash, "ddhand", s.units, 2, 0, steps)
+
+
+def delta_plan(scenario_name: str = "passage_6", travel_cm: float = 1.0):
+    """Two side fingers of the passage hold the block and push it along -y; one arrives midway."""
+    from hidex.plan import FingerContact, Plan
+    from hidex.robots import make_robot
+    from hidex.scenario import load
+
+    s = load(scenario_name)
+    robot = make_robot(s)
+    n = robot.finger_count
+    left = FingerContact(np.array([-4.5, 3.43, 0.0]), np.array([1.0, 0.0, 0.0]))
+    right = FingerContact(np.array([4.5, 3.43, 0.0]), np.array([-1.0, 0.0, 0.0]))
+    arriving = FingerContact(np.array([-4.5, -0.49, 0.0]), np.array([1.0, 0.0, 0.0]))
+    held = [left, right] + [None] * (n - 2)
+    later = list(held)
+    later[4] = arriving
+    x0 = s.start.copy()
+    x1 = x0.copy()
+    x1[1] -= 0.5 * travel_cm
+    x2 = x1.copy()
+    x2[1] -= 0.5 * travel_cm
+    steps = [plan_step(robot, x0, held), plan_step(robot, x1, held, x0),
+             plan_step(robot, x1, later, x1, poses=1), plan_step(robot, x2, later, x1)]
+    return s, robot, Plan(s.name, s.content_hash, "delta_array", s.units, n, 0, steps)
+
+
+# ---- running a trajectory against the simulated devices -----------------------------------
+
+TEST_GRACE_S = 0.2  # the peers' wall-clock patience with a stalled host (tests keep it short)
+TEST_SILENCE_S = 0.6  # the host-silent drill (must exceed TEST_GRACE_S plus the device watchdog)
+SETTLE_S = 1.0  # how long a device may take to brake on its own after the host has gone
+
+
+def run_ddhand(traj, lim, injection=None, log_path=None, config=None, home=None):
+    """Stream ``traj`` to a mock drive over a virtual CAN FD bus; returns (report, peer)."""
+    from hidex.hardware.can_driver import DDHandCanDriver
+    from hidex.hardware.executor import Executor
+    from hidex.hardware.run_log import RunLog
+    from hidex.sim.peers.harness import simulated_ddhand
+
+    cfg = config or default_config("ddhand")
+    start = traj.positions[0] if home is None else home
+    with simulated_ddhand(cfg, lim.lower, lim.upper, start, injection, traj.duration, TEST_GRACE_S) as sim:
+        driver = DDHandCanDriver(cfg, sim.bus_factory)
+        log = RunLog(log_path, cfg.control_rate_hz, cfg.log_decimation) if log_path else None
+        try:
+            report = Executor(driver, traj, cfg, lim, log, injection, silence_drill_s=TEST_SILENCE_S).run()
+        finally:
+            if log is not None:
+                log.close()
+        if injection is None or injection.kind != "device-silent":  # a hung device never settles
+            sim.settle(SETTLE_S)
+        return report, sim.peer
+
+
+def run_delta(traj, lim, injection=None, log_path=None, config=None):
+    """Stream ``traj`` to mock delta modules behind a pty; returns (report, module bank)."""
+    import dataclasses
+
+    from hidex.hardware.executor import Executor
+    from hidex.hardware.run_log import RunLog
+    from hidex.hardware.serial_driver import DeltaSerialDriver
+    from hidex.sim.peers.harness import simulated_delta
+
+    cfg = config or default_config("delta_array")
+    with simulated_delta(cfg, lim.lower, lim.upper, traj.positions[0], injection, traj.duration, TEST_GRACE_S) as sim:
+        driver = DeltaSerialDriver(dataclasses.replace(cfg, link=sim.link), traj.positions.shape[1])
+        log = RunLog(log_path, cfg.control_rate_hz, cfg.log_decimation) if log_path else None
+        try:
+            report = Executor(driver, traj, cfg, lim, log, injection, silence_drill_s=TEST_SILENCE_S).run()
+        finally:
+            if log is not None:
+                log.close()
+        if injection is None or injection.kind != "device-silent":
+            sim.settle(SETTLE_S)
+        return report, sim.bank
+
+
+def delta_limits(joints: int):
+    from hidex.hardware.retiming import KinematicLimits
+
+    return KinematicLimits.build(np.full(joints, 0.005), np.full(joints, 0.0985), default_config("delta_array").limits)
+
+
+def read_log(path):
+    """(summary, {topic: [decoded JSON messages]}) of an MCAP run log."""
+    import json
+
+    from mcap.reader import make_reader
+
+    with open(path, "rb") as f:
+        reader = make_reader(f)
+        summary = reader.get_summary()
+        out: dict = {}
+        for _, channel, message in reader.iter_messages():
+            out.setdefault(channel.topic, []).append(json.loads(message.data))
+    return summary, out

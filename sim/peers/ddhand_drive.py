@@ -66,6 +66,7 @@ class DrivePeer:
         self.sequence_errors = 0
         self.target = self.dynamics.positions
         self.stuck_at: float | None = None
+        self.fault_tick = self.fault_host_tick = -1  # device tick, and its last host frame, when it faulted
 
     @property
     def queue_level(self) -> int:
@@ -103,6 +104,7 @@ class DrivePeer:
             return
         self.state = P.DriveState.FAULT
         self.error = error
+        self.fault_tick, self.fault_host_tick = self.tick, self.last_host_tick
         self.target = self.dynamics.positions
         self.queue, self.head = [], 0
         f = P.Fault(error, self.state, self.tick, self.played_seq, detail)

@@ -57,6 +57,7 @@ class ModulePeer:
         self.end_tick: int | None = None
         self.underruns = 0
         self.last_host_tick = 0
+        self.fault_tick = self.fault_host_tick = -1  # module tick, and its last host packet, when it faulted
         self.hold = self.dynamics.positions
 
     # ---- packets ---------------------------------------------------------------------------
@@ -118,6 +119,7 @@ class ModulePeer:
         if self.state == P.ModuleState.FAULT:
             return
         self.state, self.error = P.ModuleState.FAULT, error
+        self.fault_tick, self.fault_host_tick = self.tick, self.last_host_tick
         self.hold = self.dynamics.positions
         self.chunk_ends.clear()
 
@@ -227,11 +229,16 @@ class ModuleBank:
 def serve(bank: ModuleBank, fd: int, stop: threading.Event, batch: int = 50) -> None:
     """Run ``bank`` behind the pty master ``fd`` until ``stop`` is set (thread body)."""
     starved_since: float | None = None
+    line_up = True
     while not stop.is_set():
-        if bank.fault.due("bus-off", bank.tick):
-            os.close(fd)  # the line is gone: the host's port reports an I/O error
-            return
-        ready, _, _ = select.select([fd], [], [], 0.0 if not bank.waiting else 0.002)
+        if line_up and bank.fault.due("bus-off", bank.tick):
+            os.close(fd)  # the line is gone: the host's port reports an I/O error; the modules run on
+            line_up = False
+        if not line_up:
+            ready = []
+            time.sleep(0.0005)
+        else:
+            ready, _, _ = select.select([fd], [], [], 0.0 if not bank.waiting else 0.002)
         if ready:
             try:
                 data = os.read(fd, 4096)
@@ -253,5 +260,5 @@ def serve(bank: ModuleBank, fd: int, stop: threading.Event, batch: int = 50) -> 
                 continue
         else:
             starved_since = None
-            if bank.play(batch, hold_when_empty=False) == 0:
+            if bank.play(batch, hold_when_empty=False) == 0 and line_up:
                 select.select([fd], [], [], 0.005)

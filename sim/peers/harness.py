@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import os
 import threading
+import time
 import uuid
 from contextlib import contextmanager
 from dataclasses import dataclass
@@ -19,6 +20,8 @@ import numpy as np
 
 from hidex.hardware.config import CanLink, CanStream, ChunkStream, RobotConfig, SerialLink
 from hidex.hardware.faults import Injection
+from hidex.hardware.protocol_can import DriveState
+from hidex.hardware.protocol_serial import ModuleState
 from hidex.sim.peers.ddhand_drive import DrivePeer, DriveSettings, serve as serve_drive
 from hidex.sim.peers.delta_module import ModuleSettings, ModuleBank, serve as serve_modules
 from hidex.sim.peers.faults import PEER_KINDS, PeerFault
@@ -31,12 +34,30 @@ class SimulatedDDHand:
     peer: DrivePeer
     link: CanLink
 
+    def settle(self, timeout_s: float) -> bool:
+        """Wait until the drive is done or braked (it keeps running after the host leaves)."""
+        return _wait(lambda: self.peer.state in (DriveState.DONE, DriveState.FAULT), timeout_s)
+
 
 @dataclass
 class SimulatedDelta:
     port: str
     bank: ModuleBank
     link: SerialLink
+
+    def settle(self, timeout_s: float) -> bool:
+        """Wait until every module is done or braked."""
+        return _wait(lambda: all(m.state in (ModuleState.DONE, ModuleState.FAULT)
+                                 for m in self.bank.modules.values()), timeout_s)
+
+
+def _wait(condition: Callable[[], bool], timeout_s: float) -> bool:
+    deadline = time.monotonic() + timeout_s
+    while not condition():
+        if time.monotonic() > deadline:
+            return False
+        time.sleep(0.005)
+    return True
 
 
 def _peer_fault(injection: Injection | None, rate_hz: float, duration_s: float, link_kind: str) -> PeerFault:
@@ -53,6 +74,7 @@ def simulated_ddhand(
     home: np.ndarray,
     injection: Injection | None = None,
     duration_s: float = 0.0,
+    host_stall_grace_s: float = 0.5,
 ) -> Iterator[SimulatedDDHand]:
     """A mock DDHand drive on a fresh virtual CAN FD bus; yields the host's bus factory and the peer."""
     stream = config.stream
@@ -63,6 +85,7 @@ def simulated_ddhand(
         feedback_divisor=stream.feedback_divisor, status_divisor=stream.status_divisor,
         watchdog_ticks=int(round(config.safety.device_watchdog_s * config.control_rate_hz)),
         lower=np.asarray(lower, float), upper=np.asarray(upper, float), home=np.asarray(home, float),
+        host_stall_grace_s=host_stall_grace_s,
     )
     peer = DrivePeer(settings, fault=_peer_fault(injection, config.control_rate_hz, duration_s, "bus-off"))
     device_bus = can.Bus(interface="virtual", channel=link.channel, fd=True)
@@ -92,6 +115,7 @@ def simulated_delta(
     home: np.ndarray,
     injection: Injection | None = None,
     duration_s: float = 0.0,
+    host_stall_grace_s: float = 0.5,
 ) -> Iterator[SimulatedDelta]:
     """Mock delta modules behind a pty; yields the serial port path the host opens."""
     stream = config.stream
@@ -100,6 +124,7 @@ def simulated_delta(
     settings = ModuleSettings(
         rate_hz=config.control_rate_hz, chunk_capacity=stream.chunk_capacity,
         watchdog_ticks=int(round(config.safety.device_watchdog_s * config.control_rate_hz)),
+        host_stall_grace_s=host_stall_grace_s,
     )
     bank = ModuleBank.for_joints(settings, stream, np.asarray(lower, float), np.asarray(upper, float),
                                  np.asarray(home, float),
@@ -116,4 +141,4 @@ def simulated_delta(
             try:
                 os.close(fd)
             except OSError:
-                pass
+                pass  # already closed by a bus-off drill

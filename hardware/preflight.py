@@ -1,0 +1,117 @@
+"""Pre-flight checks: reject a plan or trajectory before anything moves, naming what is wrong.
+
+Order: identity (the plan belongs to this scenario and robot), reachability of every
+waypoint, then on the retimed samples — position, velocity and acceleration limits, the
+workspace (every sample's fingertips must be IK-feasible, which catches a joint-space
+curve leaving the reachable set between waypoints), the fingertip path deviation, the
+set-point decimation of a chunked link, and the link budget.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from hidex.errors import HidexError
+from hidex.hardware.config import ChunkStream, RobotConfig
+from hidex.hardware.fingertips import FingertipPath
+from hidex.hardware.retiming import Kinematics, KinematicLimits, RetimingReport, Trajectory
+from hidex.plan import Plan
+from hidex.scenario.model import METRES_PER_UNIT, DDHand, Scenario
+
+LIMIT_TOLERANCE = 1e-9  # absolute, joint units
+RATE_TOLERANCE = 1e-6  # relative, on velocity and acceleration limits
+
+
+class PreflightError(HidexError):
+    """A plan or trajectory refused before the first frame; the message says which check failed."""
+
+
+def check_identity(plan: Plan, scenario: Scenario, robot_kind: str) -> None:
+    if plan.robot != robot_kind:
+        raise PreflightError(f"plan: made for robot '{plan.robot}', not '{robot_kind}'")
+    if scenario.robot.kind != robot_kind:
+        raise PreflightError(f"scenario {scenario.name}: its robot is '{scenario.robot.kind}', not '{robot_kind}'")
+    if plan.scenario_hash != scenario.content_hash:
+        raise PreflightError(
+            f"plan: made for scenario '{plan.scenario_name}' with content hash {plan.scenario_hash[:12]}…, "
+            f"but '{scenario.name}' has {scenario.content_hash[:12]}… (re-plan, or pass the scenario it was made for)"
+        )
+    if plan.units != scenario.units:
+        raise PreflightError(f"plan: lengths in '{plan.units}', scenario '{scenario.name}' in '{scenario.units}'")
+    if isinstance(scenario.robot, DDHand) and not math.isclose(
+        METRES_PER_UNIT[plan.units] * scenario.robot.scale, 1.0, rel_tol=1e-9
+    ):
+        raise PreflightError(f"scenario {scenario.name}: DDHand scale {scenario.robot.scale:g} does not match "
+                             f"units '{plan.units}'")
+
+
+def joint_waypoints(path: FingertipPath, robot: Kinematics) -> np.ndarray:
+    """IK of every fingertip waypoint; the first unreachable one is reported with its plan step."""
+    ik = robot.inverse_kinematics(path.points)
+    if not ik.ok.all():
+        k = int(np.argmin(ik.ok))
+        what = "relocation" if path.kind[k] else "object motion"
+        raise PreflightError(f"plan step {path.step[k]} ({what}, waypoint {k}): unreachable: {ik.reasons[k]}")
+    return ik.joints
+
+
+def check_samples(
+    traj: Trajectory, limits: KinematicLimits, joint_names: tuple[str, ...] = (), kinematics: Kinematics | None = None
+) -> None:
+    """Every sample within the position, velocity and acceleration limits (and the workspace)."""
+    names = joint_names or tuple(f"joint {j}" for j in range(traj.positions.shape[1]))
+    checks = (
+        ("position", traj.positions, limits.lower - LIMIT_TOLERANCE, limits.upper + LIMIT_TOLERANCE),
+        ("velocity", traj.velocities, -limits.velocity * (1 + RATE_TOLERANCE), limits.velocity * (1 + RATE_TOLERANCE)),
+        ("acceleration", traj.accelerations, -limits.acceleration * (1 + RATE_TOLERANCE),
+         limits.acceleration * (1 + RATE_TOLERANCE)),
+    )
+    for what, values, lo, hi in checks:
+        bad = (values < lo) | (values > hi)
+        if bad.any():
+            k, j = np.argwhere(bad)[0]
+            bound = lo[j] if values[k, j] < lo[j] else hi[j]
+            raise PreflightError(f"{names[j]}: {what} {values[k, j]:.6g} at {k / traj.rate_hz:.4f} s exceeds the "
+                                 f"limit {bound:.6g}")
+    if kinematics is not None:
+        ik = kinematics.inverse_kinematics(kinematics.forward_kinematics(traj.positions))
+        if not ik.ok.all():
+            k = int(np.argmin(ik.ok))
+            raise PreflightError(f"workspace: the sample at {k / traj.rate_hz:.4f} s leaves the reachable set: "
+                                 f"{ik.reasons[k]}")
+
+
+def check_deviation(report: RetimingReport) -> None:
+    if not report.within_bound:
+        raise PreflightError(f"path deviation: the retimed fingertips leave the planned path by "
+                             f"{report.max_deviation_m * 1e3:.3f} mm (bound {report.deviation_bound_m * 1e3:.3f} mm) "
+                             f"after {report.rounds} repair rounds")
+
+
+def interpolation_error(traj: Trajectory, interval: int, kinematics: Kinematics | None = None) -> float:
+    """Largest difference (m, or joint units without kinematics) between the samples and what a
+    device interpolating linearly between every ``interval``-th sample plays."""
+    n = len(traj.positions)
+    knots = np.arange(0, n + interval - 1, interval)
+    knot_pos = traj.positions[np.minimum(knots, n - 1)]
+    k = np.arange(n)
+    played = np.column_stack([np.interp(k, knots, knot_pos[:, j]) for j in range(traj.positions.shape[1])])
+    if kinematics is None:
+        return float(np.abs(played - traj.positions).max())
+    d = kinematics.forward_kinematics(played) - kinematics.forward_kinematics(traj.positions)
+    return float(np.nan_to_num(np.linalg.norm(d, axis=2)).max())
+
+
+def check_interpolation(traj: Trajectory, config: RobotConfig, kinematics: Kinematics | None) -> float | None:
+    """For chunked links: the module's linear interpolation must stay within the deviation bound."""
+    if not isinstance(config.stream, ChunkStream):
+        return None
+    error = interpolation_error(traj, config.stream.waypoint_interval, kinematics)
+    bound = config.safety.path_deviation_bound_m
+    if kinematics is not None and error > bound:
+        raise PreflightError(f"set-point decimation: interpolating every {config.stream.waypoint_interval} ticks "
+                             f"moves the fingertips {error * 1e3:.3f} mm (bound {bound * 1e3:.3f} mm); "
+                             f"lower stream.waypoint_interval")
+    return error

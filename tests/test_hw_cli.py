@@ -1,0 +1,108 @@
+"""hidex-run: the architecture.md contract — report keys, exit codes, one-line errors, logs."""
+
+import json
+import os
+import subprocess
+import sys
+
+import pytest
+
+from hidex.cli.run import main
+from test_hw_support import ddhand_plan, delta_plan, read_log
+
+REPORT_KEYS = {"robot", "control_rate_hz", "frames_sent", "deadline_misses", "duration_s", "max_joint_tracking_error",
+               "object_final_position_error", "object_final_rotation_error_rad", "reached_goal", "fault"}
+
+
+@pytest.fixture(scope="module")
+def plans(tmp_path_factory):
+    folder = tmp_path_factory.mktemp("plans")
+    _, _, ddhand = ddhand_plan()
+    _, _, delta = delta_plan()
+    ddhand.write(folder / "ddhand.json")
+    delta.write(folder / "delta.json")
+    return folder
+
+
+def run_json(capsys, *args):
+    code = main(list(args) + ["--json"])
+    out = capsys.readouterr()
+    return code, (json.loads(out.out) if out.out.strip() else None), out.err
+
+
+def test_ddhand_plan_runs_in_simulation_and_reports(plans, tmp_path, capsys):
+    code, report, err = run_json(capsys, "--robot", "ddhand", "--plan", str(plans / "ddhand.json"),
+                                 "--log", str(tmp_path / "run.mcap"))
+    assert code == 0, err
+    assert REPORT_KEYS <= report.keys()
+    assert report["robot"] == "ddhand" and report["control_rate_hz"] == 12_000 and report["fault"] is None
+    assert report["deadline_misses"] == 0 and report["frames_sent"] > 12_000 * report["duration_s"]
+    assert report["object_final_position_error"] is None and report["reached_goal"] is None  # no physics yet
+    summary, topics = read_log(tmp_path / "run.mcap")
+    assert {"/plan", "/scene", "/tf", "/joint_targets", "/feedback", "/events", "/run/report"} <= topics.keys()
+
+
+def test_delta_plan_runs_in_simulation(plans, tmp_path, capsys):
+    code, report, err = run_json(capsys, "--robot", "delta_array", "--plan", str(plans / "delta.json"),
+                                 "--log", str(tmp_path / "run.mcap"))
+    assert code == 0, err
+    assert report["control_rate_hz"] == 500 and report["fault"] is None and report["deadline_misses"] == 0
+
+
+def test_an_injected_fault_exits_1_with_its_kind_and_an_intact_log(plans, tmp_path, capsys):
+    code, report, _ = run_json(capsys, "--robot", "ddhand", "--plan", str(plans / "ddhand.json"),
+                               "--log", str(tmp_path / "run.mcap"), "--inject-fault", "bus-off@0.2")
+    assert code == 1 and report["fault"] == "bus-off" and report["injected_fault"] == "bus-off"
+    assert read_log(tmp_path / "run.mcap")[1]["/run/report"][0]["fault"] == "bus-off"
+
+
+def test_sigint_is_a_controlled_stop_with_exit_130(plans, tmp_path, capsys):
+    code, report, _ = run_json(capsys, "--robot", "ddhand", "--plan", str(plans / "ddhand.json"),
+                               "--log", str(tmp_path / "run.mcap"), "--inject-fault", "sigint@0.3")
+    assert code == 130 and report["fault"] == "interrupted"
+    assert 0.3 <= report["duration_s"] < report["planned_duration_s"]
+
+
+@pytest.mark.parametrize(
+    "args, message",
+    [
+        (["--robot", "delta_array", "--plan", "{ddhand}"], "made for robot 'ddhand', not 'delta_array'"),
+        (["--robot", "ddhand", "--plan", "{ddhand}", "--inject-fault", "meteor"], "unknown kind 'meteor'"),
+        (["--robot", "ddhand", "--plan", "{ddhand}", "--inject-fault", "bus-off@soon"], "'soon' is not a number"),
+        (["--robot", "ddhand", "--plan", "{ddhand}", "--hardware"], "--hardware needs --rig"),
+        (["--robot", "ddhand", "--plan", "{ddhand}", "--hardware", "--rig", "{rig}", "--inject-fault", "bus-off"],
+         "simulation drill"),
+        (["--robot", "ddhand", "--plan", "{ddhand}", "--hardware", "--rig", "{badrig}"], "can.chanel: unknown key"),
+        (["--robot", "ddhand", "--plan", "{notjson}"], "not JSON"),
+        (["--robot", "ddhand", "passage_6", "--plan", "{ddhand}"], "its robot is 'delta_array'"),
+        (["--robot", "ddhand"], "give a SCENARIO"),
+    ],
+)
+def test_bad_input_exits_2_with_one_line(plans, tmp_path, capsys, args, message):
+    (tmp_path / "rig.yaml").write_text("robot: ddhand\ncan: {interface: virtual, channel: x}\n")
+    (tmp_path / "bad.yaml").write_text("robot: ddhand\ncan: {chanel: can0}\n")
+    (tmp_path / "plan.txt").write_text("not a plan")
+    paths = {"ddhand": plans / "ddhand.json", "rig": tmp_path / "rig.yaml", "badrig": tmp_path / "bad.yaml",
+             "notjson": tmp_path / "plan.txt"}
+    code = main([a.format(**paths) for a in args])
+    err = capsys.readouterr().err
+    assert code == 2
+    assert err.startswith("error: ") and err.count("\n") == 1 and message in err
+
+
+def test_console_script(plans, tmp_path):
+    script = os.path.join(os.path.dirname(sys.executable), "hidex-run")
+    done = subprocess.run([script, "--robot", "ddhand", "--plan", str(plans / "ddhand.json"), "--json",
+                           "--log", str(tmp_path / "run.mcap")], capture_output=True, text=True, timeout=120)
+    assert done.returncode == 0, done.stderr
+    assert json.loads(done.stdout)["fault"] is None
+
+
+@pytest.mark.slow
+def test_module_entry_point_and_a_default_log_under_runs(plans, tmp_path):
+    done = subprocess.run([sys.executable, "-m", "hidex.cli.run", "--robot", "ddhand", "--plan",
+                           str(plans / "ddhand.json")], capture_output=True, text=True, timeout=120, cwd=tmp_path)
+    assert done.returncode == 0, done.stderr
+    assert "ddhand: completed" in done.stdout
+    (log,) = (tmp_path / "runs").glob("ddhand-peg_in_hole_side-*.mcap")
+    assert read_log(log)[1]["/run/report"][0]["fault"] is None

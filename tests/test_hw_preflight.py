@@ -1,0 +1,121 @@
+"""Pre-flight: bad plans and trajectories are refused before the first frame, with a clear reason."""
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+from hidex.hardware.config import CanLink, default_config
+from hidex.hardware.fingertips import PlanExecutionError
+from hidex.hardware.preflight import PreflightError, check_samples, interpolation_error
+from hidex.hardware.prepare import prepare_joint_path, prepare_plan
+from hidex.hardware.busload import BudgetError
+from hidex.hardware.retiming import KinematicLimits, Trajectory, retime
+from hidex.plan import FingerContact
+from hidex.scene.scene import Scene
+from test_hw_support import (
+    EndPointHand,
+    ddhand_limits,
+    ddhand_plan,
+    delta_joint_path,
+    delta_limits,
+    plan_step,
+    reference_joint_path,
+    run_ddhand,
+)
+
+
+def test_a_plan_over_a_joint_limit_is_rejected_before_the_first_frame(reference_data):
+    hand, lim = EndPointHand(), ddhand_limits()
+    q = reference_joint_path(reference_data, "ddhand_peg_in_hole_side")[:20].copy()
+    q[10, 1] = lim.upper[1] + 0.01  # finger 1 distal link past its upper limit
+    with pytest.raises(PreflightError, match=r"f1_theta2: waypoint 10 .* outside the position limits"):
+        prepare_joint_path(q, default_config("ddhand"), lim.lower, lim.upper, hand.joint_names, hand)
+
+
+def test_a_curve_that_overshoots_a_limit_between_waypoints_is_rejected():
+    """Waypoints inside the limits can still give samples outside; ruckig ignores position limits."""
+    lim = KinematicLimits.build(np.array([0.0]), np.array([1.0]), default_config("ddhand").limits)
+    traj, _ = retime(np.array([[0.0], [1.0]]), lim, 12_000)
+    bad = Trajectory(traj.rate_hz, traj.positions * 1.001, traj.velocities, traj.accelerations, traj.waypoint_times)
+    with pytest.raises(PreflightError, match=r"joint 0: position 1\.0\d* at [\d.]+ s exceeds the limit 1"):
+        check_samples(bad, lim)
+
+
+def test_velocity_and_acceleration_violations_name_joint_time_and_limit():
+    lim = KinematicLimits.build(np.zeros(2), np.ones(2), default_config("ddhand").limits)
+    traj, _ = retime(np.array([[0.0, 0.0], [1.0, 0.5]]), lim, 12_000)
+    fast = Trajectory(traj.rate_hz, traj.positions, traj.velocities * 1.5, traj.accelerations, traj.waypoint_times)
+    with pytest.raises(PreflightError, match=r"a: velocity .* exceeds the limit 2"):
+        check_samples(fast, lim, ("a", "b"))
+    harsh = Trajectory(traj.rate_hz, traj.positions, traj.velocities, traj.accelerations * 2, traj.waypoint_times)
+    with pytest.raises(PreflightError, match=r"acceleration .* exceeds the limit 20"):
+        check_samples(harsh, lim, ("a", "b"))
+
+
+def test_a_joint_curve_leaving_the_workspace_is_rejected():
+    hand, lim = EndPointHand(), ddhand_limits()
+    inside = np.array([[-1.6, 0.5, -1.6, 0.5], [-1.2, 1.0, -1.2, 1.0]])  # both fine
+    traj, _ = retime(inside, lim, 12_000)
+    check_samples(traj, lim, hand.joint_names, hand)
+    folded = Trajectory(traj.rate_hz, traj.positions * 0 + np.array([-0.2, -0.2, -1.6, 0.5]),
+                        traj.velocities * 0, traj.accelerations * 0, traj.waypoint_times)  # a straight finger
+    with pytest.raises(PreflightError, match="workspace: .* unreachable"):
+        check_samples(folded, lim, hand.joint_names, hand)
+
+
+def test_rejected_plans_never_reach_the_drive(reference_data):
+    hand, lim = EndPointHand(), ddhand_limits()
+    q = reference_joint_path(reference_data, "ddhand_peg_in_hole_side")[:20].copy()
+    q[5, 0] = lim.lower[0] - 0.1
+    with pytest.raises(PreflightError):
+        run = prepare_joint_path(q, default_config("ddhand"), lim.lower, lim.upper, hand.joint_names, hand)
+        run_ddhand(run.trajectory, lim)  # never reached
+
+
+def test_a_plan_for_another_scenario_or_robot_is_refused():
+    scenario, robot, plan = ddhand_plan()
+    scene = Scene.from_scenario(scenario)
+    cfg = default_config("ddhand")
+    other = dataclasses.replace(plan, scenario_hash="0" * 64)
+    with pytest.raises(PreflightError, match="content hash 000000000000"):
+        prepare_plan(other, scenario, robot, cfg, scene)
+    with pytest.raises(PreflightError, match="made for robot 'ddhand', not 'delta_array'"):
+        prepare_plan(plan, scenario, robot, default_config("delta_array"), scene)
+    with pytest.raises(PreflightError, match="lengths in 'mm'"):
+        prepare_plan(dataclasses.replace(plan, units="mm"), scenario, robot, cfg, scene)
+
+
+def test_an_unreachable_contact_is_refused_naming_the_step():
+    scenario, robot, plan = ddhand_plan()
+    pose = plan.steps[1].pose.copy()
+    pose[2] += 30.0  # 30 cm above: out of the hand's reach
+    plan.steps.append(plan_step(robot, pose, plan.steps[-1].fingers, plan.steps[-1].pose))
+    with pytest.raises(PreflightError, match=r"plan step 4 \(object motion, waypoint \d+\): unreachable: finger"):
+        prepare_plan(plan, scenario, robot, default_config("ddhand"), Scene.from_scenario(scenario))
+
+
+def test_a_relocation_without_a_feasible_path_is_refused():
+    scenario, robot, plan = ddhand_plan()
+    inside = FingerContact(np.array([0.0, 0.0, 0.0]), np.array([1.0, 0.0, 0.0]))  # the peg's centre
+    plan.steps[2].fingers[0] = inside
+    with pytest.raises(PlanExecutionError, match="plan step 2: no feasible relocation path for finger 1"):
+        prepare_plan(plan, scenario, robot, default_config("ddhand"), Scene.from_scenario(scenario))
+
+
+def test_a_stream_the_bus_cannot_carry_is_refused_before_retiming(reference_data):
+    hand, lim = EndPointHand(), ddhand_limits()
+    cfg = dataclasses.replace(default_config("ddhand"), link=CanLink(fd=False))
+    q = reference_joint_path(reference_data, "ddhand_peg_in_hole_side")[:5]
+    with pytest.raises(BudgetError, match="classic CAN"):
+        prepare_joint_path(q, cfg, lim.lower, lim.upper, hand.joint_names, hand)
+
+
+def test_delta_interpolation_error_is_measured_and_small():
+    q = delta_joint_path(2, 6)
+    lim = delta_limits(q.shape[1])
+    traj, _ = retime(q, lim, 500.0)
+    err = interpolation_error(traj, 10)
+    # linear interpolation of a jerk-limited curve over 20 ms: at most a·h²/8
+    assert 0 < err <= lim.acceleration.max() * 0.02**2 / 8 + 1e-12
+    assert interpolation_error(traj, 1) == 0.0
