@@ -80,7 +80,7 @@ class CanStream:
     """How the host feeds the DDHand drive's set-point queue."""
 
     queue_capacity: int = 1024  # set-points the drive can hold (85 ms at 12 kHz)
-    stream_lead: int = 600  # set-points the host keeps ahead of the last one played (50 ms)
+    stream_lead: int = 960  # set-points the host keeps ahead of the last one played (80 ms: > a host stall)
     feedback_divisor: int = 12  # drive sends feedback every N cycles (1 kHz)
     status_divisor: int = 120  # drive sends status every N cycles (100 Hz)
     heartbeat_hz: float = 100.0
@@ -114,6 +114,17 @@ class RobotConfig:
     log_decimation: int  # log every N-th joint target
     hardware: bool = False  # True when loaded from a rig file (a real link)
     source: str = "defaults"
+
+
+def stream_slack_s(config: RobotConfig) -> float:
+    """Device time the host keeps queued ahead: the longest host stall a real-time device rides out."""
+    stream = config.stream
+    if isinstance(stream, CanStream):
+        ahead = min(stream.stream_lead, stream.queue_capacity)
+    else:
+        ahead = min(stream.stream_lead_chunks, stream.chunk_capacity - 1) * stream.waypoint_interval * (
+            stream.waypoints_per_chunk)
+    return ahead / config.control_rate_hz
 
 
 def default_config(kind: str) -> RobotConfig:

@@ -20,13 +20,13 @@ import numpy as np
 
 from hidex.errors import HidexError
 from hidex.hardware import faults as F
-from hidex.hardware.config import RobotConfig
+from hidex.hardware.config import RobotConfig, stream_slack_s
 from hidex.hardware.driver import Driver
 from hidex.hardware.faults import ExecutionFault, Injection
 from hidex.hardware.retiming import KinematicLimits, Trajectory, stop_samples
 from hidex.hardware.run_log import RunLog
 
-MAX_BATCH = 2_400  # samples sent per loop iteration at most (keeps feedback checks frequent)
+MAX_BATCH = 240  # samples sent per loop iteration at most (20 ms at 12 kHz; keeps feedback checks frequent)
 RESET_TIMEOUT_S = 2.0
 SILENCE_DRILL_S = 1.5  # how long the host-silent drill keeps the host silent (wall clock, > the sim's grace)
 START_TOLERANCE = 1e-3  # rad or m: measured start farther than this from the stream's start is refused
@@ -71,6 +71,8 @@ class RunReport:
     message: str = "completed"
     injected_fault: str | None = None
     link_errors: int = 0
+    queue_slack_s: float = 0.0  # how long the host may stall before a real-time device's queue runs dry
+    host_stalls_over_slack: int = 0  # host loop gaps longer than that (each an underrun risk on hardware)
     host_loop_interval_s: Spread | None = None
     queue_level: Spread | None = None
     extra: dict = field(default_factory=dict)
@@ -310,6 +312,8 @@ class Executor:
         r.duration_s = max(self._played, 0) / self.rate
         r.max_joint_tracking_error = self._max_error if self._levels else None
         r.host_loop_interval_s = Spread.of(self._intervals[1:])
+        r.queue_slack_s = stream_slack_s(self.config)
+        r.host_stalls_over_slack = int(np.sum(np.asarray(self._intervals[1:]) > r.queue_slack_s))
         r.queue_level = Spread.of(self._levels)
 
     def _snapshot(self) -> None:

@@ -23,7 +23,8 @@ ACTUATORS = 12  # per module: 2 x 2 delta robots x 3 carriages
 POSITION_LSB = 2e-6  # m per count of the u16 position fields: 0..0.13107 m
 HOLD = 0xFFFF  # position sentinel: actuator not used by the plan, hold where it is
 MAX_WAYPOINTS = 32
-MAX_BODY = 4 + 6 + MAX_WAYPOINTS * ACTUATORS * 2
+MAX_PAYLOAD = 6 + MAX_WAYPOINTS * ACTUATORS * 2  # the largest CHUNK
+MAX_LENGTH = 4 + MAX_PAYLOAD  # the packet's length field counts type, module, seq and payload
 
 
 class PacketType(IntEnum):
@@ -97,8 +98,8 @@ REPLY_SIZE = OVERHEAD + _REPLY.size
 
 
 def encode_packet(p: Packet) -> bytes:
-    if len(p.payload) > MAX_BODY:
-        raise ProtocolError(f"payload of {len(p.payload)} bytes exceeds {MAX_BODY}")
+    if len(p.payload) > MAX_PAYLOAD:
+        raise ProtocolError(f"payload of {len(p.payload)} bytes exceeds {MAX_PAYLOAD}")
     head = _HEADER.pack(SYNC, 4 + len(p.payload), p.type, p.module, p.seq & 0xFFFF)
     body = head[2:] + p.payload
     return SYNC + body + _CRC.pack(crc16(body))
@@ -195,7 +196,7 @@ class PacketReader:
             if len(buf) < _HEADER.size:
                 return out
             _, length, ptype, module, seq = _HEADER.unpack_from(buf)
-            if not 4 <= length <= MAX_BODY:
+            if not 4 <= length <= MAX_LENGTH:
                 self.errors += 1
                 del buf[:1]
                 continue

@@ -1,0 +1,108 @@
+"""Execution-stack benchmark: retiming cost, host loop jitter, device queue depth, link load.
+
+    python -m hidex.hardware.bench [--reference-data DIR] [--repeat N] [--json]
+
+Uses the saved reference DDHand plans (output.csv linkage end points → the DDHand model's
+joints) and streams each through the simulated drive; the delta array is measured on a
+smooth 6-robot carriage path through the simulated modules on a pty.
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import json
+import time
+from pathlib import Path
+
+import numpy as np
+
+from hidex.hardware.can_driver import DDHandCanDriver, check_can_budget
+from hidex.hardware.config import default_config
+from hidex.hardware.executor import Executor, Spread
+from hidex.hardware.retiming import KinematicLimits, retime
+from hidex.hardware.serial_driver import DeltaSerialDriver, check_serial_budget
+from hidex.robots import make_robot
+from hidex.scenario import load
+from hidex.sim.peers.harness import simulated_ddhand, simulated_delta
+
+DEFAULT_DATA = Path(__file__).resolve().parents[2] / "shared" / "reference-data" / "data"
+TASKS = ("ddhand_flip_pinch", "ddhand_occluded_grasp", "ddhand_peg_in_hole_side", "ddhand_peg_in_hole_upward",
+         "ddhand_push_reorient")
+
+
+def reference_joints(data: Path, task: str, robot) -> np.ndarray:
+    ends = np.loadtxt(data / "ddhand_tasks" / task / "output.csv", delimiter=",", usecols=(0, 1, 2, 3))
+    ik = robot.joints_from_end_points(ends)
+    if not ik.ok.all():
+        raise SystemExit(f"{task}: reference end points outside the model's limits: {ik.reasons[int(np.argmin(ik.ok))]}")
+    return ik.joints
+
+
+def bench_ddhand(data: Path, repeat: int) -> dict:
+    cfg = default_config("ddhand")
+    robot = make_robot(load("occluded_grasp"))
+    lower, upper = robot.joint_limits()
+    limits = KinematicLimits.build(lower, upper, cfg.limits)
+    out = {}
+    for task in TASKS:
+        q = reference_joints(data, task, robot)
+        costs = []
+        for _ in range(repeat):
+            traj, report = retime(q, limits, cfg.control_rate_hz, robot, cfg.safety.path_deviation_bound_m)
+            costs.append(report.compute_s)
+        with simulated_ddhand(cfg, lower, upper, traj.positions[0], None, traj.duration) as sim:
+            run = Executor(DDHandCanDriver(cfg, sim.bus_factory), traj, cfg, limits).run()
+        out[task] = {
+            "waypoints": len(q), "samples": len(traj.positions), "duration_s": traj.duration,
+            "retiming_s": Spread.of(costs), "max_deviation_mm": report.max_deviation_m * 1e3,
+            "subdivisions": report.subdivisions, "rest_waypoints": report.rest_waypoints,
+            "fault": run.fault, "deadline_misses": run.deadline_misses, "frames_sent": run.frames_sent,
+            "wall_time_s": run.wall_time_s, "device_s_per_wall_s": run.duration_s / run.wall_time_s,
+            "host_loop_interval_s": run.host_loop_interval_s, "queue_level": run.queue_level,
+            "queue_slack_s": run.queue_slack_s, "host_stalls_over_slack": run.host_stalls_over_slack,
+        }
+    load_ = check_can_budget(cfg)
+    return {"bus_load": {"nominal": load_.nominal, "worst": load_.worst, "streams": load_.lines}, "tasks": out}
+
+
+def bench_delta(repeat: int) -> dict:
+    cfg = default_config("delta_array")
+    rng = np.random.default_rng(0)
+    joints = 18
+    s = np.linspace(0, 1, 40)[:, None]
+    phase = rng.uniform(0, 2 * np.pi, joints)
+    q = 0.05 + 0.015 * np.sin(4 * np.pi * s + phase)
+    limits = KinematicLimits.build(np.full(joints, 0.005), np.full(joints, 0.0985), cfg.limits)
+    costs = []
+    for _ in range(repeat):
+        traj, report = retime(q, limits, cfg.control_rate_hz)
+        costs.append(report.compute_s)
+    with simulated_delta(cfg, limits.lower, limits.upper, traj.positions[0], None, traj.duration) as sim:
+        run = Executor(DeltaSerialDriver(dataclasses.replace(cfg, link=sim.link), joints), traj, cfg, limits).run()
+    load_ = check_serial_budget(cfg, joints)
+    return {"samples": len(traj.positions), "duration_s": traj.duration, "retiming_s": Spread.of(costs),
+            "fault": run.fault, "deadline_misses": run.deadline_misses, "frames_sent": run.frames_sent,
+            "wall_time_s": run.wall_time_s, "host_loop_interval_s": run.host_loop_interval_s,
+            "queue_level_ticks": run.queue_level, "queue_slack_s": run.queue_slack_s,
+            "host_stalls_over_slack": run.host_stalls_over_slack,
+            "line_load": {"worst": load_.worst, "streams": load_.lines}}
+
+
+def main(argv=None) -> int:
+    p = argparse.ArgumentParser(prog="python -m hidex.hardware.bench", description=__doc__.splitlines()[0])
+    p.add_argument("--reference-data", type=Path, default=DEFAULT_DATA)
+    p.add_argument("--repeat", type=int, default=5, help="retiming repetitions per plan")
+    p.add_argument("--json", action="store_true")
+    args = p.parse_args(argv)
+    started = time.perf_counter()
+    result = {"ddhand": bench_ddhand(args.reference_data, args.repeat), "delta_array": bench_delta(args.repeat)}
+    result["bench_wall_s"] = time.perf_counter() - started
+    text = json.dumps(result, indent=None if args.json else 1,
+                      default=lambda o: dataclasses.asdict(o) if dataclasses.is_dataclass(o) else o)
+    print(text)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
