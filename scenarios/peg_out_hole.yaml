@@ -34,7 +34,11 @@ friction: {environment: 0.1, robot: 0.8}
 dynamics: quasistatic
 
 robot:
-  free_spheres: {count: 3, radius: 0.36, patch_contact: true}   # wider than the 0.3 clearance
+  # Deliberate change: the reference's 0.36 is a clearance radius around the contact point (its sphere
+  # is centred on the point). Our fingertip spheres sit outside the surface, so they need 2r of room
+  # along the normal: r = 0.18 keeps the task's logic — 0.36 > the 0.3 gap, so no direct grasp; a peg
+  # pushed against one wall leaves 0.6 on the other side, where a finger fits.
+  free_spheres: {count: 3, radius: 0.18, patch_contact: true}
 
 start: [0, 0, 2, 0, 0, 0, 1]
 goal: {pose: [-0.45, -0.6, 8, 0, 0, 0, 1], tolerance: 1}

@@ -165,3 +165,13 @@ def test_make_robot_dispatch_and_unit_checks():
     with pytest.raises(HidexError, match="scale"):
         make_robot(DDHand(hand_pose=IDENTITY), metres_per_unit=1.0)
     assert make_robot(DDHand(hand_pose=IDENTITY), metres_per_unit=0.01).metres_per_unit == 0.01
+
+
+def test_centred_placement_is_the_reference_clearance_model():
+    """Centred spheres sit on the contact point and ignore the object; outside ones sit r off the surface."""
+    p = np.array([[0.5, 0.0, 0.0], [np.nan] * 3])
+    n = np.array([[-1.0, 0.0, 0.0], [0.0, 0.0, 0.0]])
+    outside = make_robot(FreeSpheres(count=2, radius=0.2)).fingertip_positions(IDENTITY, p, n)
+    centred = make_robot(FreeSpheres(count=2, radius=0.2, placement="centred")).fingertip_positions(IDENTITY, p, n)
+    np.testing.assert_allclose(outside[0], [0.7, 0.0, 0.0])
+    np.testing.assert_allclose(centred[0], [0.5, 0.0, 0.0])

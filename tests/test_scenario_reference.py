@@ -44,7 +44,7 @@ def test_pick_card():
     np.testing.assert_allclose(s.object.surface.normals[:, 2], [-1, 1, -1, 1])
     assert (s.friction.robot, s.friction.environment) == (0.7, 0.2)
     np.testing.assert_allclose(s.start, [0, 0, 0.25, 0, 0, 0, 1])
-    assert s.robot == FreeSpheres(count=2, radius=0.15, patch_contact=True)
+    assert s.robot == FreeSpheres(count=2, radius=0.15, patch_contact=True, placement="centred")
     assert s.goal.tolerance == 0.35
     p = s.planner
     assert (p.rrt.max_samples, p.rrt.goal_bias, p.rrt.extend_translation, p.rrt.extend_rotation_deg) == (50, 0.7, 0.75, 35)

@@ -127,7 +127,7 @@ def mode_from_velocity(contacts: Contacts, xi: np.ndarray, tol: float = VELOCITY
     k = len(contacts)
     if k == 0:
         return ()
-    v = contact_jacobians(contacts.points, contacts.normals) @ xi  # (k, 3)
+    v = contacts.jacobians @ xi  # (k, 3)
     cs = tuple(int(x > tol) for x in v[:, 2])
     ss = []
     for i in range(k):

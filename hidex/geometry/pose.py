@@ -99,28 +99,56 @@ def relative_twist(x: np.ndarray, x_goal: np.ndarray) -> np.ndarray:
     return out
 
 
-def twist_exp(xi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Screw-motion exponential of body twist ``xi``: (translation, unit quaternion)."""
-    v = xi[:3]
-    w = xi[3:]
-    theta = math.sqrt(w[0] * w[0] + w[1] * w[1] + w[2] * w[2])
+def _rotate(q: tuple[float, float, float, float], v: tuple[float, float, float]) -> tuple[float, float, float]:
+    """q v q* for plain floats: v + 2w (u × v) + 2 u × (u × v), u the vector part of q."""
+    x, y, z, w = q
+    vx, vy, vz = v
+    cx, cy, cz = y * vz - z * vy, z * vx - x * vz, x * vy - y * vx
+    return (
+        vx + 2.0 * (w * cx + y * cz - z * cy),
+        vy + 2.0 * (w * cy + z * cx - x * cz),
+        vz + 2.0 * (w * cz + x * cy - y * cx),
+    )
+
+
+def _twist_exp_floats(xi) -> tuple[tuple[float, float, float], tuple[float, float, float, float]]:
+    vx, vy, vz, wx, wy, wz = (float(c) for c in xi)
+    theta = math.sqrt(wx * wx + wy * wy + wz * wz)
     if theta < ROTATION_SMALL:
-        return np.array(v, dtype=float), np.array([0.0, 0.0, 0.0, 1.0])
-    axis = w / theta
-    u = v / theta
-    q = axis_angle_to_quat(axis, theta)
-    R = quat_to_rot(q)
-    t = (np.eye(3) - R) @ np.cross(axis, u) + axis * (axis @ u) * theta
-    return t, q
+        return (vx, vy, vz), (0.0, 0.0, 0.0, 1.0)
+    ax, ay, az = wx / theta, wy / theta, wz / theta
+    ux, uy, uz = vx / theta, vy / theta, vz / theta
+    s = math.sin(0.5 * theta)
+    q = (ax * s, ay * s, az * s, math.cos(0.5 * theta))
+    c = (ay * uz - az * uy, az * ux - ax * uz, ax * uy - ay * ux)  # axis × u
+    rc = _rotate(q, c)
+    along = (ax * ux + ay * uy + az * uz) * theta
+    return (c[0] - rc[0] + ax * along, c[1] - rc[1] + ay * along, c[2] - rc[2] + az * along), q
+
+
+def twist_exp(xi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Screw-motion exponential of body twist ``xi``: (translation, unit quaternion).
+
+    t = (I - R)(ω̂ × v/θ) + ω̂ ω̂ᵀ v (the standard SE(3) exponential); plain floats, since it
+    runs once per integration step.
+    """
+    t, q = _twist_exp_floats(xi)
+    return np.array(t), np.array(q)
 
 
 def integrate_twist(x: np.ndarray, xi: np.ndarray) -> np.ndarray:
     """``pose(T(x) · exp(xi))``: one body-frame integration step."""
-    t, q = twist_exp(xi)
-    out = np.empty(7)
-    out[:3] = x[:3] + quat_to_rot(x[3:]) @ t
-    out[3:] = quat_normalize(quat_mul(x[3:], q))
-    return out
+    t, (bx, by, bz, bw) = _twist_exp_floats(xi)
+    px, py, pz, ax, ay, az, aw = (float(c) for c in x)
+    n = math.sqrt(ax * ax + ay * ay + az * az + aw * aw)
+    ax, ay, az, aw = ax / n, ay / n, az / n, aw / n
+    dx, dy, dz = _rotate((ax, ay, az, aw), t)
+    qx = aw * bx + ax * bw + ay * bz - az * by
+    qy = aw * by - ax * bz + ay * bw + az * bx
+    qz = aw * bz + ax * by - ay * bx + az * bw
+    qw = aw * bw - ax * bx - ay * by - az * bz
+    m = math.sqrt(qx * qx + qy * qy + qz * qz + qw * qw)
+    return np.array([px + dx, py + dy, pz + dz, qx / m, qy / m, qz / m, qw / m])
 
 
 def rotation_angle(q1: np.ndarray, q2: np.ndarray) -> float:

@@ -14,7 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from hidex.contact.frames import contact_frames, contact_jacobians
+from hidex.contact.frames import contact_frames
 from hidex.scene.types import Contacts
 
 SLIDING_BAND = (0.99, 1.01)  # sliding friction magnitude band, × μ f_n (reference)
@@ -25,7 +25,7 @@ def velocity_constraints(contacts: Contacts, mode: tuple[int, ...]) -> tuple[np.
     k = len(contacts)
     if k == 0:
         return np.zeros((0, 6)), np.zeros((0, 6))
-    J = contact_jacobians(contacts.points, contacts.normals)
+    J = contacts.jacobians
     eq: list[np.ndarray] = []
     ineq: list[np.ndarray] = []
     full = len(mode) == 3 * k
@@ -128,7 +128,7 @@ def environment_generators(contacts: Contacts, full_mode: tuple[int, ...], mu: f
     if len(sliding) == 0:
         g = sticking_generators(contacts.points[sticking], contacts.normals[sticking], mu)
         return Generators(g.wrenches, g.forces, sticking[g.owner])
-    frames = contact_frames(contacts.normals)
+    frames = contacts.frames
     mu_edges = sticking_generators(contacts.points[sticking], contacts.normals[sticking], mu)
     forces = [mu_edges.forces] + [_sliding_forces(frames[i], tuple(ss[i]), mu) for i in sliding]
     owner = [sticking[mu_edges.owner]] + [np.full(len(f), i) for i, f in zip(sliding, forces[1:])]

@@ -108,10 +108,19 @@ def force_closure(problem: ForceProblem) -> bool:
     return res <= BALANCE_TOL * np.sqrt(W.shape[1])
 
 
+def _csc(M: np.ndarray) -> sparse.csc_matrix:
+    """Dense → CSC without scipy's generic conversion (≈10× cheaper for these small matrices)."""
+    M = np.asarray(M, dtype=float)
+    cols, rows = np.nonzero(M.T)
+    indptr = np.zeros(M.shape[1] + 1, dtype=np.int64)
+    np.cumsum(np.bincount(cols, minlength=M.shape[1]), out=indptr[1:])
+    return sparse.csc_matrix((M.T[cols, rows], rows.astype(np.int64), indptr), shape=M.shape)
+
+
 def _solve_clarabel(P, q, A_eq, b_eq, A_ineq, b_ineq, n: int):
     """min ½zᵀPz + qᵀz s.t. A_eq z = b_eq, A_ineq z ≤ b_ineq, via Clarabel's direct API."""
     blocks = [m for m in (A_eq, A_ineq) if m.shape[0]]
-    A = sparse.csc_matrix(np.vstack(blocks)) if blocks else sparse.csc_matrix((0, n))
+    A = _csc(np.vstack(blocks)) if blocks else sparse.csc_matrix((0, n))
     b = np.concatenate([v for v in (b_eq, b_ineq) if len(v)]) if blocks else np.zeros(0)
     cones = []
     if A_eq.shape[0]:
@@ -120,7 +129,7 @@ def _solve_clarabel(P, q, A_eq, b_eq, A_ineq, b_ineq, n: int):
         cones.append(clarabel.NonnegativeConeT(A_ineq.shape[0]))
     settings = clarabel.DefaultSettings()
     settings.verbose = False
-    solver = clarabel.DefaultSolver(sparse.csc_matrix(P), q, A, b, cones, settings)
+    solver = clarabel.DefaultSolver(_csc(np.triu(P)), q, A, b, cones, settings)
     sol = solver.solve()
     ok = str(sol.status) in ("Solved", "AlmostSolved")
     return (np.array(sol.x) if ok else None), ok

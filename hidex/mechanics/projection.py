@@ -11,8 +11,6 @@ as in the reference.
 
 from __future__ import annotations
 
-from functools import lru_cache
-
 import numpy as np
 from scipy.optimize import nnls
 
@@ -31,24 +29,28 @@ def null_space_projector(A: np.ndarray) -> np.ndarray:
     return basis.T @ basis
 
 
-@lru_cache(maxsize=4096)
-def _mode_cone(points: bytes, normals: bytes, mode: tuple[int, ...]) -> tuple[np.ndarray, np.ndarray]:
+_CONES: dict[tuple[bytes, tuple[int, ...]], tuple[np.ndarray, np.ndarray]] = {}
+_CONES_MAX = 8192
+
+
+def _mode_cone(contacts: Contacts, mode: tuple[int, ...]) -> tuple[np.ndarray, np.ndarray]:
     """(P, G P) of a mode at a contact configuration; cached because the object-frame contacts of a
     sliding or pivoting object repeat from step to step."""
-    pts = np.frombuffer(points, dtype=float).reshape(-1, 3)
-    nrm = np.frombuffer(normals, dtype=float).reshape(-1, 3)
-    A, G = velocity_constraints(Contacts(pts, nrm, np.zeros(len(pts)), np.zeros(len(pts), dtype=int)), mode)
-    P = null_space_projector(A)
-    return P, G @ P
+    key = (contacts.key, mode)
+    hit = _CONES.get(key)
+    if hit is None:
+        A, G = velocity_constraints(contacts, mode)
+        P = null_space_projector(A)
+        hit = (P, G @ P)
+        if len(_CONES) >= _CONES_MAX:
+            _CONES.clear()
+        _CONES[key] = hit
+    return hit
 
 
 def project_velocity(xi_target: np.ndarray, contacts: Contacts, mode: tuple[int, ...]) -> np.ndarray:
     """Project a desired body twist onto the motions a mode allows (cs-only or full mode)."""
-    P, Gp = _mode_cone(
-        np.ascontiguousarray(contacts.points, dtype=float).tobytes(),
-        np.ascontiguousarray(contacts.normals, dtype=float).tobytes(),
-        tuple(mode),
-    )
+    P, Gp = _mode_cone(contacts, tuple(mode))
     z = P @ np.asarray(xi_target, dtype=float)
     if len(Gp) == 0 or np.all(Gp @ z >= 0.0):
         return z

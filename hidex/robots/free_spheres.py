@@ -31,7 +31,7 @@ class FreeSpheresModel(SphereFingertipRobot):
         self.spec = spec
         self.finger_count = n = spec.count
         self.metres_per_unit = float(metres_per_unit)
-        self.tips = SphereFingertips(n, spec.radius, spec.patch_contact)
+        self.tips = SphereFingertips(n, spec.radius, spec.patch_contact, centred=spec.placement == "centred")
         self.relocation_distance = 2.0 * spec.radius if relocation_distance is None else float(relocation_distance)
         boxes = np.tile([-np.inf, np.inf], (n, 3))
         for i, box in enumerate(spec.workspaces[:n]):

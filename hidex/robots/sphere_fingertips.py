@@ -21,23 +21,28 @@ from hidex.robots.paths import LIFT_FRACTIONS
 class SphereFingertips:
     """Geometry, collision and contact model of n sphere fingertips of one radius."""
 
-    def __init__(self, count: int, radius: float, patch_contact: bool):
+    def __init__(self, count: int, radius: float, patch_contact: bool, centred: bool = False):
+        """``centred``: the reference's clearance model — the sphere is centred on the contact point
+        (overlapping the object by construction) and collided with the environment only."""
         self.count = count
         self.radius = float(radius)
         self.patch_radius = self.radius if patch_contact else None
         self._query_radius = self.radius * (1.0 - TOUCH_TOLERANCE)
+        self.offset = 0.0 if centred else self.radius
+        self.checks_object = not centred
 
     def centres(self, pose: np.ndarray, points: np.ndarray, normals: np.ndarray) -> np.ndarray:
         """World sphere centres (…, n, 3) of an assignment; NaN rows for free fingers."""
         active = active_fingers(points, normals)
         R, t = pose_frame(pose)
-        centres = (np.nan_to_num(points) - self.radius * np.nan_to_num(normals)) @ R.T + t
+        centres = (np.nan_to_num(points) - self.offset * np.nan_to_num(normals)) @ R.T + t
         return np.where(active[..., None], centres, np.nan)
 
     def collide(self, scene: SceneQueries, pose: np.ndarray, centres: np.ndarray, check_object: bool = True) -> np.ndarray:
         """(k,) bool: which world sphere centres (k, 3) hit the environment (and the object)."""
         if len(centres) == 0:
             return np.zeros(0, dtype=bool)
+        check_object = check_object and self.checks_object
         return np.asarray(scene.spheres_collide(pose, centres, self._query_radius, check_object), dtype=bool)
 
     def collision_feasibility(
@@ -77,7 +82,7 @@ class SphereFingertips:
         p, n = (np.asarray(v, dtype=float) for v in start)
         R, t = pose_frame(pose)
         outward = -(R @ n)
-        centre = R @ (p - self.radius * n) + t
+        centre = R @ (p - self.offset * n) + t
         backed = centre + (distance * LIFT_FRACTIONS)[:, None] * outward
         clear = allowed(backed) & ~self.collide(scene, pose, backed)
         if not clear.any():

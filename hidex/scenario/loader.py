@@ -237,7 +237,7 @@ def robot_spec(spec: Field, units: str) -> RobotSpec:
 
 
 def free_spheres(spec: Field) -> FreeSpheres:
-    spec.check_keys(("count", "radius", "patch_contact", "workspaces"))
+    spec.check_keys(("count", "radius", "patch_contact", "workspaces", "placement"))
     count = spec.require("count").integer(ge=1)
     workspaces: tuple[np.ndarray | None, ...] = ()
     if spec.has("workspaces"):
@@ -248,6 +248,7 @@ def free_spheres(spec: Field) -> FreeSpheres:
         radius=spec.require("radius").number(gt=0),
         patch_contact=_optional(spec, "patch_contact", Field.boolean, True),
         workspaces=workspaces,
+        placement=_optional(spec, "placement", lambda f: f.string(("outside", "centred")), "outside"),
     )
 
 

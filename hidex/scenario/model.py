@@ -62,6 +62,10 @@ class FreeSpheres:
     patch_contact: bool = True
     # Per finger an optional world-frame box [xmin, xmax, ymin, ymax, zmin, zmax]; None = unbounded.
     workspaces: tuple[np.ndarray | None, ...] = ()
+    # "outside": a physical sphere tangent to the surface (centre = p + r·outward normal), collided with
+    # the environment and the object. "centred": the reference's clearance model, a sphere of radius r
+    # centred on the contact point, collided with the environment only (reference task folders).
+    placement: Literal["outside", "centred"] = "outside"
     kind: str = field(default="free_spheres", init=False)
 
     @property

@@ -280,7 +280,9 @@ def free_sphere_robot(spec: Field) -> tuple[RobotSpec, Initial]:
     workspaces = () if limits is None else tuple(
         None if box is None else box.box_limits() for box in _numbered(limits, "box", count)
     )
-    robot = FreeSpheres(count, spec.require("radius").number(gt=0), spec.require("patch_contact").boolean(), workspaces)
+    # The reference centres its collision sphere on the contact point (a clearance model): keep it.
+    robot = FreeSpheres(count, spec.require("radius").number(gt=0), spec.require("patch_contact").boolean(), workspaces,
+                        placement="centred")
     return robot, _initial_contacts(spec, count)
 
 

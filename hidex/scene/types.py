@@ -3,9 +3,11 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
+from hidex.contact.frames import contact_jacobians
 from hidex.geometry.pose import rotate_vectors, transform_points
 
 
@@ -28,6 +30,21 @@ class Contacts:
 
     def __len__(self) -> int:
         return len(self.distances)
+
+    @cached_property
+    def jacobians(self) -> np.ndarray:
+        """Contact Jacobians (k, 3, 6) (tangent x, tangent y, normal rows), computed once per contact set."""
+        return contact_jacobians(self.points, self.normals)
+
+    @cached_property
+    def frames(self) -> np.ndarray:
+        """Contact frames (k, 3, 3): columns t1, t2, n in the object frame."""
+        return np.transpose(self.jacobians[:, :, :3], (0, 2, 1))
+
+    @cached_property
+    def key(self) -> bytes:
+        """Bytes identifying the contact geometry, for caches keyed by contact configuration."""
+        return np.ascontiguousarray(self.points).tobytes() + np.ascontiguousarray(self.normals).tobytes()
 
     @staticmethod
     def empty() -> "Contacts":

@@ -10,7 +10,6 @@ returns (the reference may continue another path's tree, B13).
 from __future__ import annotations
 
 import math
-import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
 
@@ -19,7 +18,7 @@ import numpy as np
 from hidex.search import rewards
 from hidex.search.level2 import L2Node, Level2, level1_features
 from hidex.search.rrt import RRT
-from hidex.search.states import ObjectState, SearchSettings
+from hidex.search.states import Clock, ObjectState, SearchSettings
 from hidex.search.task import Task
 
 V_EST_FEASIBLE = 0.1
@@ -56,21 +55,6 @@ class L1Node:
             out.append(n)
             n = n.parent
         return out[::-1]
-
-
-@dataclass
-class Clock:
-    """Wall-clock bookkeeping of one planner run."""
-
-    start: float = field(default_factory=time.perf_counter)
-    limit: float = math.inf
-    first_solution: float | None = None
-
-    def elapsed(self) -> float:
-        return time.perf_counter() - self.start
-
-    def out_of_time(self) -> bool:
-        return self.elapsed() > self.limit
 
 
 class Level1:

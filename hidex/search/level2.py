@@ -201,7 +201,7 @@ class Level2:
         count = self.s.level2_candidates
         if self.task.scenario.planner.level_2_sampler == "inhand":
             return self._inhand_candidates(n.fingers, tc, count)
-        return [self.task.uniform.draw(self.rng) for _ in range(count)]
+        return self.task.uniform.draw_many(self.rng, count)
 
     def _inhand_candidates(self, current: FingerSet, tc: int, count: int) -> list[FingerSet]:
         """The reference's in-hand sampler (§9.3): keep a subset that can hold, move the others."""
@@ -290,15 +290,22 @@ class Level2:
         if not np.all(np.isfinite(w)) or w.sum() <= 0:
             w = np.ones(len(cands))
         order = self.rng.choice(len(cands), size=len(cands), p=w / w.sum())
-        tried: set[FingerSet] = set()
-        for j in order:
-            f = cands[int(j)]
-            if f in tried:
-                continue
-            tried.add(f)
+        tried = list(dict.fromkeys(cands[int(j)] for j in order))
+        self._prefetch_reach(tried, tc)
+        for f in tried:
             if self.finger_valid(f, tc) and self.transition_valid(n.fingers, f, tc):
                 return tc, f
         return None
+
+    def _prefetch_reach(self, sets: list[FingerSet], t: int) -> None:
+        """Batch the robot reach/collision checks ``finger_valid`` will ask at t (and t + 1)."""
+        unknown = [f for f in sets if (f, t) not in self._valid]
+        if not unknown:
+            return
+        st = self.steps[t]
+        self.task.robot_feasible_many(unknown, st.pose)
+        if st.next_pose is not None:
+            self.task.robot_feasible_many(unknown, st.next_pose)
 
     # ---- MCTS (§9.4, §9.6) ----
     def select(self, n: L2Node) -> tuple[int, FingerSet] | None:
@@ -331,6 +338,8 @@ class Level2:
 
     def grow(self, start: L2Node, budget: int) -> None:
         for _ in range(budget):
+            if self.task.clock.out_of_time():
+                return
             n = start
             depth = 0
             while not self.terminal(n) and depth < self.s.level2_max_depth:

@@ -11,10 +11,10 @@ from hidex.plan import Plan
 from hidex.robots import make_robot
 from hidex.scenario.model import Scenario
 from hidex.scene import Scene
-from hidex.search.level1 import Clock, L1Node, Level1, refine
+from hidex.search.level1 import L1Node, Level1, refine
 from hidex.search.level2 import L2Node, Level2, level1_features
 from hidex.search.level3 import check_steps, make_plan
-from hidex.search.states import SearchSettings
+from hidex.search.states import Clock, SearchSettings
 from hidex.search.task import Task
 
 
@@ -102,8 +102,8 @@ def plan_scenario(
     rng = np.random.default_rng(seed)
     scene = Scene.from_scenario(scenario)
     robot = make_robot(scenario)
-    task = Task(scenario, scene, robot, rng)
     clock = Clock(limit=scenario.planner.mcts.max_time if time_limit is None else time_limit)
+    task = Task(scenario, scene, robot, rng, clock)
     l1 = Level1(task, settings, clock, progress)
     leaf = l1.search()
     final = _finalise(l1, leaf)

@@ -165,6 +165,8 @@ class RRT:
         extend_root_first = True
         goal_node = -1
         for _ in range(self.rrt.max_samples):
+            if task.clock.out_of_time():
+                break
             if rng.random() > self.rrt.goal_bias:
                 if rng.random() > 0.5:
                     x_rand = self.sample_pose()

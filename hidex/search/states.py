@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+import math
+import time
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -52,3 +54,18 @@ class SearchSettings:
     reference_reward_wiring: bool = False  # B1/B2: score Level 2 with the Level-1 reward object
     reference_refine_distance: bool = False  # B11: the reference's refinement distance is always 1.0
     persist_until_time_limit: bool = True  # keep searching (no early give-up) until a solution or the limit
+
+
+@dataclass
+class Clock:
+    """Wall-clock bookkeeping of one planner run."""
+
+    start: float = field(default_factory=time.perf_counter)
+    limit: float = math.inf
+    first_solution: float | None = None
+
+    def elapsed(self) -> float:
+        return time.perf_counter() - self.start
+
+    def out_of_time(self) -> bool:
+        return self.elapsed() > self.limit

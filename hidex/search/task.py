@@ -12,16 +12,18 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from scipy.optimize import nnls
 
 from hidex.contact.modes import CsMode, cs_modes, mode_from_velocity, with_cs
 from hidex.geometry.pose import PoseMetric, world_wrench_in_object
 from hidex.mechanics.constraints import environment_generators, sticking_generators
-from hidex.mechanics.forces import H_TIME, ForceProblem, balances, force_closure, quasidynamic
+from hidex.mechanics.forces import BALANCE_TOL, H_TIME, ForceProblem, balances, force_closure, quasidynamic
 from hidex.mechanics.integrate import Integrator
 from hidex.robots.base import RobotModel
 from hidex.scenario.model import Scenario
 from hidex.scene.types import Contacts
 from hidex.search.fingers import FingerSet, UniformFingerSets, is_free
+from hidex.search.states import Clock
 
 PRUNING_SAMPLES = 100  # finger sets tried by the relaxation "exists a feasible robot contact"
 RELOCATION_H_TIME = 1.0
@@ -36,8 +38,10 @@ class Assignment:
 
 
 class Task:
-    def __init__(self, scenario: Scenario, scene, robot: RobotModel, rng: np.random.Generator):
+    def __init__(self, scenario: Scenario, scene, robot: RobotModel, rng: np.random.Generator,
+                 clock: Clock | None = None):
         self.scenario = scenario
+        self.clock = clock or Clock()
         self.scene = scene
         self.robot = robot
         self.rng = rng
@@ -57,6 +61,7 @@ class Task:
         self._contact_memo: dict[tuple, tuple[np.ndarray, np.ndarray]] = {}
         self._wrench_memo: dict[tuple, np.ndarray] = {}
         self._env_memo: dict[tuple, np.ndarray] = {}
+        self._reach_memo: dict[bytes, np.ndarray] = {}
 
     # ---- geometry ----
     def contacts(self, pose: np.ndarray) -> Contacts:
@@ -218,14 +223,101 @@ class Task:
         return self.mechanics(holding, pose, contacts, sticking, np.zeros(6))
 
     # ---- the relaxation "exists any feasible robot contact" ----
+    def reach(self, pose: np.ndarray) -> np.ndarray:
+        """(n_fingers, n_points) bool: finger k alone can touch point i at ``pose`` (reach and collision)."""
+        key = pose.tobytes()
+        hit = self._reach_memo.get(key)
+        if hit is not None:
+            return hit
+        nf, npts = self.n_fingers, self.n_points
+        pts = np.full((nf * npts, nf, 3), np.nan)
+        nrm = np.zeros((nf * npts, nf, 3))
+        for k in range(nf):
+            pts[k * npts : (k + 1) * npts, k] = self.surface_points
+            nrm[k * npts : (k + 1) * npts, k] = self.surface_normals
+        ok = np.asarray(self.robot.kinematic_feasibility_many(pose, pts, nrm), dtype=bool)
+        idx = np.flatnonzero(ok)
+        if len(idx):
+            ok[idx] = self.robot.collision_feasibility_many(pose, pts[idx], nrm[idx], self.scene)
+        hit = ok.reshape(nf, npts)
+        self._reach_memo[key] = hit
+        return hit
+
+    def _union_support(self, pose: np.ndarray, contacts: Contacts, full: tuple[int, ...], reach: np.ndarray):
+        """Quasistatic balance with *every* reachable point at once.
+
+        None when even that union cannot balance the object: then no finger set can, since
+        a subset's force cone lies inside the union's. Otherwise the points the balancing
+        forces use, most loaded first.
+        """
+        points = np.flatnonzero(reach.any(axis=0))
+        first = reach.argmax(axis=0)
+        blocks = [self._env_wrenches(contacts, full)]
+        owner = [np.full(blocks[0].shape[1], -1)]
+        for i in points:
+            w = self._finger_wrenches(int(first[i]), int(i), pose)
+            blocks.append(w)
+            owner.append(np.full(w.shape[1], i))
+        W, owner_all = np.hstack(blocks), np.concatenate(owner)
+        f_ext = self.external_wrench(pose)
+        if W.shape[1] == 0:
+            return None
+        lam, res = nnls(W, -f_ext)
+        if res > BALANCE_TOL * (1.0 + float(np.linalg.norm(f_ext))):
+            return None
+        load: dict[int, float] = {}
+        for i, v in zip(owner_all.tolist(), lam.tolist()):
+            if i >= 0 and v > 0:
+                load[i] = load.get(i, 0.0) + v
+        return sorted(load, key=lambda i: -load[i])
+
+    def _assign(self, support: list[int], reach: np.ndarray) -> FingerSet | None:
+        """Give each support point its own finger that can reach it (small backtracking search)."""
+        if len(support) > self.n_fingers:
+            return None
+        chosen = [-1] * self.n_fingers
+
+        def place(j: int) -> bool:
+            if j == len(support):
+                return True
+            for k in range(self.n_fingers):
+                if chosen[k] < 0 and reach[k, support[j]]:
+                    chosen[k] = support[j]
+                    if place(j + 1):
+                        return True
+                    chosen[k] = -1
+            return False
+
+        return tuple(chosen) if place(0) else None
+
     def pruning_check(self, pose: np.ndarray, cs: CsMode, twist: np.ndarray, contacts: Contacts) -> FingerSet | None:
         """A finger set that can hold the object moving along ``twist`` in mode ``cs``, or None.
 
-        Tries the empty set first (the environment alone may carry the object), then up
-        to 100 random sets — the reference's sampler with its distribution.
+        The paper's relaxation "there exists a feasible robot contact", decided exactly where
+        the mechanics allow it: for quasistatic tasks one balance problem over every
+        reachable point rejects the mode outright when even all fingers everywhere could not
+        hold it, and otherwise names the points to use. Random finger sets (the reference's
+        sampler, restricted to reachable points) remain the fallback.
         """
-        sets = list(dict.fromkeys(self.candidate_sets(pose, PRUNING_SAMPLES)))
         full = with_cs(mode_from_velocity(contacts, twist), cs)
+        empty = (-1,) * self.n_fingers
+        if self.mechanics(empty, pose, contacts, full, twist):
+            return empty
+        reach = self.reach(pose)
+        if self.dynamics == "quasistatic":
+            support = self._union_support(pose, contacts, full, reach)
+            if support is None:
+                return None
+            fingers = self._assign(support, reach)
+            if fingers is not None and self.robot_feasible(fingers, pose) and self.mechanics(
+                fingers, pose, contacts, full, twist
+            ):
+                return fingers
+        sets = [
+            f
+            for f in dict.fromkeys(self.candidate_sets(pose, PRUNING_SAMPLES))
+            if all(i < 0 or reach[k, i] for k, i in enumerate(f))
+        ]
         for fingers, reachable in zip(sets, self.robot_feasible_many(sets, pose)):
             if reachable and self.mechanics(fingers, pose, contacts, full, twist):
                 return fingers
