@@ -106,3 +106,18 @@ def test_module_entry_point_and_a_default_log_under_runs(plans, tmp_path):
     assert "ddhand: completed" in done.stdout
     (log,) = (tmp_path / "runs").glob("ddhand-peg_in_hole_side-*.mcap")
     assert read_log(log)[1]["/run/report"][0]["fault"] is None
+
+
+def test_a_plan_beyond_the_hand_is_refused_before_anything_starts(tmp_path, capsys):
+    """Pre-flight runs before the device is touched: exit 2, one line, no log, no stream."""
+    from test_hw_support import plan_step
+
+    _, robot, plan = ddhand_plan()
+    pose = plan.steps[-1].pose.copy()
+    pose[0] += 4.0  # 4 cm sideways: finger 2 would need a joint angle past its limit
+    plan.steps.append(plan_step(robot, pose, plan.steps[-1].fingers, plan.steps[-1].pose))
+    plan.write(tmp_path / "far.json")
+    code = main(["--robot", "ddhand", "--plan", str(tmp_path / "far.json"), "--log", str(tmp_path / "run.mcap")])
+    err = capsys.readouterr().err
+    assert code == 2 and "plan step 4" in err and "unreachable" in err and err.count("\n") == 1
+    assert not (tmp_path / "run.mcap").exists()

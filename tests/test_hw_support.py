@@ -164,49 +164,48 @@ TEST_SILENCE_S = 0.6  # the host-silent drill (must exceed TEST_GRACE_S plus the
 SETTLE_S = 1.0  # how long a device may take to brake on its own after the host has gone
 
 
-def run_ddhand(traj, lim, injection=None, log_path=None, config=None, home=None):
-    """Stream ``traj`` to a mock drive over a virtual CAN FD bus; returns (report, peer)."""
-    from hidex.hardware.can_driver import DDHandCanDriver
+def _run(simulate, make_driver, traj, lim, injection, log_path, cfg, home):
+    """Stream ``traj`` to the simulated device ``simulate`` starts; returns (report, the simulation)."""
     from hidex.hardware.executor import Executor
     from hidex.hardware.run_log import RunLog
-    from hidex.sim.peers.harness import simulated_ddhand
 
-    cfg = config or default_config("ddhand")
     start = traj.positions[0] if home is None else home
-    with simulated_ddhand(cfg, lim.lower, lim.upper, start, injection, traj.duration, TEST_GRACE_S) as sim:
-        driver = DDHandCanDriver(cfg, sim.bus_factory)
+    with simulate(cfg, lim.lower, lim.upper, start, injection, traj.duration, TEST_GRACE_S) as sim:
         log = RunLog(log_path, cfg.control_rate_hz, cfg.log_decimation) if log_path else None
         try:
-            report = Executor(driver, traj, cfg, lim, log, injection, silence_drill_s=TEST_SILENCE_S).run()
+            report = Executor(make_driver(sim), traj, cfg, lim, log, injection, silence_drill_s=TEST_SILENCE_S).run()
         finally:
             if log is not None:
                 log.close()
         if injection is None or injection.kind != "device-silent":  # a hung device never settles
             sim.settle(SETTLE_S)
-        return report, sim.peer
+        return report, sim
+
+
+def run_ddhand(traj, lim, injection=None, log_path=None, config=None, home=None):
+    """Stream ``traj`` to a mock drive over a virtual CAN FD bus; returns (report, peer)."""
+    from hidex.hardware.can_driver import DDHandCanDriver
+    from hidex.sim.peers.harness import simulated_ddhand
+
+    cfg = config or default_config("ddhand")
+    report, sim = _run(simulated_ddhand, lambda sim: DDHandCanDriver(cfg, sim.bus_factory), traj, lim, injection,
+                       log_path, cfg, home)
+    return report, sim.peer
 
 
 def run_delta(traj, lim, injection=None, log_path=None, config=None):
     """Stream ``traj`` to mock delta modules behind a pty; returns (report, module bank)."""
     import dataclasses
 
-    from hidex.hardware.executor import Executor
-    from hidex.hardware.run_log import RunLog
     from hidex.hardware.serial_driver import DeltaSerialDriver
     from hidex.sim.peers.harness import simulated_delta
 
     cfg = config or default_config("delta_array")
-    with simulated_delta(cfg, lim.lower, lim.upper, traj.positions[0], injection, traj.duration, TEST_GRACE_S) as sim:
-        driver = DeltaSerialDriver(dataclasses.replace(cfg, link=sim.link), traj.positions.shape[1])
-        log = RunLog(log_path, cfg.control_rate_hz, cfg.log_decimation) if log_path else None
-        try:
-            report = Executor(driver, traj, cfg, lim, log, injection, silence_drill_s=TEST_SILENCE_S).run()
-        finally:
-            if log is not None:
-                log.close()
-        if injection is None or injection.kind != "device-silent":
-            sim.settle(SETTLE_S)
-        return report, sim.bank
+    joints = traj.positions.shape[1]
+    report, sim = _run(simulated_delta,
+                       lambda sim: DeltaSerialDriver(dataclasses.replace(cfg, link=sim.link), joints),
+                       traj, lim, injection, log_path, cfg, None)
+    return report, sim.bank
 
 
 def delta_limits(joints: int):
