@@ -18,7 +18,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from hidex.contact.modes import CsMode, all_sticking, mode_from_velocity, sliding_modes_of
+from hidex.contact.modes import CsMode, all_sticking, mode_from_velocity, sliding_modes_of, with_cs
 from hidex.geometry.pose import relative_twist, steer
 from hidex.geometry.rotation import quat_normalize
 from hidex.mechanics.projection import project_velocity
@@ -265,9 +265,13 @@ class RRT:
         task = self.task
         before = near.config
         sticking = (0,) * (3 * len(near.contacts))
-        for after in task.candidate_sets(near.pose, RELOCATION_SAMPLES)[1:]:
+        candidates = list(dict.fromkeys(task.candidate_sets(near.pose, RELOCATION_SAMPLES)[1:]))
+        full = with_cs(mode_from_velocity(near.contacts, xi), m)
+        for after, reachable in zip(candidates, task.robot_feasible_many(candidates, near.pose)):
+            if not reachable:
+                continue
             holding = tuple(a if a == b else -1 for a, b in zip(before, after))
-            if task.robot_contact_feasible(after, near.pose, m, xi, near.contacts) and task.mechanics(
+            if task.mechanics(after, near.pose, near.contacts, full, xi) and task.mechanics(
                 holding, near.pose, near.contacts, sticking, np.zeros(6)
             ):
                 return after
