@@ -1,17 +1,30 @@
-"""``hidex-plan``: list, validate and (soon) plan scenarios.
+"""``hidex-plan``: plan a scenario, or list, validate and verify.
 
+    hidex-plan SCENARIO [--seed N] [--time-limit S] [--out PLAN.json|PLAN.mcap] [--json]
     hidex-plan --list
     hidex-plan SCENARIO --validate [--assets DIR]
+    hidex-plan --verify PLAN.json [SCENARIO]
+
+Exit codes: 0 solved (or valid), 1 no solution within the limit (or an invalid plan), 2 bad input.
 """
 
 from __future__ import annotations
 
 import argparse
+import json
+import math
 import sys
+import time
 from collections.abc import Sequence
+from pathlib import Path
 
 from hidex.cli.common import add_scenario_argument, fail, load_scenario, run_cli
-from hidex.scenario import Scenario, list_scenarios
+from hidex.errors import HidexError
+from hidex.plan import Plan, PlanFormatError
+from hidex.scenario import Scenario, list_scenarios, load
+from hidex.search import PlanResult, SearchSettings, plan_scenario
+from hidex.search.planner import DEFAULT_TIME_LIMIT
+from hidex.search.verify import verify_plan
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -21,6 +34,17 @@ def build_parser() -> argparse.ArgumentParser:
     add_scenario_argument(parser, required=False)
     parser.add_argument("--list", action="store_true", help="list the shipped scenarios and exit")
     parser.add_argument("--validate", action="store_true", help="check the scenario without planning")
+    parser.add_argument("--verify", metavar="PLAN", type=Path, help="re-check a plan file against its scenario")
+    parser.add_argument("--seed", type=int, default=None, help="random seed (default: the scenario's planner.seed)")
+    parser.add_argument("--time-limit", type=float, default=None, metavar="S",
+                        help=f"hard cap on planning time in seconds (default {DEFAULT_TIME_LIMIT:g})")
+    parser.add_argument("--out", type=Path, metavar="FILE",
+                        help="write the plan: .json (hidex.plan/1) or .mcap (a Foxglove scene of the plan)")
+    parser.add_argument("--json", action="store_true", help="print the statistics as one JSON object on stdout")
+    parser.add_argument("--sliding", action="store_true",
+                        help="also extend along every sliding mode (full sticking/sliding enumeration)")
+    parser.add_argument("--selection", choices=("reference", "paper"), default="reference",
+                        help="Level-1 selection rule: the reference's (v + v_est, uniform prior) or the paper's")
     return parser
 
 
@@ -28,13 +52,101 @@ def run(args: argparse.Namespace) -> int:
     if args.list:
         print_list()
         return 0
+    if args.verify is not None:
+        return verify(args)
     if args.scenario is None:
         return fail("give a SCENARIO (a name from --list, a YAML file or a task folder), or --list")
     scenario = load_scenario(args)
     if args.validate:
         print(summary(scenario))
         return 0
-    return fail("planning is not available yet")
+    return plan(args, scenario)
+
+
+def plan(args: argparse.Namespace, scenario: Scenario) -> int:
+    if args.time_limit is not None and not args.time_limit > 0:
+        return fail(f"--time-limit: must be > 0, got {args.time_limit:g}")
+    if args.out is not None and args.out.suffix not in (".json", ".mcap"):
+        return fail(f"--out {args.out}: the file must end in .json or .mcap")
+    seed = scenario.planner.seed if args.seed is None else args.seed
+    settings = SearchSettings(enumerate_sliding=args.sliding, level1_selection=args.selection)
+    progress = ProgressLine() if sys.stderr.isatty() else None
+    try:
+        result = plan_scenario(scenario, seed=seed, time_limit=args.time_limit, settings=settings,
+                               progress=progress)
+    finally:
+        if progress is not None:
+            progress.close()
+    if result.plan is not None and args.out is not None:
+        write_plan(result.plan, scenario, args.out)
+    if args.json:
+        print(json.dumps(_json_safe(result.statistics)))
+    else:
+        print(describe(scenario, result))
+    return 0 if result.solved else 1
+
+
+def write_plan(plan_: Plan, scenario: Scenario, path: Path) -> None:
+    if path.suffix == ".mcap":
+        from hidex.hardware.run_log import write_plan_scene
+
+        write_plan_scene(plan_, scenario, path)
+    else:
+        plan_.write(path)
+
+
+def describe(scenario: Scenario, result: PlanResult) -> str:
+    st = result.statistics
+    if not result.solved:
+        return f"{scenario.name}: no solution ({result.failure}); {st['nodes_in_tree']} nodes, {st['planning_time_s']:.2f} s"
+    return (
+        f"{scenario.name}: solved in {st['solution_found_time_s']:.2f} s (planning {st['planning_time_s']:.2f} s), "
+        f"{st['solution_length']} states, {st['finger_relocations']} finger relocations, "
+        f"{st['env_contact_changes']} contact changes, reward {st['reward']:.3f}, seed {st['seed']}"
+    )
+
+
+def verify(args: argparse.Namespace) -> int:
+    try:
+        plan_ = Plan.read(args.verify)
+    except PlanFormatError as exc:
+        raise HidexError(str(exc)) from None
+    scenario = load(args.scenario or plan_.scenario_name, assets=args.assets)
+    problems = verify_plan(plan_, scenario)
+    if args.json:
+        print(json.dumps({"valid": not problems, "problems": problems}))
+    elif problems:
+        for p in problems:
+            print(f"invalid: {p}")
+    else:
+        print(f"valid: {args.verify} ({len(plan_.steps)} steps) for {scenario.name}")
+    return 1 if problems else 0
+
+
+def _json_safe(stats: dict) -> dict:
+    return {k: (None if isinstance(v, float) and not math.isfinite(v) else v) for k, v in stats.items()}
+
+
+class ProgressLine:
+    """A live status line on stderr while planning (terminals only), refreshed at most 10 times a second."""
+
+    def __init__(self):
+        self.last = 0.0
+
+    def __call__(self, l1) -> None:
+        now = time.perf_counter()
+        if now - self.last < 0.1:
+            return
+        self.last = now
+        solved = "solved" if l1.clock.first_solution is not None else "searching"
+        sys.stderr.write(
+            f"\r  {l1.clock.elapsed():6.1f} s  nodes {l1.node_count:5d}  best reward {l1.best_reward:.3f}  {solved}  "
+        )
+        sys.stderr.flush()
+
+    def close(self) -> None:
+        sys.stderr.write("\r" + " " * 72 + "\r")
+        sys.stderr.flush()
 
 
 def print_list() -> None:

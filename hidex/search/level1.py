@@ -71,7 +71,6 @@ class Level1:
         self.node_count = 1
         self.best_reward = 0.0
         self.opts = task.scenario.planner
-        self.time_limit_hit = False
 
     # ---- tree structure ----
     def terminal(self, n: L1Node) -> bool:
@@ -190,7 +189,6 @@ class Level1:
     def grow(self, start: L1Node, budget: int) -> None:
         for _ in range(budget):
             if self.clock.out_of_time():
-                self.time_limit_hit = True
                 return
             n = start
             while not self.terminal(n):

@@ -18,6 +18,10 @@ from hidex.search.states import Clock, SearchSettings
 from hidex.search.task import Task
 
 
+DEFAULT_TIME_LIMIT = 30.0  # seconds: the hard cap when the caller gives none
+WALL_CLOCK_STATISTICS = ("solution_found_time_s", "planning_time_s", "time_limit_hit")
+
+
 @dataclass
 class PlanResult:
     solved: bool
@@ -48,6 +52,7 @@ def _finalise(l1: Level1, leaf: L1Node) -> tuple[Level2, list[L2Node]] | None:
     l2 = leaf.level2
     if l2 is None:
         l2 = Level2(task, refine(task, l1.trajectory(leaf), opts, l1.s), l1.s, l1._goal_fingertips())
+    l1.clock.improve_until = float("inf")  # the final extraction belongs to the answer; only the hard cap applies
     l2.search(opts.mcts.final_l2_first_iterations, opts.mcts.final_l2_iterations)
     path = _best_complete(l2)
     return None if path is None else (l2, path)
@@ -70,7 +75,7 @@ def _statistics(l1: Level1, leaf: L1Node, final: tuple[Level2, list[L2Node]] | N
         "grasp_centroid_distance": None,
         "reward": float(leaf.value) if final is not None else 0.0,
         "seed": seed,
-        "time_limit_hit": l1.time_limit_hit,
+        "time_limit_hit": clock.elapsed() > clock.limit,
     }
     if final is None:
         return stats
@@ -97,12 +102,17 @@ def plan_scenario(
     settings: SearchSettings | None = None,
     progress: Callable[[Level1], None] | None = None,
 ) -> PlanResult:
-    """Plan ``scenario`` with ``seed``; ``time_limit`` (s) caps the whole search (default: the scenario's)."""
+    """Plan ``scenario`` with ``seed``.
+
+    ``time_limit`` (s, default 30) caps the whole search; once a solution exists the search
+    improves it until the scenario's ``planner.mcts.max_time``, as the reference does.
+    """
     settings = settings or SearchSettings()
     rng = np.random.default_rng(seed)
     scene = Scene.from_scenario(scenario)
     robot = make_robot(scenario)
-    clock = Clock(limit=scenario.planner.mcts.max_time if time_limit is None else time_limit)
+    clock = Clock(limit=DEFAULT_TIME_LIMIT if time_limit is None else time_limit,
+                  improve_until=scenario.planner.mcts.max_time)
     task = Task(scenario, scene, robot, rng, clock)
     l1 = Level1(task, settings, clock, progress)
     leaf = l1.search()
@@ -122,4 +132,6 @@ def plan_scenario(
         return PlanResult(False, None, stats, failure)
     l2, path = final
     planner = {"seed": seed, "time_limit_s": clock.limit, "settings": asdict(settings)}
-    return PlanResult(True, make_plan(task, l2, path, seed, planner, stats), stats)
+    # Wall-clock figures stay out of the file, so one seed gives the same plan byte for byte.
+    recorded = {k: v for k, v in stats.items() if k not in WALL_CLOCK_STATISTICS}
+    return PlanResult(True, make_plan(task, l2, path, seed, planner, recorded), stats)

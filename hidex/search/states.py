@@ -58,14 +58,20 @@ class SearchSettings:
 
 @dataclass
 class Clock:
-    """Wall-clock bookkeeping of one planner run."""
+    """Wall-clock bookkeeping of one planner run.
+
+    ``limit`` caps the whole search. ``improve_until`` is the scenario's ``max_time``: as in
+    the reference, once a solution exists the search keeps improving it only until then.
+    """
 
     start: float = field(default_factory=time.perf_counter)
     limit: float = math.inf
+    improve_until: float = math.inf
     first_solution: float | None = None
 
     def elapsed(self) -> float:
         return time.perf_counter() - self.start
 
     def out_of_time(self) -> bool:
-        return self.elapsed() > self.limit
+        e = self.elapsed()
+        return e > self.limit or (self.first_solution is not None and e > self.improve_until)
