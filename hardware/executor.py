@@ -13,7 +13,7 @@ import os
 import signal
 import threading
 import time
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass
 from typing import Callable
 
 import numpy as np
@@ -75,12 +75,9 @@ class RunReport:
     host_stalls_over_slack: int = 0  # host loop gaps longer than that (each an underrun risk on hardware)
     host_loop_interval_s: Spread | None = None
     queue_level: Spread | None = None
-    extra: dict = field(default_factory=dict)
 
     def to_json(self) -> dict:
-        out = asdict(self)
-        out.update(out.pop("extra"))
-        return out
+        return asdict(self)
 
 
 class _StopRequest:

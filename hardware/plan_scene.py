@@ -69,18 +69,25 @@ def scene_messages(
     timeline: list[tuple[float, np.ndarray]],
     step_times: list[float],
     base_ns: int = 0,
+    fingertip_path: np.ndarray | None = None,
 ) -> Iterator[tuple[str, int, dict]]:
-    """(topic, log time ns, message) for the plan's 3D replay, in time order per topic."""
+    """(topic, log time ns, message) for the plan's 3D replay, in time order per topic.
+
+    ``fingertip_path`` (K, F, 3), metres, world: the executed fingertip waypoints, drawn as one
+    line per finger (relocations included).
+    """
     m = scenario.metres_per_unit
     t0 = base_ns
     static = [fg.entity(t0, "world", f"environment/{part.name}", **shape_primitives(part.shape, part.pose, m, ENV_COLOR))
               for part in scenario.environment]
     static.append(fg.entity(t0, "object", "object", frame_locked=True,
                             **shape_primitives(scenario.object.shape, np.array([0, 0, 0, 0, 0, 0, 1.0]), m, OBJECT_COLOR)))
-    path = [fg.vec(np.asarray(p[:3]) * m) for _, p in timeline]
-    static.append(fg.entity(t0, "world", "object_path", lines=[{
-        "type": 0, "pose": fg.pose(np.array([0, 0, 0, 0, 0, 0, 1.0])), "thickness": 0.002, "scale_invariant": False,
-        "points": path, "color": PATH_COLOR, "colors": [], "indices": []}]))
+    path = np.array([np.asarray(p[:3]) * m for _, p in timeline])
+    static.append(fg.entity(t0, "world", "object_path", lines=[_line(path, PATH_COLOR)]))
+    if fingertip_path is not None:
+        static.append(fg.entity(t0, "world", "fingertip_paths", lines=[
+            _line(fingertip_path[np.isfinite(fingertip_path[:, f]).all(axis=1), f], FINGER_COLOR)
+            for f in range(fingertip_path.shape[1])]))
     yield "/scene", t0, {"deletions": [], "entities": static}
     for t, p in timeline:
         yield "/tf", t0 + _ns(t), fg.frame_transform(t0 + _ns(t), "world", "object", _scaled(p, m))
@@ -90,6 +97,13 @@ def scene_messages(
         spheres = [{"pose": fg.pose(np.r_[np.asarray(tip) * m, 0, 0, 0, 1.0]), "size": fg.vec([2 * radius] * 3),
                     "color": FINGER_COLOR} for tip in step.fingertips if tip is not None]
         yield "/scene", ns, {"deletions": [], "entities": [fg.entity(ns, "world", "fingertips", spheres=spheres)]}
+
+
+def _line(points: np.ndarray, rgba: dict) -> dict:
+    """A line strip through ``points`` (n, 3), metres, world."""
+    return {"type": 0, "pose": fg.pose(np.array([0, 0, 0, 0, 0, 0, 1.0])), "thickness": 0.001,
+            "scale_invariant": False, "points": [fg.vec(p) for p in points], "color": rgba, "colors": [],
+            "indices": []}
 
 
 def _scaled(pose: np.ndarray, metres: float) -> np.ndarray:

@@ -95,12 +95,14 @@ class RunLog(McapLog):
         self.rate_hz = rate_hz
         self.decimation = max(1, int(decimation))
 
-    def plan(self, plan: Plan, scenario: Scenario | None, timeline=None, step_times=None) -> None:
+    def plan(self, plan: Plan, scenario: Scenario | None, timeline=None, step_times=None,
+             fingertip_path: np.ndarray | None = None) -> None:
+        """The plan, and its 3-D scene on the run's timeline (``timeline``/``step_times`` from the retiming)."""
         self.write("/plan", self.base_ns, plan.to_json())
         if scenario is not None:
             if timeline is None:
                 timeline, step_times = nominal_timeline(plan, 0.05)
-            for topic, ns, msg in scene_messages(plan, scenario, timeline, step_times, self.base_ns):
+            for topic, ns, msg in scene_messages(plan, scenario, timeline, step_times, self.base_ns, fingertip_path):
                 self.write(topic, ns, msg)
 
     def info(self, info: dict) -> None:

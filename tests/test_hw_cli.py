@@ -121,3 +121,12 @@ def test_a_plan_beyond_the_hand_is_refused_before_anything_starts(tmp_path, caps
     err = capsys.readouterr().err
     assert code == 2 and "plan step 4" in err and "unreachable" in err and err.count("\n") == 1
     assert not (tmp_path / "run.mcap").exists()
+
+
+def test_the_run_log_draws_the_executed_fingertip_paths(plans, tmp_path, capsys):
+    code, _, _ = run_json(capsys, "--robot", "ddhand", "--plan", str(plans / "ddhand.json"),
+                          "--log", str(tmp_path / "run.mcap"))
+    assert code == 0
+    static = read_log(tmp_path / "run.mcap")[1]["/scene"][0]["entities"]
+    paths = next(e for e in static if e["id"] == "fingertip_paths")
+    assert len(paths["lines"]) == 2 and all(len(line["points"]) > 10 for line in paths["lines"])

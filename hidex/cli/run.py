@@ -74,7 +74,7 @@ def run(args: argparse.Namespace) -> int:
         log.info({"scenario": scenario.name, "robot": args.robot, "mode": "hardware" if args.hardware else "sim",
                   "config_source": config.source, **prepared.info()})
         timeline, step_times = prepared.timeline()
-        log.plan(plan, scenario, timeline, step_times)
+        log.plan(plan, scenario, timeline, step_times, prepared.fingertips.points)
         bar = ProgressBar(f"hidex-run {args.robot}", prepared.trajectory.duration)
         if args.json:
             bar.enabled = False
