@@ -56,7 +56,3 @@ def test_missing_assets_folder_is_explained():
     assert run.returncode == 2
     assert run.stderr.startswith("error: inhand_4_mug.yaml: object.shape.mesh.file: uses ${assets}")
 
-
-def test_planning_is_not_available_yet():
-    run = hidex_plan("pick_card")
-    assert (run.returncode, run.stderr) == (2, "error: planning is not available yet\n")

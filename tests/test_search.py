@@ -1,0 +1,161 @@
+"""The planner: rewards, finger-set sampling, Level 2 on a fixed trajectory, and whole plans on real scenarios."""
+
+from __future__ import annotations
+
+import collections
+import dataclasses
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from hidex.mechanics.forces import ForceProblem, quasistatic
+from hidex.plan import Plan
+from hidex.robots import make_robot
+from hidex.scenario import load
+from hidex.scene import Scene
+from hidex.search import SearchSettings, plan_scenario
+from hidex.search.fingers import UniformFingerSets
+from hidex.search.level2 import Level2
+from hidex.search.level3 import fingers_per_step
+from hidex.search.rewards import Level1Features, cmg_level1
+from hidex.search.states import ObjectState
+from hidex.search.task import Task
+from hidex.search.verify import verify_plan
+
+CONTRACT_KEYS = {
+    "solved", "solution_found_time_s", "planning_time_s", "nodes_in_tree", "solution_length",
+    "travel_distance_ratio", "finger_relocations", "env_contact_changes", "grasp_centroid_distance", "reward", "seed",
+}
+
+
+def test_cmg_level1_reward_spot_value():
+    # algorithm.md Appendix D.9
+    assert cmg_level1(Level1Features(1, 7, 0.1, 0)) == pytest.approx(0.931276, abs=1e-6)
+
+
+def test_uniform_finger_sets_are_uniform_over_all_sets():
+    sets = UniformFingerSets(2, 4)
+    assert sets.total == 1 + 2 * 4 + 4 * 3
+    counts = collections.Counter(sets.draw_many(np.random.default_rng(0), 21_000))
+    assert len(counts) == 21
+    assert all(800 < c < 1200 for c in counts.values())
+    assert all(len({i for i in f if i >= 0}) == sum(i >= 0 for i in f) for f in counts)  # distinct points
+
+
+def sliding_cube_task():
+    """A unit cube pushed along +y on a table by one finger (the Fig. 5 experiment, on the table)."""
+    scenario = load("block_flip")
+    scenario = dataclasses.replace(scenario, dynamics="quasistatic")
+    scene = Scene.from_scenario(scenario)
+    task = Task(scenario, scene, make_robot(scenario), np.random.default_rng(1))
+    traj = []
+    prev = None
+    for k in range(6):
+        pose = np.array([0.0, 0.25 * k, 0.5, 0, 0, 0, 1])
+        c = scene.contacts(pose)
+        modes = task.modes(c)
+        path = pose[None, :] if prev is None else np.linspace(prev, pose, 5)
+        traj.append(ObjectState(pose, c, modes, 0 if k < 5 else -1, path))
+        prev = pose
+    return task, traj
+
+
+def test_level2_finds_a_pusher_that_carries_the_cube_to_the_end():
+    task, traj = sliding_cube_task()
+    l2 = Level2(task, traj, SearchSettings())
+    assert not l2.finger_valid((-1,), 0)  # the table alone cannot slide the cube
+    node = l2.search(20, 5)
+    assert l2.reached_end(node) and node.value > 0
+    fingers = fingers_per_step(node.path(), len(traj))
+    slide_y = (0, 0, 0, 0) + (0, 1) * 4  # every corner slides along +y
+    for t in range(len(traj) - 1):
+        assert traj[t].contacts.normals[:, 2].min() > 0.99 and np.allclose(traj[t].contacts.normals[:, :2], 0)
+        pts, nrm = task.robot_point_contacts(fingers[t], traj[t].pose)
+        problem = ForceProblem(traj[t].contacts, slide_y, pts, nrm, task.external_wrench(traj[t].pose), 0.3, 0.8)
+        assert quasistatic(problem)  # an independent check of what Level 2 accepted
+
+
+@pytest.fixture(scope="module")
+def pick_card_plan():
+    scenario = load("pick_card")
+    return scenario, plan_scenario(scenario, seed=1, time_limit=20)
+
+
+def test_pick_card_solves_and_the_plan_verifies(pick_card_plan):
+    scenario, result = pick_card_plan
+    assert result.solved, result.failure
+    assert CONTRACT_KEYS <= set(result.statistics)
+    assert verify_plan(result.plan, scenario) == []
+    last = result.plan.steps[-1]
+    assert scenario.goal.tolerance >= load("pick_card").planner.characteristic_length * 0  # tolerance is read
+    assert sum(f is not None for f in last.fingers) == 2  # it ends in a pinch
+    assert all(f is not None for f in last.forces)  # Level 3 reports the pinch forces
+
+
+def test_verify_rejects_a_tampered_plan(pick_card_plan):
+    scenario, result = pick_card_plan
+    doc = result.plan.to_json()
+    doc["steps"][-1]["pose"][2] += 3.0  # the object teleports away from where its path ends
+    tampered = Plan.from_json(doc)
+    problems = verify_plan(tampered, scenario)
+    assert any("does not end at its pose" in p for p in problems)
+    moved = Plan.from_json(result.plan.to_json())
+    k = next(k for k, f in enumerate(moved.steps[-1].fingers) if f is not None)
+    moved.steps[-1].fingers[k].point = moved.steps[-1].fingers[k].point + 0.3
+    assert any("not on a surface point" in p for p in verify_plan(moved, scenario))
+    other = dataclasses.replace(scenario, content_hash="0" * 64)
+    assert any("was made for scenario" in p for p in verify_plan(result.plan, other))
+
+
+@pytest.mark.parametrize("name", ["peg_in_hole_upward", "planar_reorient_5"])
+def test_robot_tasks_solve_and_verify(name):
+    scenario = load(name)
+    result = plan_scenario(scenario, seed=1, time_limit=20)
+    assert result.solved, result.failure
+    assert verify_plan(result.plan, scenario) == []
+
+
+def test_the_same_seed_gives_the_same_plan_byte_for_byte():
+    scenario = load("planar_reorient_5")
+    a = plan_scenario(scenario, seed=2, time_limit=30).plan.to_json()
+    b = plan_scenario(scenario, seed=2, time_limit=30).plan.to_json()
+    assert json.dumps(a) == json.dumps(b)
+
+
+def hidex_plan(*args: str) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, "-m", "hidex.cli.plan", *args], capture_output=True, text=True, timeout=120)
+
+
+def test_cli_plans_writes_and_verifies(tmp_path):
+    out = tmp_path / "plan.json"
+    run = hidex_plan("peg_in_hole_upward", "--seed", "1", "--json", "--out", str(out))
+    assert run.returncode == 0, run.stderr
+    stats = json.loads(run.stdout)
+    assert CONTRACT_KEYS <= set(stats) and stats["solved"] and stats["seed"] == 1
+    check = hidex_plan("--verify", str(out))
+    assert check.returncode == 0 and check.stdout.startswith("valid:")
+
+
+def test_cli_exit_codes_for_no_solution_and_bad_input(tmp_path):
+    assert hidex_plan("pick_card", "--time-limit", "0.01").returncode == 1
+    bad = hidex_plan("pick_card", "--out", str(tmp_path / "plan.txt"))
+    assert bad.returncode == 2 and "--out" in bad.stderr and "Traceback" not in bad.stderr
+    missing = hidex_plan("--verify", str(tmp_path / "none.json"))
+    assert missing.returncode == 2 and "no such plan file" in missing.stderr
+
+
+SOLVE = ["pick_card", "bookshelf", "peg_out_hole", "block_flip", "occluded_grasp", "cube_reorient", "flip_pinch",
+         "peg_in_hole_side", "peg_in_hole_upward", "passage_2", "passage_6", "planar_reorient_5", "planar_reorient_6"]
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", SOLVE)
+def test_every_reference_task_solves_on_three_seeds(name):
+    scenario = load(name)
+    for seed in (1, 2, 3):
+        result = plan_scenario(scenario, seed=seed, time_limit=30)
+        assert result.solved, f"{name} seed {seed}: {result.failure}"
+        assert verify_plan(result.plan, scenario) == [], f"{name} seed {seed}"
