@@ -129,3 +129,38 @@ def _contacts(step):
     points = np.array([f.point if f else [np.nan] * 3 for f in step.fingers])
     normals = np.array([f.normal if f else [0.0] * 3 for f in step.fingers])
     return points, normals
+
+
+def test_the_joint_dynamics_backend_is_replaceable(ddhand_short):
+    """The seam a physics backend plugs into: the drive moves whatever JointDynamics it is given."""
+    from hidex.hardware.can_driver import DDHandCanDriver
+    from hidex.hardware.executor import Executor
+    from hidex.sim.peers.harness import simulated_ddhand
+    from test_hw_support import TEST_GRACE_S
+
+    class Ideal:
+        """Joints that are exactly where they were told to be: zero tracking error."""
+
+        def __init__(self):
+            self.steps = 0
+
+        def reset(self, positions):
+            self._x = np.array(positions, dtype=float)
+
+        def step(self, targets):
+            self.steps += len(targets)
+            self._x = np.array(targets[-1], dtype=float)
+            return np.array(targets, dtype=float)
+
+        @property
+        def positions(self):
+            return self._x.copy()
+
+    traj, lim = ddhand_short
+    cfg = default_config("ddhand")
+    ideal = Ideal()
+    with simulated_ddhand(cfg, lim.lower, lim.upper, traj.positions[0], None, traj.duration, TEST_GRACE_S,
+                          dynamics=ideal) as sim:
+        report = Executor(DDHandCanDriver(cfg, sim.bus_factory), traj, cfg, lim).run()
+    assert report.fault is None and ideal.steps == len(traj.positions)
+    assert report.max_joint_tracking_error <= C.ANGLE_LSB

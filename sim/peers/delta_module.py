@@ -15,6 +15,7 @@ import select
 import threading
 import time
 from dataclasses import dataclass
+from typing import Callable
 
 import numpy as np
 
@@ -180,13 +181,15 @@ class ModuleBank:
 
     @staticmethod
     def for_joints(settings: ModuleSettings, stream: ChunkStream, lower: np.ndarray, upper: np.ndarray,
-                   home: np.ndarray, fault: PeerFault = PeerFault()) -> "ModuleBank":
+                   home: np.ndarray, fault: PeerFault = PeerFault(),
+                   dynamics: Callable[[int], JointDynamics] | None = None) -> "ModuleBank":
+        """Modules for a plan's joints (3 per robot), laid out as the host driver lays them out."""
         modules = []
-        for module_id, joints in module_layout(len(lower), stream):
+        for index, (module_id, joints) in enumerate(module_layout(len(lower), stream)):
             lo, hi, h = (np.full(P.ACTUATORS, np.nan) for _ in range(3))
             h[:] = 0.0
             lo[: len(joints)], hi[: len(joints)], h[: len(joints)] = lower[joints], upper[joints], home[joints]
-            modules.append(ModulePeer(module_id, settings, lo, hi, h))
+            modules.append(ModulePeer(module_id, settings, lo, hi, h, dynamics(index) if dynamics else None))
         return ModuleBank(modules, fault)
 
     @property

@@ -23,7 +23,8 @@ from hidex.hardware.faults import Injection
 from hidex.hardware.protocol_can import DriveState
 from hidex.hardware.protocol_serial import ModuleState
 from hidex.sim.peers.ddhand_drive import DrivePeer, DriveSettings, serve as serve_drive
-from hidex.sim.peers.delta_module import ModuleSettings, ModuleBank, serve as serve_modules
+from hidex.sim.peers.delta_module import ModuleBank, ModuleSettings, serve as serve_modules
+from hidex.sim.peers.dynamics import JointDynamics
 from hidex.sim.peers.faults import PEER_KINDS, PeerFault
 from hidex.sim.peers.links import BusOffAfter, open_pty_pair
 
@@ -75,8 +76,12 @@ def simulated_ddhand(
     injection: Injection | None = None,
     duration_s: float = 0.0,
     host_stall_grace_s: float = 0.5,
+    dynamics: JointDynamics | None = None,
 ) -> Iterator[SimulatedDDHand]:
-    """A mock DDHand drive on a fresh virtual CAN FD bus; yields the host's bus factory and the peer."""
+    """A mock DDHand drive on a fresh virtual CAN FD bus; yields the host's bus factory and the peer.
+
+    ``dynamics`` replaces the drive's first-order joints (e.g. a pybullet hand).
+    """
     stream = config.stream
     assert isinstance(stream, CanStream)
     link = CanLink(interface="virtual", channel=f"hidex-sim-{uuid.uuid4().hex[:8]}")
@@ -87,7 +92,7 @@ def simulated_ddhand(
         lower=np.asarray(lower, float), upper=np.asarray(upper, float), home=np.asarray(home, float),
         host_stall_grace_s=host_stall_grace_s,
     )
-    peer = DrivePeer(settings, fault=_peer_fault(injection, config.control_rate_hz, duration_s, "bus-off"))
+    peer = DrivePeer(settings, dynamics, _peer_fault(injection, config.control_rate_hz, duration_s, "bus-off"))
     device_bus = can.Bus(interface="virtual", channel=link.channel, fd=True)
     stop = threading.Event()
     thread = threading.Thread(target=serve_drive, args=(peer, device_bus, stop), name="ddhand-peer", daemon=True)
@@ -116,8 +121,12 @@ def simulated_delta(
     injection: Injection | None = None,
     duration_s: float = 0.0,
     host_stall_grace_s: float = 0.5,
+    dynamics: Callable[[int], JointDynamics] | None = None,
 ) -> Iterator[SimulatedDelta]:
-    """Mock delta modules behind a pty; yields the serial port path the host opens."""
+    """Mock delta modules behind a pty; yields the serial port path the host opens.
+
+    ``dynamics(module_index)`` replaces each module's first-order actuators (e.g. pybullet deltas).
+    """
     stream = config.stream
     assert isinstance(stream, ChunkStream)
     master, slave, path = open_pty_pair()
@@ -128,7 +137,8 @@ def simulated_delta(
     )
     bank = ModuleBank.for_joints(settings, stream, np.asarray(lower, float), np.asarray(upper, float),
                                  np.asarray(home, float),
-                                 fault=_peer_fault(injection, config.control_rate_hz, duration_s, ""))
+                                 fault=_peer_fault(injection, config.control_rate_hz, duration_s, ""),
+                                 dynamics=dynamics)
     stop = threading.Event()
     thread = threading.Thread(target=serve_modules, args=(bank, master, stop), name="delta-peer", daemon=True)
     thread.start()
