@@ -57,3 +57,6 @@ def run_cli(
         return exc.exit_code
     except KeyboardInterrupt:
         return 130
+    except BrokenPipeError:  # the reader went away (e.g. ``| head``): stop quietly
+        sys.stderr.close()
+        return 0
