@@ -18,7 +18,7 @@ from hidex.contact.modes import CsMode, cs_modes, mode_from_velocity, with_cs
 from hidex.geometry.pose import PoseMetric, world_wrench_in_object
 from hidex.mechanics.constraints import environment_generators, sticking_generators
 from hidex.mechanics.forces import BALANCE_TOL, H_TIME, ForceProblem, balances, force_closure, quasidynamic
-from hidex.mechanics.integrate import Integrator
+from hidex.mechanics.integrate import IntegrationSettings, Integrator
 from hidex.robots.base import RobotModel
 from hidex.scenario.model import Scenario
 from hidex.scene.types import Contacts
@@ -47,7 +47,11 @@ class Task:
         self.rng = rng
         opts = scenario.planner
         self.metric = PoseMetric(opts.characteristic_length, opts.rrt.weight_translation, opts.rrt.weight_rotation)
-        self.integrator = Integrator(scene.contacts, self.metric, opts.characteristic_length)
+        # The robot's full (force) re-check along an extension runs at least as often as Level 2 will
+        # check the refined trajectory, so the RRT does not hand Level 2 states no finger can hold.
+        recheck = min(IntegrationSettings.recheck_distance, opts.refine_distance) if opts.refine_enabled else None
+        integration = IntegrationSettings() if recheck is None else IntegrationSettings(recheck_distance=recheck)
+        self.integrator = Integrator(scene.contacts, self.metric, opts.characteristic_length, integration)
         self.surface_points = scenario.object.surface.points
         self.surface_normals = scenario.object.surface.normals
         self.n_fingers = robot.finger_count
