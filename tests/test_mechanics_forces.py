@@ -189,3 +189,29 @@ def test_projection_is_the_euclidean_projection(seed):
     ref = minimize(lambda x: 0.5 * np.sum((x - target) ** 2), np.zeros(6), constraints=cons, method="SLSQP",
                    options={"ftol": 1e-12, "maxiter": 500})
     assert np.allclose(xi, ref.x, atol=1e-6)
+
+
+def test_quasidynamic_least_squares_agrees_with_the_reference_qp():
+    """The NNLS form of stage 2 decides like the reference's banded QP on random contact problems."""
+    from hidex.mechanics.forces import quasidynamic_qp
+
+    rng = np.random.default_rng(11)
+    c = cube_on_plane()
+    modes = [(0,) * 12, (1, 1, 0, 0) + (0,) * 8, (0, 0, 0, 0) + (1, 0) * 4, (1, 1, 1, 1) + (0,) * 8, (0, 1, 1, 1)]
+    agree = accepted = total = 0
+    for trial in range(150):
+        mode = modes[trial % len(modes)]
+        p = rng.uniform(-0.5, 0.5, 3)
+        axis = rng.integers(0, 3)
+        p[axis] = 0.5 * rng.choice([-1, 1])
+        n = np.zeros(3)
+        n[axis] = -np.sign(p[axis])
+        prob = problem(c, mode, (p[None, :], n[None, :]), np.array([0, 0, -0.1, 0, 0, 0]), 0.3, 0.8)
+        xi_b = rng.normal(size=6) * 0.05
+        ours = quasidynamic(prob, xi_b, np.diag([1, 1, 1, 0.167, 0.167, 0.167]), 1.0, 1.0)
+        ref = quasidynamic_qp(prob, xi_b, np.diag([1, 1, 1, 0.167, 0.167, 0.167]), 1.0, 1.0)
+        agree += ours == ref
+        accepted += ref
+        total += 1
+    assert agree >= total - 3  # borderline cosines (≈ 0.3) may fall either side of the band
+    assert 10 < accepted < total - 10

@@ -158,23 +158,115 @@ def quasidynamic(
     weight_rotation: float,
     h_time: float = H_TIME,
 ) -> bool:
-    """The reference's quasidynamic check (§6.3): relaxed static balance, else a dynamics QP."""
-    gens = problem.generators()
+    """The reference's quasidynamic check (§6.3): relaxed static balance, else a dynamics QP.
+
+    Stage 2 asks whether the contact forces can accelerate the object roughly along the
+    desired twist: ξ = h M⁻¹ (W λ + f_ext) minimising ½‖ξ - ξ_b‖²_W + 0.005‖f‖² under the
+    mode's velocity constraints, accepted when cos∠(ξ, ξ_b) ≥ 0.3. With ξ eliminated this
+    is a non-negative least-squares problem (the mode's velocity equalities as stiff
+    penalty rows), solved in tens of microseconds; only when the answer violates a
+    separating contact's inequality does the full QP run (``quasidynamic_qp``).
+    """
+    return quasidynamic_with(problem.generators(), problem.env, problem.mode, problem.external_wrench,
+                             desired_twist, inertia, weight_translation, weight_rotation, h_time)
+
+
+def quasidynamic_with(
+    gens: Generators,
+    env: Contacts,
+    mode: tuple[int, ...],
+    f_ext: np.ndarray,
+    desired_twist: np.ndarray,
+    inertia: np.ndarray,
+    weight_translation: float,
+    weight_rotation: float,
+    h_time: float = H_TIME,
+) -> bool:
+    """``quasidynamic`` from precomputed force-cone generators (the planner caches them per contact)."""
     W = gens.wrenches
-    f_ext = problem.external_wrench
     if W.shape[1] and _relaxed_balance_feasible(W, f_ext):
         return True
-    # Stage 2: z = [ξ (6); λ (n)]
+    A_v, G_v = velocity_constraints(env, mode)
+    xi_b = np.asarray(desired_twist, dtype=float)
+    xi = _dynamics_twist(gens, f_ext, A_v, xi_b, inertia, weight_translation, weight_rotation, h_time)
+    if len(G_v) and np.any(G_v @ xi < -VELOCITY_TOL):
+        z = _dynamics_qp(gens, f_ext, A_v, G_v, xi_b, inertia, weight_translation, weight_rotation, h_time)
+        if z is None:
+            return False
+        xi = z
+    return _follows(xi, xi_b)
+
+
+def quasidynamic_qp(
+    problem: ForceProblem,
+    desired_twist: np.ndarray,
+    inertia: np.ndarray,
+    weight_translation: float,
+    weight_rotation: float,
+    h_time: float = H_TIME,
+) -> bool:
+    """Stage 2 exactly as the reference poses it (the dynamics as a ±1e-4 band), via Clarabel."""
+    gens = problem.generators()
+    f_ext = problem.external_wrench
+    if gens.wrenches.shape[1] and _relaxed_balance_feasible(gens.wrenches, f_ext):
+        return True
+    A_v, G_v = velocity_constraints(problem.env, problem.mode)
+    xi_b = np.asarray(desired_twist, dtype=float)
+    xi = _dynamics_qp(gens, f_ext, A_v, G_v, xi_b, inertia, weight_translation, weight_rotation, h_time)
+    return xi is not None and _follows(xi, xi_b)
+
+
+VELOCITY_TOL = 1e-6
+EQUALITY_PENALTY = 1e4  # weight of the mode's velocity equalities in the least-squares form
+
+
+def _follows(xi: np.ndarray, xi_b: np.ndarray) -> bool:
+    nb, ns = float(np.linalg.norm(xi_b)), float(np.linalg.norm(xi))
+    if nb < 1e-6:
+        return ns < 1e-3
+    if ns < 1e-12:
+        return False
+    return float(xi @ xi_b) / (nb * ns) >= QUASIDYNAMIC_COS
+
+
+def _force_rows(gens: Generators) -> np.ndarray:
+    """F (3m, n) with F λ = the stacked per-contact forces."""
+    m = int(gens.owner.max()) + 1 if len(gens.owner) else 0
+    F = np.zeros((3 * m, len(gens.owner)))
+    cols = np.arange(len(gens.owner))
+    for r in range(3):
+        F[3 * gens.owner + r, cols] = gens.forces[:, r]
+    return F
+
+
+def _dynamics_twist(gens: Generators, f_ext, A_v, xi_b, inertia, wt, wa, h) -> np.ndarray:
+    """Stage 2 without the separating inequalities: ξ(λ) = h M⁻¹ (Wλ + f), λ from one NNLS."""
+    Minv = h * np.linalg.inv(np.asarray(inertia, dtype=float))
+    base = Minv @ f_ext
+    if gens.wrenches.shape[1] == 0:
+        return base
+    B = Minv @ gens.wrenches
+    sw = np.sqrt(np.array([wt, wt, wt, wa, wa, wa], dtype=float))
+    rows = [sw[:, None] * B, np.sqrt(2.0 * FORCE_REGULARISER) * _force_rows(gens)]
+    rhs = [sw * (xi_b - base), np.zeros(rows[1].shape[0])]
+    if len(A_v):
+        rows.append(EQUALITY_PENALTY * (A_v @ B))
+        rhs.append(-EQUALITY_PENALTY * (A_v @ base))
+    lam, _ = nnls(np.vstack(rows), np.concatenate(rhs))
+    return base + B @ lam
+
+
+def _dynamics_qp(gens: Generators, f_ext, A_v, G_v, xi_b, inertia, wt, wa, h) -> np.ndarray | None:
+    """The reference's stage-2 QP over z = [ξ; λ]; returns ξ, or None when infeasible."""
+    W = gens.wrenches
     n = W.shape[1]
     nz = 6 + n
-    A_v, G_v = velocity_constraints(problem.env, problem.mode)
-    Wt = np.diag([weight_translation] * 3 + [weight_rotation] * 3)
+    Wt = np.diag([wt] * 3 + [wa] * 3)
     P = np.zeros((nz, nz))
     P[:6, :6] = Wt
     P[6:, 6:] = 2.0 * FORCE_REGULARISER * _force_gram(gens) + 1e-9 * np.eye(n)
-    xi_b = np.asarray(desired_twist, dtype=float)
     q = np.concatenate((-Wt @ xi_b, np.zeros(n)))
-    Mh = np.asarray(inertia, dtype=float) / h_time
+    Mh = np.asarray(inertia, dtype=float) / h
     dyn = np.hstack((-Mh, W))  # W λ - (M/h) ξ
     A_eq = np.hstack((A_v, np.zeros((len(A_v), n))))
     A_ineq = np.vstack(
@@ -187,15 +279,7 @@ def quasidynamic(
     )
     b_ineq = np.concatenate((np.zeros(len(G_v)), RELAXED_BALANCE - f_ext, RELAXED_BALANCE + f_ext, np.zeros(n)))
     z, ok = _solve_clarabel(P, q, A_eq, np.zeros(len(A_eq)), A_ineq, b_ineq, nz)
-    if not ok:
-        return False
-    xi = z[:6]
-    nb, ns = float(np.linalg.norm(xi_b)), float(np.linalg.norm(xi))
-    if nb < 1e-6:
-        return ns < 1e-3
-    if ns < 1e-12:
-        return False
-    return float(xi @ xi_b) / (nb * ns) >= QUASIDYNAMIC_COS
+    return z[:6] if ok else None
 
 
 @dataclass(frozen=True)

@@ -16,8 +16,8 @@ from scipy.optimize import nnls
 
 from hidex.contact.modes import CsMode, cs_modes, mode_from_velocity, with_cs
 from hidex.geometry.pose import PoseMetric, world_wrench_in_object
-from hidex.mechanics.constraints import environment_generators, sticking_generators
-from hidex.mechanics.forces import BALANCE_TOL, H_TIME, ForceProblem, balances, force_closure, quasidynamic
+from hidex.mechanics.constraints import Generators, environment_generators, sticking_generators
+from hidex.mechanics.forces import BALANCE_TOL, H_TIME, ForceProblem, balances, force_closure, quasidynamic_with
 from hidex.mechanics.integrate import IntegrationSettings, Integrator
 from hidex.robots.base import RobotModel
 from hidex.scenario.model import Scenario
@@ -149,22 +149,41 @@ class Task:
             return np.zeros((0, 3)), np.zeros((0, 3))
         return np.vstack([b[0] for b in blocks]), np.vstack([b[1] for b in blocks])
 
-    def _finger_wrenches(self, finger: int, point: int, pose: np.ndarray) -> np.ndarray:
+    def _finger_generators(self, finger: int, point: int, pose: np.ndarray) -> Generators:
+        """Force-cone generators of one finger on one surface point (owners are its point contacts)."""
         key = (finger, point, pose[3:].tobytes())
         hit = self._wrench_memo.get(key)
         if hit is None:
             p, n = self._finger_contacts(finger, point, pose)
-            hit = sticking_generators(p, n, self.mu_robot).wrenches
+            hit = sticking_generators(p, n, self.mu_robot)
             self._wrench_memo[key] = hit
         return hit
 
-    def _env_wrenches(self, contacts: Contacts, mode: tuple[int, ...]) -> np.ndarray:
-        key = (contacts.points.tobytes(), contacts.normals.tobytes(), mode)
+    def _finger_wrenches(self, finger: int, point: int, pose: np.ndarray) -> np.ndarray:
+        return self._finger_generators(finger, point, pose).wrenches
+
+    def _env_generators(self, contacts: Contacts, mode: tuple[int, ...]) -> Generators:
+        key = (contacts.key, mode)
         hit = self._env_memo.get(key)
         if hit is None:
-            hit = environment_generators(contacts, mode, self.mu_env).wrenches
+            hit = environment_generators(contacts, mode, self.mu_env)
             self._env_memo[key] = hit
         return hit
+
+    def _env_wrenches(self, contacts: Contacts, mode: tuple[int, ...]) -> np.ndarray:
+        return self._env_generators(contacts, mode).wrenches
+
+    def _all_generators(self, fingers: FingerSet, pose: np.ndarray, contacts: Contacts,
+                        mode: tuple[int, ...]) -> Generators:
+        """Env generators then each finger's, with contact owners numbered across all of them."""
+        parts = [self._env_generators(contacts, mode)]
+        parts += [self._finger_generators(k, i, pose) for k, i in enumerate(fingers) if i >= 0]
+        offset, owners = len(contacts), [parts[0].owner]
+        for g in parts[1:]:
+            owners.append(g.owner + offset)
+            offset += int(g.owner.max()) + 1 if len(g.owner) else 0
+        return Generators(np.hstack([g.wrenches for g in parts]), np.vstack([g.forces for g in parts]),
+                          np.concatenate(owners))
 
     # ---- mechanics ----
     def mechanics(
@@ -189,15 +208,16 @@ class Task:
             ok = balances(np.hstack(blocks), self.external_wrench(pose))
             self._mechanics_memo[key] = ok
             return ok
-        pts, nrm = self.robot_point_contacts(fingers, pose)
-        problem = ForceProblem(contacts, full_mode, pts, nrm, self.external_wrench(pose), self.mu_env, self.mu_robot)
         if self.dynamics == "quasidynamic":
             opts = self.scenario.planner.rrt
-            ok = quasidynamic(
-                problem, twist, self.scenario.object.inertia, opts.weight_translation, opts.weight_rotation, h_time
-            )
+            gens = self._all_generators(fingers, pose, contacts, full_mode)
+            ok = quasidynamic_with(gens, contacts, full_mode, self.external_wrench(pose), twist,
+                                   self.scenario.object.inertia, opts.weight_translation, opts.weight_rotation, h_time)
         else:
-            ok = force_closure(problem)
+            pts, nrm = self.robot_point_contacts(fingers, pose)
+            ok = force_closure(
+                ForceProblem(contacts, full_mode, pts, nrm, self.external_wrench(pose), self.mu_env, self.mu_robot)
+            )
         self._mechanics_memo[key] = ok
         return ok
 
