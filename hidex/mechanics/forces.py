@@ -188,13 +188,8 @@ def quasidynamic_with(
         return True
     A_v, G_v = velocity_constraints(env, mode)
     xi_b = np.asarray(desired_twist, dtype=float)
-    xi = _dynamics_twist(gens, f_ext, A_v, xi_b, inertia, weight_translation, weight_rotation, h_time)
-    if len(G_v) and np.any(G_v @ xi < -VELOCITY_TOL):
-        z = _dynamics_qp(gens, f_ext, A_v, G_v, xi_b, inertia, weight_translation, weight_rotation, h_time)
-        if z is None:
-            return False
-        xi = z
-    return _follows(xi, xi_b)
+    xi = _dynamics_twist(gens, f_ext, A_v, G_v, xi_b, inertia, weight_translation, weight_rotation, h_time)
+    return xi is not None and _follows(xi, xi_b)
 
 
 def quasidynamic_qp(
@@ -218,6 +213,9 @@ def quasidynamic_qp(
 
 VELOCITY_TOL = 1e-6
 EQUALITY_PENALTY = 1e4  # weight of the mode's velocity equalities in the least-squares form
+QP_TOLERANCE = 1e-3  # the reference's constraint-violation bound for its QPs
+EQUALITY_BAND = 1e-5  # |A_v ξ| allowed when the equalities are written as inequalities
+LSI_RIDGE = 1e-3  # relative ridge (unit columns): the generators of one cone are dependent, so A is rank-deficient
 
 
 def _follows(xi: np.ndarray, xi_b: np.ndarray) -> bool:
@@ -239,12 +237,18 @@ def _force_rows(gens: Generators) -> np.ndarray:
     return F
 
 
-def _dynamics_twist(gens: Generators, f_ext, A_v, xi_b, inertia, wt, wa, h) -> np.ndarray:
-    """Stage 2 without the separating inequalities: ξ(λ) = h M⁻¹ (Wλ + f), λ from one NNLS."""
+def _dynamics_twist(gens: Generators, f_ext, A_v, G_v, xi_b, inertia, wt, wa, h) -> np.ndarray | None:
+    """Stage 2 with ξ(λ) = h M⁻¹ (Wλ + f) eliminated: a least-squares problem in λ ≥ 0.
+
+    Without binding separating inequalities it is one NNLS; otherwise the inequalities
+    G_v ξ(λ) ≥ 0 join λ ≥ 0 in a least-squares problem with inequality constraints, solved
+    exactly by ``_least_squares_inequalities``. None when no λ satisfies them.
+    """
     Minv = h * np.linalg.inv(np.asarray(inertia, dtype=float))
     base = Minv @ f_ext
-    if gens.wrenches.shape[1] == 0:
-        return base
+    n = gens.wrenches.shape[1]
+    if n == 0:
+        return base if not len(G_v) or np.all(G_v @ base >= -VELOCITY_TOL) else None
     B = Minv @ gens.wrenches
     sw = np.sqrt(np.array([wt, wt, wt, wa, wa, wa], dtype=float))
     rows = [sw[:, None] * B, np.sqrt(2.0 * FORCE_REGULARISER) * _force_rows(gens)]
@@ -252,8 +256,58 @@ def _dynamics_twist(gens: Generators, f_ext, A_v, xi_b, inertia, wt, wa, h) -> n
     if len(A_v):
         rows.append(EQUALITY_PENALTY * (A_v @ B))
         rhs.append(-EQUALITY_PENALTY * (A_v @ base))
-    lam, _ = nnls(np.vstack(rows), np.concatenate(rhs))
-    return base + B @ lam
+    A, b = np.vstack(rows), np.concatenate(rhs)
+    lam, _ = nnls(A, b)
+    xi = base + B @ lam
+    if len(G_v) and np.any(G_v @ xi < -VELOCITY_TOL):
+        # The separating inequalities bind: solve exactly, with the mode's equalities as a thin
+        # two-sided band instead of penalty rows (which would spoil the conditioning).
+        A_plain = np.vstack(rows[:2])
+        b_plain = np.concatenate(rhs[:2])
+        G = [np.eye(n), G_v @ B]
+        h_ = [np.zeros(n), -(G_v @ base)]
+        if len(A_v):
+            G += [A_v @ B, -(A_v @ B)]
+            h_ += [-(A_v @ base) - EQUALITY_BAND, (A_v @ base) - EQUALITY_BAND]
+        G, h_ = np.vstack(G), np.concatenate(h_)
+        lam = _least_squares_inequalities(A_plain, b_plain, G, h_)
+        if lam is None:
+            return None
+        if np.any(G @ lam < h_ - QP_TOLERANCE):
+            # too ill-conditioned to trust: the reference's QP decides
+            return _dynamics_qp(gens, f_ext, A_v, G_v, xi_b, inertia, wt, wa, h)
+        xi = base + B @ lam
+    # A stiff penalty that still leaves the mode's equalities violated means they cannot hold.
+    if len(A_v) and np.max(np.abs(A_v @ xi)) > QP_TOLERANCE:
+        return None
+    return xi
+
+
+def _least_squares_inequalities(A: np.ndarray, b: np.ndarray, G: np.ndarray, h: np.ndarray) -> np.ndarray | None:
+    """min ‖A x - b‖ s.t. G x ≥ h (Lawson & Hanson's LSI → LDP → NNLS), or None if infeasible.
+
+    A gets a tiny ridge so it has full column rank; with A = QR and z = R x - Qᵀb the problem
+    is the least-distance problem min ‖z‖ s.t. (G R⁻¹) z ≥ h - G R⁻¹ Qᵀ b, whose dual is one NNLS.
+    """
+    n = A.shape[1]
+    scale = np.linalg.norm(A, axis=0)
+    scale[scale == 0] = 1.0
+    A, G = A / scale, G / scale  # unit columns: x = y / scale
+    A = np.vstack((A, LSI_RIDGE * np.eye(n)))
+    b = np.concatenate((b, np.zeros(n)))
+    Q, R = np.linalg.qr(A)
+    c = Q.T @ b
+    E = np.linalg.solve(R.T, G.T).T  # G R⁻¹
+    f = h - E @ c
+    M = np.vstack((E.T, f[None, :]))
+    target = np.zeros(n + 1)
+    target[-1] = 1.0
+    u, _ = nnls(M, target)
+    r = M @ u - target
+    if abs(r[-1]) < 1e-12:
+        return None
+    z = -r[:-1] / r[-1]
+    return np.linalg.solve(R, z + c) / scale
 
 
 def _dynamics_qp(gens: Generators, f_ext, A_v, G_v, xi_b, inertia, wt, wa, h) -> np.ndarray | None:
