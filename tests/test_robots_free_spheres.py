@@ -175,3 +175,15 @@ def test_centred_placement_is_the_reference_clearance_model():
     centred = make_robot(FreeSpheres(count=2, radius=0.2, placement="centred")).fingertip_positions(IDENTITY, p, n)
     np.testing.assert_allclose(outside[0], [0.7, 0.0, 0.0])
     np.testing.assert_allclose(centred[0], [0.5, 0.0, 0.0])
+
+
+def test_sphere_contacts_do_not_depend_on_the_pose_as_declared():
+    robot = make_robot(FreeSpheres(count=1, radius=0.1))
+    assert robot.contacts_depend_on_orientation is False
+    p, n = np.array([[0.5, 0.1, 0.0]]), np.array([[-1.0, 0.0, 0.0]])
+    turned = np.array([0.3, -0.2, 1.0, 0.2, 0.3, 0.1, 0.927])
+    turned[3:] /= np.linalg.norm(turned[3:])
+    a = robot.point_contacts(IDENTITY, p, n)
+    b = robot.point_contacts(turned, p, n)
+    for x, y in zip(a, b):
+        np.testing.assert_allclose(x, y)

@@ -73,6 +73,9 @@ class SceneQueries(Protocol):
 class RobotModel(Protocol):
     kind: str  # "free_spheres", "ddhand", "delta_array"
     finger_count: int
+    # Whether ``point_contacts`` depends on the object's orientation (the DDHand's rod axis does;
+    # sphere patches lie in the surface's tangent plane and do not), so callers can cache them.
+    contacts_depend_on_orientation: bool
 
     # ---- planner side (scenario units, object-frame assignments) ----
     def fingertip_positions(self, pose: np.ndarray, points: np.ndarray, normals: np.ndarray) -> np.ndarray:

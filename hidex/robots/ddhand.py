@@ -57,6 +57,7 @@ DIRECTIONS = (1, -1)  # counter-clockwise and clockwise about the hand y axis
 
 class DDHandModel:
     kind = "ddhand"
+    contacts_depend_on_orientation = True  # the rod axis is the hand's y axis seen from the object
     finger_count = 2
     joint_names = ("finger1_theta1", "finger1_theta2", "finger2_theta1", "finger2_theta2")
 

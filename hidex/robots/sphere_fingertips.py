@@ -93,6 +93,8 @@ class SphereFingertips:
 class SphereFingertipRobot:
     """The planner answers shared by robots whose fingertips are spheres (free spheres, delta array)."""
 
+    contacts_depend_on_orientation = False  # patches lie in the contact's tangent plane
+
     tips: SphereFingertips
 
     def fingertip_positions(self, pose: np.ndarray, points: np.ndarray, normals: np.ndarray) -> np.ndarray:

@@ -130,7 +130,7 @@ class Task:
 
     def _finger_contacts(self, finger: int, point: int, pose: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Point contacts one finger makes on one surface point (cached; they depend on the orientation only)."""
-        key = (finger, point, pose[3:].tobytes())
+        key = (finger, point, self._orientation_key(pose))
         hit = self._contact_memo.get(key)
         if hit is None:
             pts = np.full((self.n_fingers, 3), np.nan)
@@ -142,6 +142,9 @@ class Task:
             self._contact_memo[key] = hit
         return hit
 
+    def _orientation_key(self, pose: np.ndarray) -> bytes:
+        return pose[3:].tobytes() if self.robot.contacts_depend_on_orientation else b""
+
     def robot_point_contacts(self, fingers: FingerSet, pose: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Object-frame point contacts of a finger set (the robot's contact model: point, patch or line)."""
         blocks = [self._finger_contacts(k, i, pose) for k, i in enumerate(fingers) if i >= 0]
@@ -151,7 +154,7 @@ class Task:
 
     def _finger_generators(self, finger: int, point: int, pose: np.ndarray) -> Generators:
         """Force-cone generators of one finger on one surface point (owners are its point contacts)."""
-        key = (finger, point, pose[3:].tobytes())
+        key = (finger, point, self._orientation_key(pose))
         hit = self._wrench_memo.get(key)
         if hit is None:
             p, n = self._finger_contacts(finger, point, pose)
