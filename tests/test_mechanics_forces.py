@@ -193,8 +193,6 @@ def test_projection_is_the_euclidean_projection(seed):
 
 def test_quasidynamic_least_squares_agrees_with_the_reference_qp():
     """The NNLS form of stage 2 decides like the reference's banded QP on random contact problems."""
-    from hidex.mechanics.forces import quasidynamic_qp
-
     rng = np.random.default_rng(11)
     c = cube_on_plane()
     modes = [(0,) * 12, (1, 1, 0, 0) + (0,) * 8, (0, 0, 0, 0) + (1, 0) * 4, (1, 1, 1, 1) + (0,) * 8, (0, 1, 1, 1)]
@@ -209,9 +207,9 @@ def test_quasidynamic_least_squares_agrees_with_the_reference_qp():
         prob = problem(c, mode, (p[None, :], n[None, :]), np.array([0, 0, -0.1, 0, 0, 0]), 0.3, 0.8)
         xi_b = rng.normal(size=6) * 0.05
         ours = quasidynamic(prob, xi_b, np.diag([1, 1, 1, 0.167, 0.167, 0.167]), 1.0, 1.0)
-        ref = quasidynamic_qp(prob, xi_b, np.diag([1, 1, 1, 0.167, 0.167, 0.167]), 1.0, 1.0)
+        ref = quasidynamic(prob, xi_b, np.diag([1, 1, 1, 0.167, 0.167, 0.167]), 1.0, 1.0, exact_qp=True)
         agree += ours == ref
         accepted += ref
         total += 1
-    assert agree >= total - 3  # borderline cosines (≈ 0.3) may fall either side of the band
+    assert agree >= total - 2  # borderline cosines (≈ 0.3) may fall either side of the band
     assert 10 < accepted < total - 10

@@ -157,18 +157,19 @@ def quasidynamic(
     weight_translation: float,
     weight_rotation: float,
     h_time: float = H_TIME,
+    exact_qp: bool = False,
 ) -> bool:
     """The reference's quasidynamic check (§6.3): relaxed static balance, else a dynamics QP.
 
     Stage 2 asks whether the contact forces can accelerate the object roughly along the
     desired twist: ξ = h M⁻¹ (W λ + f_ext) minimising ½‖ξ - ξ_b‖²_W + 0.005‖f‖² under the
     mode's velocity constraints, accepted when cos∠(ξ, ξ_b) ≥ 0.3. With ξ eliminated this
-    is a non-negative least-squares problem (the mode's velocity equalities as stiff
-    penalty rows), solved in tens of microseconds; only when the answer violates a
-    separating contact's inequality does the full QP run (``quasidynamic_qp``).
+    is a least-squares problem in λ ≥ 0 (one NNLS, or Lawson-Hanson's LSI when a separating
+    contact's inequality binds), tens of microseconds. ``exact_qp`` solves the reference's
+    banded QP over [ξ; λ] with Clarabel instead (the oracle in the tests).
     """
     return quasidynamic_with(problem.generators(), problem.env, problem.mode, problem.external_wrench,
-                             desired_twist, inertia, weight_translation, weight_rotation, h_time)
+                             desired_twist, inertia, weight_translation, weight_rotation, h_time, exact_qp)
 
 
 def quasidynamic_with(
@@ -181,6 +182,7 @@ def quasidynamic_with(
     weight_translation: float,
     weight_rotation: float,
     h_time: float = H_TIME,
+    exact_qp: bool = False,
 ) -> bool:
     """``quasidynamic`` from precomputed force-cone generators (the planner caches them per contact)."""
     W = gens.wrenches
@@ -188,26 +190,8 @@ def quasidynamic_with(
         return True
     A_v, G_v = velocity_constraints(env, mode)
     xi_b = np.asarray(desired_twist, dtype=float)
-    xi = _dynamics_twist(gens, f_ext, A_v, G_v, xi_b, inertia, weight_translation, weight_rotation, h_time)
-    return xi is not None and _follows(xi, xi_b)
-
-
-def quasidynamic_qp(
-    problem: ForceProblem,
-    desired_twist: np.ndarray,
-    inertia: np.ndarray,
-    weight_translation: float,
-    weight_rotation: float,
-    h_time: float = H_TIME,
-) -> bool:
-    """Stage 2 exactly as the reference poses it (the dynamics as a ±1e-4 band), via Clarabel."""
-    gens = problem.generators()
-    f_ext = problem.external_wrench
-    if gens.wrenches.shape[1] and _relaxed_balance_feasible(gens.wrenches, f_ext):
-        return True
-    A_v, G_v = velocity_constraints(problem.env, problem.mode)
-    xi_b = np.asarray(desired_twist, dtype=float)
-    xi = _dynamics_qp(gens, f_ext, A_v, G_v, xi_b, inertia, weight_translation, weight_rotation, h_time)
+    solve = _dynamics_qp if exact_qp else _dynamics_twist
+    xi = solve(gens, f_ext, A_v, G_v, xi_b, inertia, weight_translation, weight_rotation, h_time)
     return xi is not None and _follows(xi, xi_b)
 
 
