@@ -5,29 +5,27 @@ overrides any of them and names the real link. Position limits are not here: the
 from the robot model (``RobotModel.joint_limits``), the single source shared with the
 planner. Velocity, acceleration and jerk limits of the real motors are not published
 (robots.md §6); the defaults are conservative guesses for quasi-static manipulation and
-are meant to be measured and set per rig.
+are meant to be measured and set per rig. A rig file also carries the rig's calibration
+(joint zeros, hand pose or delta frames, fingertip geometry, when and how it was measured):
+``hidex.calibration`` reads it into ``RobotConfig.calibration`` and writes it.
 """
 
 from __future__ import annotations
 
 import dataclasses
+import math
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 import numpy as np
-import yaml
 
-from hidex.errors import HidexError
+from hidex.calibration.rig_fields import CALIBRATION_KEYS, RigError, parse_calibration
+from hidex.calibration.rig_model import RigCalibration
+from hidex.errors import HidexError, ScenarioError
+from hidex.scenario.yamldoc import parse_yaml
 
 ROBOT_KINDS = ("ddhand", "delta_array")
-
-
-class RigError(HidexError):
-    """A rig file that cannot be used; names the file and the field."""
-
-    def __init__(self, file: str, field_name: str, message: str):
-        super().__init__(f"{file}: {field_name}: {message}" if field_name else f"{file}: {message}")
 
 
 @dataclass(frozen=True)
@@ -114,6 +112,7 @@ class RobotConfig:
     log_decimation: int  # log every N-th joint target
     hardware: bool = False  # True when loaded from a rig file (a real link)
     source: str = "defaults"
+    calibration: RigCalibration | None = None  # joint zeros, frames, geometry (rig files only)
 
 
 def stream_slack_s(config: RobotConfig) -> float:
@@ -173,16 +172,17 @@ def load_rig(path: Path | str, kind: str | None = None) -> RobotConfig:
 
     ``robot`` is required and must match ``kind`` when given; ``can`` (DDHand) or
     ``serial`` (delta array) names the link; ``limits``, ``safety``, ``stream``,
-    ``control_rate_hz`` and ``log_decimation`` override the defaults.
+    ``control_rate_hz`` and ``log_decimation`` override the defaults; ``joints``, ``hand``
+    (DDHand) or ``deltas`` (delta array) and ``calibrated`` are the calibration (rig_fields.py).
     """
     path = Path(path)
     where = str(path)
     try:
-        doc = yaml.safe_load(path.read_text())
+        doc = parse_yaml(path.read_text(), where)
     except FileNotFoundError:
         raise RigError(where, "", "no such rig file") from None
-    except yaml.YAMLError as exc:
-        raise RigError(where, "", f"not YAML ({str(exc).splitlines()[0]})") from None
+    except ScenarioError as exc:
+        raise RigError(where, "", f"not YAML ({exc.field}: {exc.message})") from None
     if not isinstance(doc, dict):
         raise RigError(where, "", "expected a mapping at the top level")
     robot = doc.get("robot")
@@ -192,7 +192,7 @@ def load_rig(path: Path | str, kind: str | None = None) -> RobotConfig:
         raise RigError(where, "robot", f"rig is for '{robot}' but --robot is '{kind}'")
     base = default_config(robot)
     link_key, link_default = ("can", base.link) if robot == "ddhand" else ("serial", base.link)
-    allowed = {"robot", link_key, "control_rate_hz", "log_decimation", *_SECTIONS}
+    allowed = {"robot", link_key, "control_rate_hz", "log_decimation", *_SECTIONS, *CALIBRATION_KEYS[robot]}
     for key in doc:
         if key not in allowed:
             raise RigError(where, str(key), f"unknown key (allowed: {', '.join(sorted(allowed))})")
@@ -208,7 +208,9 @@ def load_rig(path: Path | str, kind: str | None = None) -> RobotConfig:
     for key, kind_ in (("control_rate_hz", float), ("log_decimation", int)):
         if key in doc:
             scalars[key] = _value(doc[key], getattr(base, key), where, key)
-    return dataclasses.replace(base, link=link, hardware=True, source=where, **sections, **scalars)
+    calibration = parse_calibration(doc, where, robot)
+    return dataclasses.replace(base, link=link, hardware=True, source=where, calibration=calibration, **sections,
+                               **scalars)
 
 
 def _override(default: Any, values: Any, where: str, section: str) -> Any:
@@ -248,6 +250,8 @@ def _value(value: Any, default: Any, where: str, name: str) -> Any:
         raise RigError(where, name, f"expected a number, got {value!r}")
     if isinstance(default, int) and not isinstance(value, int):
         raise RigError(where, name, f"expected an integer, got {value!r}")
+    if not math.isfinite(value):
+        raise RigError(where, name, f"expected a finite number, got {value!r}")
     minimum = 0 if name.endswith("node_id") else None
     if (minimum is None and not value > 0) or (minimum is not None and value < minimum):
         raise RigError(where, name, f"expected a positive number, got {value!r}")
