@@ -1,0 +1,189 @@
+"""The DDHand in pybullet: two planar 2-link fingers with rod fingertips, from a ``DDHandModel``.
+
+Each finger is a chain in its own base frame (finger 2's turned π about the hand z, the
+mirrored frame of ``hidex.robots.ddhand_kinematics``), all joints about the base frame's −y,
+so a positive angle turns +x toward +z:
+
+    base ─A─ proximal link (l1) ─B─ distal link (l2) ─C─ fingertip bracket with the rod
+
+pybullet's joint A is θ1, B the elbow θ2 − θ1, C = −θ2: C models the linkage that keeps the
+fingertip's orientation fixed in the hand, which the planner's constant end offsets (dx, dz)
+imply. The rod (radius r_tip, length L_rod, along the hand y) has its **axis on the driven
+point**, the linkage end point E shifted by (dx, −dz): the reference IK reaches the raw contact
+point with these offsets, so a rigid rod touches where the planner put the contact only up
+to its radius (see docs/simulation.md). Only the rods collide, as in the planner's model;
+links and the hand body are drawn.
+
+The motors drive the absolute angles θ1, θ2 (both sit at the base): a PD servo per motor
+with a torque limit, τ = kp (θ* − θ) + kd (θ̇* − θ̇), mapped to pybullet's relative joints as
+Q_A = τ1 + τ2, Q_B = τ2 (virtual work). Links are light (the servo compensates their
+weight); their inertia is the rotor's.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import pybullet as pb
+
+from hidex.robots.ddhand import DDHandModel
+from hidex.sim.bodies import ROBOT_RGBA
+from hidex.sim.world import World
+
+ROD_RGBA = (0.15, 0.15, 0.18, 1.0)
+LINK_WIDTH = 0.008  # m, in the finger plane (the reference's joint-limit widths are 8–9 mm)
+LINK_THICKNESS = 0.006  # m, along the hand y
+Y_TO_Z = (-math.sqrt(0.5), 0.0, 0.0, math.sqrt(0.5))  # rotation taking a shape's z axis onto y
+
+
+@dataclass(frozen=True)
+class ServoGains:
+    """Joint position servo of one motor (rad, N·m). Defaults: a direct-drive gimbal motor class."""
+
+    stiffness: float = 1.0  # N·m/rad
+    damping_ratio: float = 1.0
+    torque_limit: float = 0.2  # N·m
+    rotor_inertia: float = 1e-5  # kg m², about the motor axis
+    link_mass: float = 0.002  # kg per link: light, the servo carries the rest
+    linkage_torque_limit: float = 2.0  # N·m the fingertip orientation linkage (joint C) can hold
+    rod_radius: float | None = None  # m, the rod's radius in the physics (default: the model's r_tip)
+    contact_stiffness: float = 300.0  # N/m of the rod's compliant cover
+    contact_damping: float = 1.0  # N·s/m
+
+
+class DDHandBody:
+    """The simulated hand; wire joints are [θ1_f1, θ2_f1, θ1_f2, θ2_f2] (the model's joint vector)."""
+
+    joint_count = 4
+
+    def __init__(self, world: World, model: DDHandModel, friction: float, gains: ServoGains = ServoGains()):
+        self.world, self.model, self.gains = world, model, gains
+        self.client = c = world.client
+        g = model.geometry
+        hand = np.asarray(model.spec.hand_pose, dtype=float)
+        origin = (hand[:3] / model.scale).tolist()
+        self.rod_radius = g.tip_radius if gains.rod_radius is None else gains.rod_radius
+        rod = pb.createCollisionShape(pb.GEOM_CYLINDER, radius=self.rod_radius, height=g.rod_length,
+                                      collisionFramePosition=[g.end_offset_x, 0.0, -g.end_offset_z],
+                                      collisionFrameOrientation=Y_TO_Z, physicsClientId=c)
+        links = dict(masses=[], collisions=[], visuals=[], positions=[], orientations=[], parents=[])
+        for finger in range(2):
+            base_x = (-1.0 if finger == 0 else 1.0) * g.half_spacing
+            turn = [0.0, 0.0, 0.0, 1.0] if finger == 0 else [0.0, 0.0, 1.0, 0.0]
+            first = len(links["masses"])
+            for k, (position, orientation, collision, visual) in enumerate((
+                ([base_x, 0.0, 0.0], turn, -1, self._bar(g.proximal)),
+                ([g.proximal, 0.0, 0.0], [0, 0, 0, 1], -1, self._bar(g.distal)),
+                ([g.distal, 0.0, 0.0], [0, 0, 0, 1], rod, self._fingertip_visual()),
+            )):
+                links["masses"].append(gains.link_mass)
+                links["collisions"].append(collision)
+                links["visuals"].append(visual)
+                links["positions"].append(position)
+                links["orientations"].append(orientation)
+                links["parents"].append(0 if k == 0 else first + k)  # pybullet: 0 = base, i + 1 = link i
+        n = len(links["masses"])
+        self.body = pb.createMultiBody(
+            baseMass=0.0, baseCollisionShapeIndex=-1,
+            baseVisualShapeIndex=pb.createVisualShape(pb.GEOM_BOX, halfExtents=[0.1, 0.03, 0.015],
+                                                      visualFramePosition=[0, 0, 0.02], rgbaColor=ROBOT_RGBA,
+                                                      physicsClientId=c),
+            basePosition=origin, baseOrientation=hand[3:].tolist(),
+            linkMasses=links["masses"], linkCollisionShapeIndices=links["collisions"],
+            linkVisualShapeIndices=links["visuals"], linkPositions=links["positions"],
+            linkOrientations=links["orientations"], linkInertialFramePositions=[[0, 0, 0]] * n,
+            linkInertialFrameOrientations=[[0, 0, 0, 1]] * n, linkParentIndices=links["parents"],
+            linkJointTypes=[pb.JOINT_REVOLUTE] * n, linkJointAxis=[[0, -1, 0]] * n, physicsClientId=c)
+        self.rods = (2, 5)
+        self.joints = list(range(n))
+        inertia = [gains.rotor_inertia] * 3
+        for j in self.joints:
+            pb.changeDynamics(self.body, j, localInertiaDiagonal=inertia, linearDamping=0.0, angularDamping=0.0,
+                              jointDamping=0.0, physicsClientId=c)
+            pb.setJointMotorControl2(self.body, j, pb.VELOCITY_CONTROL, force=0.0, physicsClientId=c)
+        # C: the linkage that keeps the fingertip's orientation, a rigid (constraint) motor
+        patch = g.tip_radius * friction
+        for link in self.rods:
+            pb.changeDynamics(self.body, link, lateralFriction=friction, spinningFriction=patch,
+                              rollingFriction=patch, restitution=0.0, contactStiffness=gains.contact_stiffness,
+                              contactDamping=gains.contact_damping, physicsClientId=c)
+        k = gains.stiffness
+        self._kp = np.full(4, k)
+        self._kd = np.full(4, 2.0 * gains.damping_ratio * math.sqrt(k * gains.rotor_inertia))
+        self._motors, self._linkages = [0, 1, 3, 4], [2, 5]
+        self._linkage_limit = [gains.linkage_torque_limit] * 2
+        self._target = np.zeros(4)
+        self._target_velocity = np.zeros(4)
+        self._state: tuple[np.ndarray, np.ndarray] | None = None
+
+    def _bar(self, length: float) -> int:
+        return pb.createVisualShape(pb.GEOM_BOX, halfExtents=[0.5 * length, 0.5 * LINK_THICKNESS, 0.5 * LINK_WIDTH],
+                                    visualFramePosition=[0.5 * length, 0, 0], rgbaColor=ROBOT_RGBA,
+                                    physicsClientId=self.client)
+
+    def _fingertip_visual(self) -> int:
+        g = self.model.geometry
+        bracket = math.hypot(g.end_offset_x, g.end_offset_z)
+        angle = math.atan2(-g.end_offset_z, g.end_offset_x)  # from E down to the rod, in the finger plane
+        bar = pb.getQuaternionFromEuler([0.0, -angle, 0.0])
+        mid = [0.5 * g.end_offset_x, 0.0, -0.5 * g.end_offset_z]
+        return pb.createVisualShapeArray(
+            shapeTypes=[pb.GEOM_BOX, pb.GEOM_CYLINDER],
+            halfExtents=[[0.5 * bracket, 0.5 * LINK_THICKNESS, 0.5 * LINK_WIDTH * 0.6], [0, 0, 0]],
+            radii=[0.0, self.rod_radius], lengths=[0.0, g.rod_length],
+            rgbaColors=[list(ROBOT_RGBA), list(ROD_RGBA)],
+            visualFramePositions=[mid, [g.end_offset_x, 0.0, -g.end_offset_z]],
+            visualFrameOrientations=[list(bar), list(Y_TO_Z)], physicsClientId=self.client)
+
+    # ---------------------------------------------------------------- joints
+    @staticmethod
+    def _pybullet_angles(joints: np.ndarray) -> np.ndarray:
+        t = np.asarray(joints, dtype=float)
+        return np.array([t[0], t[1] - t[0], -t[1], t[2], t[3] - t[2], -t[3]])
+
+    def reset(self, joints: np.ndarray) -> None:
+        """Place the fingers at wire joints ``joints``, at rest."""
+        for j, angle in zip(self.joints, self._pybullet_angles(joints)):
+            pb.resetJointState(self.body, j, float(angle), 0.0, physicsClientId=self.client)
+        self._target = np.asarray(joints, dtype=float).copy()
+        self._target_velocity = np.zeros(4)
+        self._state = None
+
+    def command(self, targets: np.ndarray, velocities: np.ndarray) -> None:
+        self._target = np.asarray(targets, dtype=float)
+        self._target_velocity = np.asarray(velocities, dtype=float)
+
+    def _read(self) -> tuple[np.ndarray, np.ndarray]:
+        if self._state is None:
+            states = pb.getJointStates(self.body, self.joints, physicsClientId=self.client)
+            q = np.array([s[0] for s in states])
+            qd = np.array([s[1] for s in states])
+            self._state = (q, qd)
+        return self._state
+
+    def apply(self) -> None:
+        """Servo torques for the next physics step; the orientation linkage (joint C) is a stiff motor."""
+        q, qd = self._read()
+        theta = np.array([q[0], q[0] + q[1], q[3], q[3] + q[4]])
+        omega = np.array([qd[0], qd[0] + qd[1], qd[3], qd[3] + qd[4]])
+        tau = self._kp * (self._target - theta) + self._kd * (self._target_velocity - omega)
+        tau = np.clip(tau, -self.gains.torque_limit, self.gains.torque_limit)
+        c = self.client
+        pb.setJointMotorControlArray(self.body, self._motors, pb.TORQUE_CONTROL,
+                                     forces=[tau[0] + tau[1], tau[1], tau[2] + tau[3], tau[3]], physicsClientId=c)
+        pb.setJointMotorControlArray(self.body, self._linkages, pb.POSITION_CONTROL,
+                                     targetPositions=[-theta[1], -theta[3]], forces=self._linkage_limit,
+                                     physicsClientId=c)
+        self._state = None
+
+    def positions(self) -> np.ndarray:
+        """Measured wire joints (4,)."""
+        q, _ = self._read()
+        return np.array([q[0], q[0] + q[1], q[3], q[3] + q[4]])
+
+    def touching(self, other: int) -> list[bool]:
+        """Per finger: is its rod in contact with body ``other``?"""
+        return [bool(pb.getContactPoints(self.body, other, linkIndexA=link, physicsClientId=self.client))
+                for link in self.rods]

@@ -1,0 +1,147 @@
+"""Build a physics simulation for a scenario and run a prepared trajectory through it on the wire.
+
+``simulate(prepared, scenario, config, robot)`` is the one entry point: it builds the world and
+the robot body from the **true** robot model (``true_robot``, default: the model the host
+plans and solves IK with), puts the protocol peer on the other end of the same wire the
+hardware uses (virtual CAN FD for the DDHand, a pty for the delta modules) with the physics
+as its joint dynamics, streams the trajectory with the executor, and records the object and
+the fingertips for the outcome and the video. Calibration passes a perturbed ``true_robot``
+(another hand pose, link lengths, delta rigs) to see what a mis-calibrated rig does.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from hidex.hardware.config import RobotConfig
+from hidex.hardware.executor import Executor, RunReport
+from hidex.hardware.faults import Injection
+from hidex.hardware.prepare import PreparedRun, approach
+from hidex.hardware.protocol_serial import ACTUATORS
+from hidex.hardware.run_log import RunLog
+from hidex.hardware.serial_layout import module_layout
+from hidex.robots.base import RobotModel
+from hidex.robots.ddhand import DDHandModel
+from hidex.scenario.model import Scenario
+from hidex.sim.backend import PhysicsDynamics, SharedPhysics, SimRobot
+from hidex.sim.ddhand_body import DDHandBody, ServoGains
+from hidex.sim.fingertip_body import FingertipBody, TipServo, fingertip_radius_and_patch
+from hidex.sim.world import PhysicsSettings, World
+
+RECORD_HZ = 50.0  # object and fingertip samples per simulated second (outcome, video)
+PHYSICS_HZ_MIN = 2000.0  # sub-step slower control rates up to at least this physics rate
+
+
+@dataclass(frozen=True)
+class SimSettings:
+    physics: PhysicsSettings = PhysicsSettings()
+    hand: ServoGains = ServoGains()
+    tips: TipServo = TipServo()
+    record_hz: float = RECORD_HZ
+
+
+@dataclass
+class Recording:
+    """What the simulation saw, every 1 / record_hz of device time."""
+
+    times: list[float] = field(default_factory=list)
+    object_poses: list[np.ndarray] = field(default_factory=list)  # scenario units
+    joints: list[np.ndarray] = field(default_factory=list)  # measured wire joints
+    touching: list[list[bool]] = field(default_factory=list)  # per finger: on the object
+    robot_hits_environment: list[bool] = field(default_factory=list)
+
+
+class Simulation:
+    """World + robot body + physics dynamics for one scenario at one control rate."""
+
+    def __init__(self, scenario: Scenario, robot: RobotModel, rate_hz: float, settings: SimSettings = SimSettings()):
+        self.scenario, self.robot, self.settings = scenario, robot, settings
+        self.substeps = max(1, int(np.ceil(PHYSICS_HZ_MIN / rate_hz)))
+        self.world = World(scenario, 1.0 / (rate_hz * self.substeps), settings.physics)
+        self.body: SimRobot = build_robot_body(self.world, robot, scenario, settings)
+        self.recording = Recording()
+        every = max(1, int(round(rate_hz / settings.record_hz)))
+        self.dynamics = PhysicsDynamics(self.world, self.body, rate_hz, self.substeps, self._record, every)
+
+    def _record(self, ticks: int) -> None:
+        r, w = self.recording, self.world
+        r.times.append(ticks * self.dynamics.tick_s)
+        r.object_poses.append(w.object_pose())
+        r.joints.append(self.body.positions())
+        r.touching.append(self.body.touching(w.object))
+        r.robot_hits_environment.append(any(any(self.body.touching(e)) for e in w.environment))
+
+    def close(self) -> None:
+        self.world.close()
+
+    def __enter__(self) -> "Simulation":
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+
+def build_robot_body(world: World, robot: RobotModel, scenario: Scenario, settings: SimSettings) -> SimRobot:
+    friction = scenario.friction.robot
+    if isinstance(robot, DDHandModel):
+        return DDHandBody(world, robot, friction, settings.hand)
+    radius, patch = fingertip_radius_and_patch(robot)
+    return FingertipBody(world, robot, radius, friction, patch, settings.tips)
+
+
+@dataclass
+class SimRun:
+    report: RunReport
+    recording: Recording
+    real_time_factor: float | None
+    physics_hz: float
+
+
+def simulate(
+    prepared: PreparedRun,
+    scenario: Scenario,
+    config: RobotConfig,
+    robot: RobotModel,
+    *,
+    true_robot: RobotModel | None = None,
+    log: RunLog | None = None,
+    injection: Injection | None = None,
+    progress=None,
+    settings: SimSettings = SimSettings(),
+) -> SimRun:
+    """Stream ``prepared`` through the wire into a pybullet robot built from ``true_robot`` (default ``robot``).
+
+    ``robot`` is the model the host used for IK (it checks the approach); ``true_robot`` is
+    the robot that is really there. Returns the executor's report and the recording.
+    """
+    from hidex.hardware.can_driver import DDHandCanDriver
+    from hidex.hardware.serial_driver import DeltaSerialDriver
+    from hidex.sim.peers.harness import simulated_ddhand, simulated_delta
+
+    traj = prepared.trajectory
+    home = traj.positions[0]
+    lower, upper = prepared.limits.lower, prepared.limits.upper
+    with Simulation(scenario, true_robot or robot, config.control_rate_hz, settings) as sim:
+        sim.dynamics.reset(home)
+
+        def execute(driver) -> RunReport:
+            lead_in = lambda measured: approach(prepared, measured, config, robot)  # noqa: E731
+            return Executor(driver, traj, config, prepared.limits, log, injection, progress, lead_in).run()
+
+        if config.kind == "ddhand":
+            with simulated_ddhand(config, lower, upper, home, injection, traj.duration,
+                                  dynamics=sim.dynamics) as peer:
+                report = execute(DDHandCanDriver(dataclasses.replace(config, link=peer.link), peer.bus_factory))
+        else:
+            joints = traj.positions.shape[1]
+            shared = SharedPhysics(sim.dynamics, [j for _, j in module_layout(joints, config.stream)])
+            with simulated_delta(config, lower, upper, home, injection, traj.duration,
+                                 dynamics=lambda index: shared.module(index, ACTUATORS)) as peer:
+                report = execute(DeltaSerialDriver(dataclasses.replace(config, link=peer.link), joints))
+        return SimRun(report, sim.recording, sim.dynamics.real_time_factor,
+                      config.control_rate_hz * sim.substeps)
+
+
