@@ -3,10 +3,11 @@
 from __future__ import annotations
 
 import numpy as np
+import pytest
 
 from hidex.geometry.pose import PoseMetric, transform_points
 from hidex.geometry.rotation import quat_to_rot
-from hidex.mechanics.integrate import Integrator, track
+from hidex.mechanics.integrate import IntegrationSettings, Integrator, track
 from hidex.scene.types import Contacts
 
 CORNERS = np.array([[x, y, z] for x in (-0.5, 0.5) for y in (-0.5, 0.5) for z in (-0.5, 0.5)])
@@ -37,19 +38,21 @@ TABLE = (np.array([0.0, 0.0, 1.0]), 0.0)
 WALL = (np.array([-1.0, 0.0, 0.0]), -1.0)  # free side x ≤ 1
 
 
-def integrator(world) -> Integrator:
-    return Integrator(world, PoseMetric(1.0, 1.0, 1.0))
+def integrator(world, **settings) -> Integrator:
+    return Integrator(world, PoseMetric(1.0, 1.0, 1.0), settings=IntegrationSettings(**settings))
 
 
-def test_box_slides_on_the_table_to_the_target():
+@pytest.mark.parametrize("growth, steps", [(1.0, (12, 14)), (4.0, (4, 8))])
+def test_box_slides_on_the_table_to_the_target(growth, steps):
+    """The reference's fixed step takes ≈ 0.5 / 0.04 steps (Appendix D.7); the adaptive step fewer."""
     world = halfspace_world([TABLE])
     start = np.array([0, 0, 0.5, 0, 0, 0, 1.0])
     target = np.array([0.5, 0, 0.5, 0, 0, 0, 1.0])
     c0 = world(start)
     assert len(c0) == 4
-    result = integrator(world).run(start, target, c0, (0, 0, 0, 0))
+    result = integrator(world, max_growth=growth).run(start, target, c0, (0, 0, 0, 0))
     path = np.array(result.path)
-    assert 12 <= len(path) - 1 <= 14  # ≈ 0.5 / 0.04 steps
+    assert steps[0] <= len(path) - 1 <= steps[1]
     assert np.all(np.abs(path[:, 2] - 0.5) < 1e-3)
     assert np.linalg.norm(path[-1][:3] - target[:3]) < 1e-4
     assert len(result.contacts) == 4

@@ -48,6 +48,11 @@ class IntegrationSettings:
     lost_contact_depth: float = 0.042  # recover(): depth given to lost contacts (reference B21)
     track_distance: float = 0.1
     track_cos: float = 0.85
+    # Adaptive step (not in the reference): after a clean step h grows by ``growth`` up to
+    # ``max_growth``·step; a step that hits a new contact or penetrates is retried shorter, so
+    # contact events are still resolved at the reference's step. max_growth = 1 is the reference.
+    max_growth: float = 4.0
+    growth: float = 1.5
 
 
 class PathGuard(Protocol):
@@ -154,6 +159,7 @@ class Integrator:
         xi_prev = np.zeros(6)
         x_check: np.ndarray | None = None
         h = s.step
+        h_max = s.step * s.max_growth
         for step in range(s.max_steps):
             k = len(prev)
             xi_target = relative_twist(x, target)
@@ -178,6 +184,9 @@ class Integrator:
             x_new = integrate_twist(x, xi)
             c = self.contacts(x_new)
             index = track(prev, c, s.track_distance, s.track_cos)
+            if index is None and h > s.step:
+                h = max(s.step, h / 2.0)  # approach the new contact at the reference's step
+                continue
             if index is None:
                 # (b) a new contact: snap onto it and end the extension there
                 snapped, _, ok = self.project_to_contact(x_new)
@@ -194,12 +203,14 @@ class Integrator:
                     c = self.contacts(x_new)
                     index = track(prev, c, s.track_distance, s.track_cos)
                     if index is None or any(i not in index for i in held):
-                        h = s.step
-                        continue
+                        # The reference resets h and retries from the same pose, which replays the
+                        # same shrink sequence until max_steps: the path ends here either way.
+                        break
                 else:
                     h /= s.shrink
                     continue
             new_mode = restrict(mode, k, index)
+            clean = True
             if len(c) and len(c) == k and any(
                 abs(c.distances[j]) > s.drift for j in range(len(c)) if new_mode[j] == 0
             ):
@@ -210,8 +221,14 @@ class Integrator:
                     break
                 new_mode = restrict(new_mode, len(c), index2)
                 c = c2
+                clean = False
             if len(c) and np.any(np.abs(c.distances) > s.penetration):
+                if h > s.step:
+                    h = max(s.step, h / 2.0)
+                    continue
                 break
+            if clean and len(c) == k:
+                h = min(h * s.growth, h_max)
             x, prev, mode, xi_prev = x_new, c, new_mode, xi
             path.append(x)
         return IntegrationResult(path, prev)
