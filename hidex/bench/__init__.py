@@ -1,0 +1,1 @@
+"""hidex-bench: reproduce the paper's experiments and measure the mechanics hot paths."""
