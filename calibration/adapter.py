@@ -1,118 +1,86 @@
 """The robot model a calibrated rig executes with: ``calibrated_robot(scenario, calibration)``.
 
-What changes against ``make_robot(scenario)``:
-
-* DDHand: the hand frame is the rig's measured ``hand.pose`` (not the scenario's nominal one)
-  and the rod geometry is the rig's; planner-side checks (relocation paths) use them too.
-* Delta array: each robot's local frame is the rig's measured base pose. Its translation
-  becomes the model's ``DeltaRig`` (so the workspace-coverage check runs on it); a rotation,
-  which ``DeltaRig`` cannot hold, is applied around the base origin by this wrapper.
-* Both: joints are in the **drive frame** (``drive = sign · model + zero_offset``), so the
-  trajectory, its limits, the pre-flight checks and the tracking watchdog all speak the
-  device's language; the rig's own joint limits narrow the model's.
-
-Everything else (planner-side methods) is the underlying model's.
+The plan lives in the world; calibration only changes how world fingertips become joints.
+So the planner side (fingertip positions, relocation paths, workspace checks) stays the
+scenario's nominal model, and the execution side — ``inverse_kinematics``,
+``forward_kinematics``, ``joint_limits`` — goes through the rig: the measured hand pose or
+delta base poses (full rotations), the rig's fingertip geometry, and the joint map, so joints
+are in the **drive frame** (``drive = sign · model + zero_offset``) the device speaks. The
+kinematics are the ones the fits use (``kinematics.py``), so what calibration measured is
+exactly what execution applies. Keeping the nominal model for the planner side matters: its
+relocation walk fails for a hand yawed by as little as 0.01 rad, and its delta model refuses
+a base more than ~1.5 mm off its nominal axis (the whole cylinder no longer reachable), while
+the pre-flight IK on every waypoint is the real test of whether this rig can execute the plan.
 """
 
 from __future__ import annotations
 
-import dataclasses
-
 import numpy as np
-from scipy.spatial.transform import Rotation
 
-from hidex.calibration.rig_model import JointMap, RigCalibration
-from hidex.errors import HidexError, ScenarioError
-from hidex.robots import DDHandModel, DeltaArrayModel, DeltaRig, make_robot
+from hidex.calibration.kinematics import RobotKinematics, local_points, rig_kinematics, world_points
+from hidex.calibration.rig_model import RigCalibration
+from hidex.errors import HidexError
+from hidex.robots import make_robot
 from hidex.robots.base import IKResult, RobotModel
-from hidex.robots.ddhand_kinematics import DDHandGeometry
-from hidex.scenario.model import DDHand, DeltaArray, Scenario
+from hidex.scenario.model import Scenario
 
 
 class CalibratedRobot:
-    """A robot model seen through a rig: drive-frame joints, optionally rotated delta bases."""
+    """``nominal`` for planning, the rig's kinematics (``kin`` with its frames) for the joints."""
 
-    def __init__(self, model: RobotModel, joint_map: JointMap, base_poses: np.ndarray | None = None):
-        self.model = model
-        self.joint_map = joint_map
-        self._rotations = None
-        if base_poses is not None and not np.allclose(base_poses[:, 3:], [0.0, 0.0, 0.0, 1.0], atol=1e-12):
-            self._rotations = Rotation.from_quat(base_poses[:, 3:]).as_matrix()  # (N, 3, 3)
-            self._origins = base_poses[:, :3]
+    def __init__(self, nominal: RobotModel, kin: RobotKinematics, frames: np.ndarray):
+        self.nominal = nominal
+        self.kin = kin
+        self.frames = frames  # (F, 7) per-finger robot frames in the world, metres
+        self._park = nominal.park_positions() * nominal.metres_per_unit  # world, metres
 
     def __getattr__(self, name: str):
-        return getattr(self.model, name)
+        return getattr(self.nominal, name)
 
     def joint_limits(self) -> tuple[np.ndarray, np.ndarray]:
-        return self.joint_map.drive_limits(*self._model_limits())
-
-    def _model_limits(self) -> tuple[np.ndarray, np.ndarray]:
-        return self.joint_map.model_limits(*self.model.joint_limits())
+        return self.kin.joint_map.drive_limits(*self.kin.model_limits())
 
     def inverse_kinematics(self, fingertips: np.ndarray) -> IKResult:
-        tips = np.asarray(fingertips, dtype=float)
-        if self._rotations is not None:  # into the unrotated frame the model assumes
-            tips = np.einsum("fji,tfj->tfi", self._rotations, tips - self._origins) + self._origins
-        ik = self.model.inverse_kinematics(tips)
-        lo, hi = self._model_limits()
-        outside = (ik.joints < lo - 1e-12) | (ik.joints > hi + 1e-12)
-        reasons = list(ik.reasons)
-        ok = ik.ok.copy()
-        for t in np.flatnonzero(ok & outside.any(axis=1)):
-            j = int(np.argmax(outside[t]))
-            reasons[t] = (f"{self.model.joint_names[j]}: {ik.joints[t, j]:.4g} outside the rig's limits "
-                          f"[{lo[j]:.4g}, {hi[j]:.4g}]")
-            ok[t] = False
-        return IKResult(self.joint_map.to_drive(ik.joints), ok, tuple(reasons))
+        """Drive-frame joints for world fingertips (T, F, 3) in metres; NaN rows go to the park points."""
+        tips = np.asarray(fingertips, dtype=float).reshape(-1, self.kin.fingers, 3)
+        tips = np.where(np.isfinite(tips).all(axis=-1, keepdims=True), tips, self._park)
+        joints, ok = self.kin.local_ik(local_points(self.kin, self.frames, tips))
+        reasons = [""] * len(tips)
+        for t in np.flatnonzero(~ok.all(axis=1)):
+            f = int(np.argmin(ok[t]))
+            reasons[t] = (f"finger {f + 1}: {np.round(tips[t, f] * 1e3, 2).tolist()} mm (world) is outside the "
+                          "calibrated rig's reach or joint limits")
+        return IKResult(self.kin.joint_map.to_drive(joints), ok.all(axis=1), tuple(reasons))
 
     def forward_kinematics(self, joints: np.ndarray) -> np.ndarray:
-        tips = self.model.forward_kinematics(self.joint_map.to_model(joints))
-        if self._rotations is not None:
-            tips = np.einsum("fij,tfj->tfi", self._rotations, tips - self._origins) + self._origins
-        return tips
+        """World fingertips (T, F, 3) in metres for drive-frame joints (T, J)."""
+        return world_points(self.kin, self.frames, self.kin.local_fk(self.kin.joint_map.to_model(joints)))
 
 
 def calibrated_robot(scenario: Scenario, calibration: RigCalibration | None) -> RobotModel:
-    """The execution model of ``scenario``'s robot on a rig with ``calibration`` (None: nominal)."""
+    """The execution model of ``scenario``'s robot on a rig with ``calibration`` (None: nominal).
+
+    A rig without frames takes them from the scenario (hand pose; the model's default delta rig).
+    """
+    nominal = make_robot(scenario)
     if calibration is None:
-        return make_robot(scenario)
-    spec = scenario.robot
-    if spec.kind != calibration.kind:
-        raise HidexError(f"the rig is calibrated for a {calibration.kind}, scenario {scenario.name} uses a {spec.kind}")
-    try:
-        if isinstance(spec, DDHand):
-            return _ddhand(scenario, spec, calibration)
-        assert isinstance(spec, DeltaArray)
-        return _delta(scenario, spec, calibration)
-    except HidexError as error:
-        if isinstance(error, ScenarioError):
-            raise
-        raise HidexError(f"rig calibration vs scenario {scenario.name}: {error}") from None
+        return nominal
+    if scenario.robot.kind != calibration.kind:
+        raise HidexError(f"the rig is calibrated for a {calibration.kind}, scenario {scenario.name} uses a "
+                         f"{scenario.robot.kind}")
+    kin = rig_kinematics(calibration, nominal.finger_count)
+    if kin.joint_map.count != len(nominal.joint_names):
+        raise HidexError(f"the rig's joints list {kin.joint_map.count} joints, scenario {scenario.name}'s robot has "
+                         f"{len(nominal.joint_names)}")
+    measured = calibration.hand is not None or calibration.deltas is not None
+    return CalibratedRobot(nominal, kin, kin.frame_poses() if measured else nominal_frames(nominal, kin))
 
 
-def _ddhand(scenario: Scenario, spec: DDHand, c: RigCalibration) -> CalibratedRobot:
-    geometry = DDHandGeometry()
-    if c.hand is not None:
-        pose = c.hand.pose.copy()
-        pose[:3] *= spec.scale  # metres → scenario units
-        spec = dataclasses.replace(spec, hand_pose=pose)
-        geometry = dataclasses.replace(geometry, **dataclasses.asdict(c.hand.fingertip))
-    model = DDHandModel(spec, surface=scenario.object.surface, geometry=geometry)
-    return CalibratedRobot(model, c.joint_map(len(model.joint_names)))
-
-
-def _delta(scenario: Scenario, spec: DeltaArray, c: RigCalibration) -> CalibratedRobot:
-    m = scenario.metres_per_unit
-    n = spec.finger_count
-    rigs, poses = None, None
-    if c.deltas is not None:
-        if c.deltas.count != n:
-            raise HidexError(f"the rig has {c.deltas.count} delta base poses, the scenario {n} robots")
-        poses = c.deltas.base_poses
-        locations = np.asarray(spec.locations, dtype=float) * m
-        rigs = tuple(DeltaRig(tuple(float(v) for v in poses[i, :3] - locations[i]), c.deltas.fingertip_length)
-                     for i in range(n))
-    if c.joints is not None and c.joints.count != 3 * n:
-        raise HidexError(f"the rig's joints list {c.joints.count} actuators, the scenario's {n} robots have {3 * n}")
-    model = DeltaArrayModel(spec, metres_per_unit=m, rigs=rigs, surface=scenario.object.surface)
-    return CalibratedRobot(model, c.joint_map(3 * n), poses)
+def nominal_frames(nominal: RobotModel, kin: RobotKinematics) -> np.ndarray:
+    """The scenario's frames (F, 7) in metres: the hand pose, or each robot's default base."""
+    if kin.kind == "ddhand":
+        pose = np.asarray(nominal.spec.hand_pose, dtype=float).copy()
+        pose[:3] /= nominal.scale
+        return np.repeat(pose[None], 2, axis=0)
+    origins = nominal.locations * nominal.metres_per_unit + np.array([r.base_offset for r in nominal.rigs])
+    return np.column_stack((origins, np.tile([0.0, 0.0, 0.0, 1.0], (len(origins), 1))))

@@ -18,7 +18,7 @@ import numpy as np
 
 from hidex.calibration.adapter import calibrated_robot
 from hidex.calibration.kinematics import rig_kinematics, world_points
-from hidex.calibration.mock import mock_rig
+from hidex.calibration.mock import mock_rig, sim_config
 from hidex.calibration.rig_model import RigCalibration
 from hidex.hardware.config import RobotConfig
 from hidex.hardware.executor import Executor, RunReport
@@ -80,6 +80,7 @@ def execution_error(plan: Plan, scenario: Scenario, config: RobotConfig, believe
         return np.nanmax(np.linalg.norm(robot.forward_kinematics(drive_joints) - true_tips(drive_joints), axis=2), axis=1)
 
     recorder = FeedbackRecorder()
+    config = sim_config(config)
     with mock_rig(config, truth, robots, 0.0, np.random.default_rng(0), prepared.trajectory.positions[0]) as mock:
         report = Executor(mock.driver, prepared.trajectory, config, prepared.limits, recorder,
                           approach=lambda measured: approach(prepared, measured, config, robot)).run()

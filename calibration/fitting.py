@@ -4,8 +4,12 @@
   With spread in q the slope is fitted and must be ±1 (anything else is a wrong encoder
   scale, not a zero); without spread the rig's nominal sign is kept and only o is fitted.
 * ``fit_rigid``: world = R·local + t by Kabsch (scipy's ``Rotation.align_vectors``) with
-  outlier rejection: the worst point is dropped while its residual exceeds a robust
-  threshold (4.5 robust sigmas of the inliers, never below ``floor``), refitting each time.
+  outlier rejection in two stages. First, distances: a rigid motion keeps every pairwise
+  distance, so a point whose distances to the others disagree (median over its partners)
+  beyond a robust threshold is dropped before any fit — this needs no initial estimate and
+  works with a handful of points, where a least-squares fit would absorb a gross error.
+  Then residuals: the worst point is dropped while its residual exceeds the threshold,
+  refitting each time. Thresholds are 4.5 robust sigmas, never below ``floor``.
   Degenerate sets — fewer than 3 points, or points (nearly) on one line, which leave the
   rotation about that line undetermined — are refused before fitting.
 """
@@ -25,6 +29,7 @@ MIN_LINE_RATIO = 0.02  # second over first singular value of the centred points
 MIN_OFF_LINE_M = 1e-3  # RMS distance of the points from their best-fit line
 OUTLIER_SIGMAS = 4.5  # above the 99.9 % quantile (4.03 σ) of a 3-D Gaussian residual's length
 MAXWELL_MEDIAN = 1.5382  # median of the length of a 3-D standard normal vector
+HALF_NORMAL_MEDIAN = 0.6745 * 2**0.5  # median of |a distance error| (two noisy ends) in units of σ
 MAX_OUTLIER_FRACTION = 1.0 / 3.0
 
 
@@ -97,12 +102,19 @@ def apply_pose(pose: np.ndarray, points: np.ndarray) -> np.ndarray:
     return Rotation.from_quat(pose[3:]).apply(points) + pose[:3]
 
 
+def inverse_pose(pose: np.ndarray) -> np.ndarray:
+    inverse = Rotation.from_quat(pose[3:]).inv()
+    return np.concatenate((-inverse.apply(pose[:3]), inverse.as_quat()))
+
+
 def fit_rigid(local: np.ndarray, world: np.ndarray, floor: float, what: str,
               threshold: float | None = None) -> RigidFit:
     """world ≈ R·local + t with outlier rejection; ``threshold`` (m) replaces the robust one."""
     local, world = np.asarray(local, float).reshape(-1, 3), np.asarray(world, float).reshape(-1, 3)
     check_spread(local, what)
-    inliers = np.ones(len(local), dtype=bool)
+    inliers = ~_distance_outliers(local, world, floor, threshold)
+    _check_budget(inliers, what, threshold or floor)
+    check_spread(local[inliers], f"{what} (without outliers)")
     while True:
         pose = _kabsch(local[inliers], world[inliers])
         residuals = np.linalg.norm(apply_pose(pose, local) - world, axis=1)
@@ -113,10 +125,23 @@ def fit_rigid(local: np.ndarray, world: np.ndarray, floor: float, what: str,
         if candidates[worst] <= limit:
             return RigidFit(pose, residuals, inliers)
         inliers[worst] = False
-        if (~inliers).sum() > MAX_OUTLIER_FRACTION * len(local):
-            raise CalibrationFailed(f"{what}: more than a third of the {len(local)} points disagree with any rigid "
-                                    f"frame by over {limit * 1e3:.3f} mm; check the pairing of measured points")
+        _check_budget(inliers, what, limit)
         check_spread(local[inliers], f"{what} (without outliers)")
+
+
+def _distance_outliers(local: np.ndarray, world: np.ndarray, floor: float, threshold: float | None) -> np.ndarray:
+    """Points whose distances to the others change between the frames (median over partners)."""
+    error = np.abs(np.linalg.norm(world[:, None] - world[None], axis=2) - np.linalg.norm(local[:, None] - local[None], axis=2))
+    np.fill_diagonal(error, np.nan)
+    score = np.nanmedian(error, axis=1)
+    limit = threshold if threshold is not None else max(OUTLIER_SIGMAS * np.median(score) / HALF_NORMAL_MEDIAN, floor)
+    return score > limit
+
+
+def _check_budget(inliers: np.ndarray, what: str, limit: float) -> None:
+    if (~inliers).sum() > MAX_OUTLIER_FRACTION * len(inliers):
+        raise CalibrationFailed(f"{what}: more than a third of the {len(inliers)} points disagree with any rigid "
+                                f"frame by over {limit * 1e3:.3f} mm; check the pairing of measured points")
 
 
 def check_residuals(residuals: np.ndarray, tolerance: float, what: str, labels: list[str] | None = None) -> None:

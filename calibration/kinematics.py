@@ -14,12 +14,13 @@ import dataclasses
 
 import numpy as np
 
-from hidex.calibration.fitting import apply_pose
+from hidex.calibration.fitting import apply_pose, inverse_pose
 from hidex.calibration.rig_model import JointMap, RigCalibration
 from hidex.errors import HidexError
 from hidex.robots.ddhand import DDHandModel
 from hidex.robots.ddhand_kinematics import OK as HAND_OK
 from hidex.robots.ddhand_kinematics import DDHandGeometry, base_targets, end_points_from_joints, finger_joints
+from hidex.robots.linear_delta import LIMIT_SLACK
 from hidex.robots.linear_delta import OK as DELTA_OK
 from hidex.robots.linear_delta import LinearDeltaGeometry, delta_fk, delta_ik
 
@@ -53,14 +54,13 @@ class HandKinematics:
         return np.stack((x, np.zeros_like(x), end_z - g.end_offset_z), axis=-1)
 
     def local_ik(self, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Model joints (T, 4) and a feasibility mask (T,) for hand-frame points (T, 2, 3)."""
+        """Model joints (T, 4) and a per-finger feasibility mask (T, 2) for hand-frame points (T, 2, 3)."""
         g = self.geometry
         p = np.asarray(points, dtype=float).reshape(-1, 2, 3)
         qx, qz = base_targets(g, p[..., 0] + g.end_offsets_x, p[..., 2] + g.end_offset_z)
         theta1, theta2, codes = finger_joints(g, qx, qz)
         joints = np.stack((theta1[:, 0], theta2[:, 0], theta1[:, 1], theta2[:, 1]), axis=1)
-        lo, hi = self.model_limits()
-        return joints, (codes == HAND_OK).all(axis=1) & ((joints >= lo) & (joints <= hi)).all(axis=1)
+        return joints, (codes == HAND_OK) & _within(joints, *self.model_limits(), 2)
 
     def frame_poses(self) -> np.ndarray:
         hand = self.calibration.hand
@@ -100,9 +100,7 @@ class DeltaKinematics:
         p = np.asarray(points, dtype=float).reshape(-1, self.fingers, 3) - np.array([0.0, 0.0, self.fingertip_length])
         heights, code, _ = delta_ik(self.geometry, p.reshape(-1, 3))
         joints = heights.reshape(len(p), -1)
-        lo, hi = self.model_limits()
-        ok = (code.reshape(len(p), -1) == DELTA_OK).all(axis=1) & ((joints >= lo) & (joints <= hi)).all(axis=1)
-        return joints, ok
+        return joints, (code.reshape(len(p), -1) == DELTA_OK) & _within(joints, *self.model_limits(), self.fingers)
 
     def frame_poses(self) -> np.ndarray:
         deltas = self.calibration.deltas
@@ -114,6 +112,12 @@ class DeltaKinematics:
 
 
 RobotKinematics = HandKinematics | DeltaKinematics
+
+
+def _within(joints: np.ndarray, lower: np.ndarray, upper: np.ndarray, fingers: int) -> np.ndarray:
+    """(T, F): every joint of each finger inside its limits."""
+    inside = (joints >= lower - LIMIT_SLACK) & (joints <= upper + LIMIT_SLACK)
+    return inside.reshape(len(joints), fingers, -1).all(axis=2)
 
 
 def rig_kinematics(calibration: RigCalibration, robots: int | None = None) -> RobotKinematics:
@@ -132,6 +136,12 @@ def world_points(kin: RobotKinematics, frames: np.ndarray, local: np.ndarray) ->
     """World points (T, F, 3) from robot-frame points (T, F, 3) and per-finger frames (F, 7)."""
     local = np.asarray(local, dtype=float).reshape(-1, kin.fingers, 3)
     return np.stack([apply_pose(frames[f], local[:, f]) for f in range(kin.fingers)], axis=1)
+
+
+def local_points(kin: RobotKinematics, frames: np.ndarray, world: np.ndarray) -> np.ndarray:
+    """Robot-frame points (T, F, 3) of world points (T, F, 3): the inverse of ``world_points``."""
+    world = np.asarray(world, dtype=float).reshape(-1, kin.fingers, 3)
+    return np.stack([apply_pose(inverse_pose(frames[f]), world[:, f]) for f in range(kin.fingers)], axis=1)
 
 
 def readings_to_world(kin: RobotKinematics, readings: np.ndarray) -> np.ndarray:

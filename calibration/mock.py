@@ -29,6 +29,13 @@ from hidex.sim.peers.encoders import Encoders
 from hidex.sim.peers.harness import simulated_ddhand, simulated_delta
 
 DDHAND_TIME_CONSTANT_S, DELTA_TIME_CONSTANT_S = 0.002, 0.02  # the peers' own defaults
+SIM_FEEDBACK_TIMEOUT_S = 2.0  # the mock shares the host's process and CPU: a busy machine starves it
+
+
+def sim_config(config: RobotConfig) -> RobotConfig:
+    """``config`` for streaming to the in-process mock: the host's feedback watchdog relaxed, nothing else."""
+    timeout = max(config.safety.feedback_timeout_s, SIM_FEEDBACK_TIMEOUT_S)
+    return dataclasses.replace(config, safety=dataclasses.replace(config.safety, feedback_timeout_s=timeout))
 
 
 @dataclass
@@ -66,7 +73,7 @@ def rest_pose(kin: RobotKinematics) -> np.ndarray:
     else:
         local = np.repeat((DELTA_JIG[0] + [0.0, 0.0, kin.fingertip_length])[None], kin.fingers, axis=0)
     joints, ok = kin.local_ik(local[None])
-    assert ok[0], "the rest pose must be reachable"
+    assert ok[0].all(), "the rest pose must be reachable"
     return joints[0]
 
 

@@ -5,7 +5,8 @@
   first pose is the occluded-grasp calibration location in the hand frame (−2.4, −7.3 cm);
   the delta's are two heights on the robot axis and one off it.
 * Measurement poses (frames): spread over a box well inside the reachable set by farthest-
-  point sampling from its centre (deterministic), fingers mirrored about the hand's centre
+  point sampling from one of its corners (deterministic; no three of the first four on one
+  line, so a rejected outlier never leaves a degenerate set), fingers mirrored about the hand's centre
   line so they never cross; every delta robot takes the same local pose at the same time
   (neighbours are 4.3 cm apart, the poses stay within 1.2 cm of the axis).
 """
@@ -40,7 +41,7 @@ def jig_poses(kin: RobotKinematics) -> np.ndarray:
 
 
 def _farthest_first(candidates: np.ndarray, count: int) -> np.ndarray:
-    chosen = [int(np.argmin(np.linalg.norm(candidates - candidates.mean(axis=0), axis=1)))]
+    chosen = [int(np.argmax(np.linalg.norm(candidates - candidates.mean(axis=0), axis=1)))]  # a corner
     distance = np.linalg.norm(candidates - candidates[chosen[0]], axis=1)
     while len(chosen) < count:
         chosen.append(int(np.argmax(distance)))
@@ -66,5 +67,5 @@ def measurement_poses(kin: RobotKinematics, count: int) -> np.ndarray:
         poses = np.array([_delta_pose(kin, p) for p in picked])
     _, ok = kin.local_ik(poses)
     if not ok.all():
-        raise HidexError(f"measurement pose {int(np.argmin(ok))} is outside this rig's reach or joint limits")
+        raise HidexError(f"measurement pose {int(np.argmin(ok.all(axis=1)))} is outside this rig's reach or joint limits")
     return poses

@@ -31,7 +31,7 @@ from hidex.calibration.effect import execution_error
 from hidex.calibration.estimate import Residuals, estimate_frames, estimate_joint_zeros, verification_residuals
 from hidex.calibration.fitting import CalibrationFailed, MeasurementError, check_residuals
 from hidex.calibration.kinematics import RobotKinematics, rig_kinematics
-from hidex.calibration.mock import MockRig, mock_rig
+from hidex.calibration.mock import MockRig, mock_rig, sim_config
 from hidex.calibration.perturb import perturbed
 from hidex.calibration.points import read_points, read_session, write_points, write_session
 from hidex.calibration.poses import jig_poses, measurement_poses
@@ -117,13 +117,16 @@ def _load(args: argparse.Namespace, kind: str | None = None) -> tuple[RobotConfi
 
 
 @contextmanager
-def _device(args: argparse.Namespace, config: RobotConfig, kin: RobotKinematics) -> Iterator[tuple[Driver, MockRig | None]]:
+def _device(args: argparse.Namespace, config: RobotConfig,
+            kin: RobotKinematics) -> Iterator[tuple[Driver, MockRig | None, RobotConfig]]:
+    """The driver (and the mock with ``--sim``) and the config to stream with."""
     if args.sim is None:
-        yield hardware_driver(config, len(kin.joint_names)), None
+        yield hardware_driver(config, len(kin.joint_names)), None, config
         return
     truth = load_rig(args.sim, config.kind).calibration
+    config = sim_config(config)
     with mock_rig(config, truth, kin.fingers, args.encoder_noise, np.random.default_rng(args.seed)) as mock:
-        yield mock.driver, mock
+        yield mock.driver, mock, config
 
 
 def _ask(message: str) -> None:
@@ -186,8 +189,8 @@ def joint_zeros(args: argparse.Namespace) -> int:
     jig = _read_jig(args.jig, kin) if args.jig else jig_poses(kin)
     model, ok = kin.local_ik(jig)
     if not ok.all():
-        raise MeasurementError(f"jig pose {int(np.argmin(ok))} is outside the rig's reach or joint limits")
-    with _device(args, config, kin) as (driver, mock):
+        raise MeasurementError(f"jig pose {int(np.argmin(ok.all(axis=1)))} is outside the rig's reach or joint limits")
+    with _device(args, config, kin) as (driver, mock, _):
         if mock is not None:
             true_model = mock.truth.local_ik(jig)[0]
             seat = lambda k: mock.seat(true_model[k])  # noqa: E731 - the simulated jig
@@ -246,14 +249,14 @@ def record(args: argparse.Namespace) -> int:
         targets = kin.joint_map.to_drive(model)
     rng = np.random.default_rng(args.seed + 1)  # the tracker's noise, independent of the encoders'
     tracked: list[np.ndarray] = []
-    with _device(args, config, kin) as (driver, mock):
+    with _device(args, config, kin) as (driver, mock, stream_config):
         if mock is not None:
             at_pose = lambda k: tracked.append(mock.track(args.tracker_noise, rng))  # noqa: E731
         elif args.dwell is not None:
             at_pose = lambda k: time.sleep(args.dwell)  # noqa: E731
         else:
             at_pose = lambda k: _ask(f"pose {k}: measure every fingertip (point {k})")  # noqa: E731
-        session = record_session(driver, config, kin, targets, args.readings, at_pose)
+        session = record_session(driver, stream_config, kin, targets, args.readings, at_pose)
     write_session(args.out, session, f"hidex-calibrate record {now_iso()} rig {args.rig}")
     out = {"procedure": "record", "poses": len(targets), "session": str(args.out)}
     if mock is not None:
