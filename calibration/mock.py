@@ -19,7 +19,7 @@ from hidex.calibration.kinematics import HandKinematics, RobotKinematics, rig_ki
 from hidex.calibration.poses import DELTA_JIG
 from hidex.calibration.rig_model import RigCalibration
 from hidex.hardware.can_driver import DDHandCanDriver
-from hidex.hardware.config import RobotConfig
+from hidex.hardware.config import ChunkStream, RobotConfig
 from hidex.hardware.driver import Driver
 from hidex.hardware.protocol_serial import ACTUATORS
 from hidex.hardware.serial_driver import DeltaSerialDriver
@@ -29,13 +29,16 @@ from hidex.sim.peers.encoders import Encoders
 from hidex.sim.peers.harness import simulated_ddhand, simulated_delta
 
 DDHAND_TIME_CONSTANT_S, DELTA_TIME_CONSTANT_S = 0.002, 0.02  # the peers' own defaults
-SIM_FEEDBACK_TIMEOUT_S = 2.0  # the mock shares the host's process and CPU: a busy machine starves it
+SIM_TIMEOUT_S = 2.0  # the mock shares the host's process and CPU: a busy machine starves it for a while
 
 
 def sim_config(config: RobotConfig) -> RobotConfig:
-    """``config`` for streaming to the in-process mock: the host's feedback watchdog relaxed, nothing else."""
-    timeout = max(config.safety.feedback_timeout_s, SIM_FEEDBACK_TIMEOUT_S)
-    return dataclasses.replace(config, safety=dataclasses.replace(config.safety, feedback_timeout_s=timeout))
+    """``config`` for the in-process mock: the host's feedback watchdog and reply timeout relaxed, nothing else."""
+    safety = dataclasses.replace(config.safety, feedback_timeout_s=max(config.safety.feedback_timeout_s, SIM_TIMEOUT_S))
+    stream = config.stream
+    if isinstance(stream, ChunkStream):
+        stream = dataclasses.replace(stream, reply_timeout_s=max(stream.reply_timeout_s, SIM_TIMEOUT_S))
+    return dataclasses.replace(config, safety=safety, stream=stream)
 
 
 @dataclass
