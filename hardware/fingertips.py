@@ -16,6 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from hidex.errors import HidexError
+from hidex.geometry.pose import rotate_vectors
 from hidex.plan import FingerContact, Plan
 from hidex.robots.base import RobotModel, SceneQueries
 from hidex.scenario.model import METRES_PER_UNIT
@@ -54,15 +55,25 @@ def _same(a: FingerContact | None, b: FingerContact | None) -> bool:
     return bool(np.allclose(a.point, b.point, atol=1e-9) and np.allclose(a.normal, b.normal, atol=1e-9))
 
 
-def fingertip_path(plan: Plan, robot: RobotModel, scene: SceneQueries | None) -> FingertipPath:
-    """The world fingertip waypoints (metres) a robot follows to execute ``plan``."""
+def fingertip_path(plan: Plan, robot: RobotModel, scene: SceneQueries | None, preload: float = 0.0) -> FingertipPath:
+    """The world fingertip waypoints (metres) a robot follows to execute ``plan``.
+
+    ``preload`` (plan units): fingers holding the object are commanded this far into it along
+    the contact's inward normal while the object moves, so a position-controlled finger
+    presses with its servo's stiffness × preload (docs/simulation.md: grip preload).
+    """
+
+    def gripping(pose: np.ndarray, points: np.ndarray, normals: np.ndarray) -> np.ndarray:
+        tips = np.asarray(robot.fingertip_positions(pose, points, normals), dtype=float)
+        return tips + preload * rotate_vectors(pose, normals) if preload else tips
+
     if plan.units not in METRES_PER_UNIT:
         raise PlanExecutionError(f"plan: unknown length unit '{plan.units}'")
     metres = METRES_PER_UNIT[plan.units]
     if robot.finger_count != plan.finger_count:
         raise PlanExecutionError(f"plan has {plan.finger_count} fingers, the {robot.kind} has {robot.finger_count}")
     first = plan.steps[0]
-    tips = np.asarray(robot.fingertip_positions(first.pose, *_contact_arrays(first.fingers)), dtype=float)
+    tips = gripping(first.pose, *_contact_arrays(first.fingers))
     rows, steps, kinds, poses = [], [], [], []
 
     def add(step: int, kind: int, pose: np.ndarray) -> None:
@@ -77,7 +88,7 @@ def fingertip_path(plan: Plan, robot: RobotModel, scene: SceneQueries | None) ->
         points, normals = _contact_arrays(held)
         active = np.array([f is not None for f in held])
         for pose in plan.steps[i].path[1:]:
-            moved = np.asarray(robot.fingertip_positions(pose, points, normals), dtype=float)
+            moved = gripping(pose, points, normals)
             tips[active] = moved[active]
             add(i, OBJECT_MOTION, pose)
         pose = plan.steps[i].pose

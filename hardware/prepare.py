@@ -93,11 +93,12 @@ def prepare_joint_path(
 
 
 def prepare_plan(
-    plan: Plan, scenario: Scenario, robot: RobotModel, config: RobotConfig, scene: SceneQueries | None
+    plan: Plan, scenario: Scenario, robot: RobotModel, config: RobotConfig, scene: SceneQueries | None,
+    preload: float = 0.0,
 ) -> PreparedRun:
-    """Everything between a plan file and the first frame."""
+    """Everything between a plan file and the first frame; ``preload`` as in ``fingertip_path``."""
     preflight.check_identity(plan, scenario, config.kind)
-    path = fingertip_path(plan, robot, scene)
+    path = fingertip_path(plan, robot, scene, preload)
     joints = preflight.joint_waypoints(path, robot)
     lower, upper = robot.joint_limits()
     run = prepare_joint_path(joints, config, lower, upper, tuple(robot.joint_names), robot)

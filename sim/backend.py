@@ -18,17 +18,28 @@ from hidex.sim.world import World
 
 
 class SimRobot(Protocol):
+    """A robot body: wire joints (what the peers decode) map to actuators (what pybullet drives)."""
+
     joint_count: int
+    actuators: int
+
+    def actuator_targets(self, joints: np.ndarray, previous: np.ndarray) -> np.ndarray:
+        """Actuator targets (n, A) for wire-joint rows (n, J); ``previous`` fills rows that fail."""
+        ...
+
+    def to_joints(self, states: np.ndarray) -> np.ndarray:
+        """Wire joints (n, J) of measured actuator states (n, A)."""
+        ...
 
     def reset(self, joints: np.ndarray) -> None: ...
 
-    def command(self, targets: np.ndarray, velocities: np.ndarray) -> None: ...
+    def command(self, target: np.ndarray, velocity: np.ndarray) -> None: ...
 
     def apply(self) -> None: ...
 
-    def positions(self) -> np.ndarray: ...
+    def state(self) -> np.ndarray: ...
 
-    def touching(self, other: int) -> list[bool]: ...
+    def touching(self, other: int, min_force: float = 0.0) -> list[bool]: ...
 
 
 Observer = Callable[[int], None]  # called with the tick count after every ``observe_every`` ticks
@@ -45,32 +56,35 @@ class PhysicsDynamics:
         self.observer, self.observe_every = observer, max(1, observe_every)
         self.ticks = 0
         self.wall_s = 0.0
-        self._last = np.zeros(robot.joint_count)
+        self._last = np.zeros(robot.actuators)
 
     def reset(self, positions: np.ndarray) -> None:
         self.robot.reset(positions)
-        self._last = np.asarray(positions, dtype=float).copy()
+        self._last = self.robot.state().copy()
 
     def step(self, targets: np.ndarray) -> np.ndarray:
         started = time.perf_counter()
-        targets = np.asarray(targets, dtype=float)
-        out = np.empty_like(targets)
-        for i, row in enumerate(targets):
-            self.robot.command(row, (row - self._last) / self.tick_s)
-            self._last = row
+        targets = np.asarray(targets, dtype=float).reshape(-1, self.robot.joint_count)
+        goals = self.robot.actuator_targets(targets, self._last)
+        velocities = np.diff(np.vstack((self._last, goals)), axis=0) / self.tick_s
+        states = np.empty_like(goals)
+        for i in range(len(goals)):
+            self.robot.command(goals[i], velocities[i])
             for _ in range(self.substeps):
                 self.robot.apply()
                 self.world.step()
-            out[i] = self.robot.positions()
+            states[i] = self.robot.state()
             self.ticks += 1
             if self.observer is not None and self.ticks % self.observe_every == 0:
                 self.observer(self.ticks)
+        if len(goals):
+            self._last = goals[-1]
         self.wall_s += time.perf_counter() - started
-        return out
+        return self.robot.to_joints(states) if len(states) else targets
 
     @property
     def positions(self) -> np.ndarray:
-        return self.robot.positions()
+        return self.robot.to_joints(self.robot.state()[None])[0]
 
     @property
     def sim_time_s(self) -> float:
@@ -89,7 +103,7 @@ class SharedPhysics:
         self.dynamics = dynamics
         self.groups = [np.asarray(g, dtype=int) for g in groups]
         self._pending: list[list[np.ndarray]] = [[] for _ in groups]
-        self._full = dynamics.robot.positions().copy()
+        self._full = dynamics.positions.copy()
 
     def module(self, index: int, width: int) -> "ModuleDynamics":
         return ModuleDynamics(self, index, width)
@@ -99,14 +113,14 @@ class SharedPhysics:
         ready = min(len(p) for p in self._pending)
         if ready == 0:
             return
-        block = np.empty((ready, self.dynamics.robot.joint_count))
+        block = np.empty((ready, len(self._full)))
         for g, joints in enumerate(self.groups):
             block[:, joints] = np.array(self._pending[g][:ready])
             del self._pending[g][:ready]
         self.dynamics.step(block)
 
     def reset(self, index: int, values: np.ndarray) -> None:
-        current = self.dynamics.robot.positions()
+        current = self.dynamics.positions
         full = np.where(np.isfinite(current), current, self._full)
         full[self.groups[index]] = values
         self._full = full
@@ -131,5 +145,5 @@ class ModuleDynamics:
     @property
     def positions(self) -> np.ndarray:
         out = np.zeros(self.width)
-        out[: len(self.joints)] = self.shared.dynamics.robot.positions()[self.joints]
+        out[: len(self.joints)] = self.shared.dynamics.positions[self.joints]
         return out

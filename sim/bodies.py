@@ -17,7 +17,7 @@ from hidex.geometry.rotation import rot_to_quat
 from hidex.geometry.shapes import Box, Cylinder, Shape
 
 OBJECT_RGBA = (0.85, 0.25, 0.2, 1.0)
-ENVIRONMENT_RGBA = (0.62, 0.64, 0.68, 1.0)
+ENVIRONMENT_RGBA = ((0.78, 0.79, 0.82, 1.0), (0.45, 0.47, 0.52, 1.0))  # alternate parts: light, dark
 ROBOT_RGBA = (0.2, 0.4, 0.85, 1.0)
 
 

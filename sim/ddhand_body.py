@@ -57,6 +57,7 @@ class DDHandBody:
     """The simulated hand; wire joints are [θ1_f1, θ2_f1, θ1_f2, θ2_f2] (the model's joint vector)."""
 
     joint_count = 4
+    actuators = 4
 
     def __init__(self, world: World, model: DDHandModel, friction: float, gains: ServoGains = ServoGains()):
         self.world, self.model, self.gains = world, model, gains
@@ -151,9 +152,17 @@ class DDHandBody:
         self._target_velocity = np.zeros(4)
         self._state = None
 
-    def command(self, targets: np.ndarray, velocities: np.ndarray) -> None:
-        self._target = np.asarray(targets, dtype=float)
-        self._target_velocity = np.asarray(velocities, dtype=float)
+    @staticmethod
+    def actuator_targets(joints: np.ndarray, previous: np.ndarray) -> np.ndarray:
+        """The motors are the wire joints."""
+        return np.asarray(joints, dtype=float)
+
+    @staticmethod
+    def to_joints(states: np.ndarray) -> np.ndarray:
+        return np.asarray(states, dtype=float)
+
+    def command(self, target: np.ndarray, velocity: np.ndarray) -> None:
+        self._target, self._target_velocity = target, velocity
 
     def _read(self) -> tuple[np.ndarray, np.ndarray]:
         if self._state is None:
@@ -178,12 +187,13 @@ class DDHandBody:
                                      physicsClientId=c)
         self._state = None
 
-    def positions(self) -> np.ndarray:
-        """Measured wire joints (4,)."""
+    def state(self) -> np.ndarray:
+        """Measured motor angles (4,): the wire joints."""
         q, _ = self._read()
         return np.array([q[0], q[0] + q[1], q[3], q[3] + q[4]])
 
-    def touching(self, other: int) -> list[bool]:
-        """Per finger: is its rod in contact with body ``other``?"""
-        return [bool(pb.getContactPoints(self.body, other, linkIndexA=link, physicsClientId=self.client))
+    def touching(self, other: int, min_force: float = 0.0) -> list[bool]:
+        """Per finger: does it press on body ``other`` with more than ``min_force`` (N)?"""
+        return [any(cp[9] > min_force for cp in pb.getContactPoints(self.body, other, linkIndexA=link,
+                                                                     physicsClientId=self.client))
                 for link in self.rods]

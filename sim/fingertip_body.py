@@ -31,6 +31,8 @@ class TipServo:
     damping_ratio: float = 1.0
     force_limit: float = 10.0
     mass: float = 0.01  # kg moved by each axis (light: the servo carries the rest)
+    contact_stiffness: float = 1000.0  # N/m of the fingertip's compliant cover
+    contact_damping: float = 2.0  # N·s/m
 
 
 class FingertipBody:
@@ -70,33 +72,45 @@ class FingertipBody:
         patch_radius = r * friction if patch else 0.0
         for link in self.tips:
             pb.changeDynamics(self.body, link, lateralFriction=friction, spinningFriction=patch_radius,
-                              rollingFriction=patch_radius, restitution=0.0, physicsClientId=c)
+                              rollingFriction=patch_radius, restitution=0.0, contactStiffness=servo.contact_stiffness,
+                              contactDamping=servo.contact_damping, physicsClientId=c)
         moved = np.tile([3.0, 2.0, 1.0], n) * carriage  # each axis carries the links after it
         self._kp = servo.stiffness
         self._kd = 2.0 * servo.damping_ratio * np.sqrt(servo.stiffness * moved)
+        self.actuators = 3 * n
         self._centre_target = np.zeros(3 * n)
         self._centre_velocity = np.zeros(3 * n)
         self._state: tuple[np.ndarray, np.ndarray] | None = None
 
     # ---------------------------------------------------------------- wire joints ↔ centres
-    def centres(self, joints: np.ndarray, fallback: np.ndarray) -> np.ndarray:
-        """World sphere centres (3n,) for wire joints; a robot whose kinematics fail keeps ``fallback``."""
-        tips = self.model.forward_kinematics(np.asarray(joints, dtype=float)[None])[0].reshape(-1)
-        return np.where(np.isfinite(tips), tips, fallback)
+    def actuator_targets(self, joints: np.ndarray, previous: np.ndarray) -> np.ndarray:
+        """Centre targets (n, 3F) for wire-joint rows (n, J), batched; a robot whose forward
+        kinematics fail keeps its previous centre."""
+        joints = np.asarray(joints, dtype=float)
+        tips = self.model.forward_kinematics(joints).reshape(len(joints), -1)
+        out = np.empty_like(tips)
+        last = np.asarray(previous, dtype=float)
+        for i, row in enumerate(tips):
+            last = np.where(np.isfinite(row), row, last)
+            out[i] = last
+        return out
+
+    def to_joints(self, states: np.ndarray) -> np.ndarray:
+        """Wire joints (n, J) of measured centres (n, 3F): the model's inverse kinematics."""
+        states = np.asarray(states, dtype=float)
+        return self.model.inverse_kinematics(states.reshape(len(states), self.count, 3)).joints
 
     def reset(self, joints: np.ndarray) -> None:
-        centres = self.centres(joints, self._centre_target)
+        centres = self.actuator_targets(np.asarray(joints, dtype=float)[None], self._centre_target)[0]
         for j, x in zip(self.joints, centres):
             pb.resetJointState(self.body, j, float(x), 0.0, physicsClientId=self.client)
         self._centre_target = centres
         self._centre_velocity = np.zeros_like(centres)
         self._state = None
 
-    def command(self, targets: np.ndarray, velocities: np.ndarray) -> None:
-        """Targets and target velocities in wire joints; velocities are mapped by finite differences."""
-        centre = self.centres(targets, self._centre_target)
-        ahead = self.centres(np.asarray(targets) + 1e-3 * np.asarray(velocities), centre)
-        self._centre_target, self._centre_velocity = centre, (ahead - centre) / 1e-3
+    def command(self, target: np.ndarray, velocity: np.ndarray) -> None:
+        """Centre target and its velocity (actuator space) for the coming physics steps."""
+        self._centre_target, self._centre_velocity = target, velocity
 
     def _read(self) -> tuple[np.ndarray, np.ndarray]:
         if self._state is None:
@@ -114,14 +128,14 @@ class FingertipBody:
                                      physicsClientId=self.client)
         self._state = None
 
-    def positions(self) -> np.ndarray:
-        """Measured wire joints: the model's IK of the measured centres."""
-        x, _ = self._read()
-        result = self.model.inverse_kinematics(x.reshape(1, self.count, 3))
-        return result.joints[0]
+    def state(self) -> np.ndarray:
+        """Measured centres (3F,)."""
+        return self._read()[0]
 
-    def touching(self, other: int) -> list[bool]:
-        return [bool(pb.getContactPoints(self.body, other, linkIndexA=link, physicsClientId=self.client))
+    def touching(self, other: int, min_force: float = 0.0) -> list[bool]:
+        """Per finger: does it press on body ``other`` with more than ``min_force`` (N)?"""
+        return [any(cp[9] > min_force for cp in pb.getContactPoints(self.body, other, linkIndexA=link,
+                                                                     physicsClientId=self.client))
                 for link in self.tips]
 
 

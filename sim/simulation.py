@@ -31,8 +31,19 @@ from hidex.sim.ddhand_body import DDHandBody, ServoGains
 from hidex.sim.fingertip_body import FingertipBody, TipServo, fingertip_radius_and_patch
 from hidex.sim.world import PhysicsSettings, World
 
-RECORD_HZ = 50.0  # object and fingertip samples per simulated second (outcome, video)
-PHYSICS_HZ_MIN = 2000.0  # sub-step slower control rates up to at least this physics rate
+# Grip preload (metres) commanded into held contacts (``prepare_plan(..., preload=...)``): the
+# delta's sphere sits tangent at the planned contact, so without it a pinch carries no force;
+# the DDHand's rod already has its axis on the contact point, which presses it r_tip in.
+GRIP_PRELOAD_M = {"ddhand": 0.0, "delta_array": 0.002}
+RECORD_HZ = 50.0
+COLLISION_FORCE_N = 0.05  # a robot body pressing on the environment harder than this has hit it  # object and fingertip samples per simulated second (outcome, video)
+PHYSICS_HZ_MIN = 1000.0  # sub-step slower control rates up to at least this physics rate
+
+
+def grip_preload(kind: str, scenario: Scenario, metres: float | None = None) -> float:
+    """The preload in plan units for ``prepare_plan``: ``metres`` or the robot's default."""
+    value = GRIP_PRELOAD_M.get(kind, 0.0) if metres is None else metres
+    return value / scenario.metres_per_unit
 
 
 @dataclass(frozen=True)
@@ -70,9 +81,9 @@ class Simulation:
         r, w = self.recording, self.world
         r.times.append(ticks * self.dynamics.tick_s)
         r.object_poses.append(w.object_pose())
-        r.joints.append(self.body.positions())
+        r.joints.append(self.dynamics.positions)
         r.touching.append(self.body.touching(w.object))
-        r.robot_hits_environment.append(any(any(self.body.touching(e)) for e in w.environment))
+        r.robot_hits_environment.append(any(any(self.body.touching(e, COLLISION_FORCE_N)) for e in w.environment))
 
     def close(self) -> None:
         self.world.close()

@@ -68,16 +68,17 @@ class World:
             deterministicOverlappingPairs=1, physicsClientId=c)
         self.gravity, mass, centre = gravity_and_centre(scenario.object.weight, self.metres)
         pb.setGravity(*self.gravity.tolist(), physicsClientId=c)
-        self.environment = tuple(self._environment_part(part) for part in scenario.environment)
+        self.environment = tuple(self._environment_part(part, ENVIRONMENT_RGBA[i % 2])
+                                 for i, part in enumerate(scenario.environment))
         self.object = self._object(mass, centre)
         self.set_object_pose(scenario.start)
         self.steps = 0
 
-    def _environment_part(self, part) -> int:
+    def _environment_part(self, part, rgba: tuple[float, ...]) -> int:
         c, m = self.client, self.metres
         body = pb.createMultiBody(
             baseMass=0.0, baseCollisionShapeIndex=collision_shape(c, part.shape, m, static=True),
-            baseVisualShapeIndex=visual_shape(c, part.shape, m, ENVIRONMENT_RGBA),
+            baseVisualShapeIndex=visual_shape(c, part.shape, m, rgba),
             basePosition=(np.asarray(part.pose[:3]) * m).tolist(), baseOrientation=list(part.pose[3:]),
             physicsClientId=c)
         pb.changeDynamics(body, -1, lateralFriction=self.scenario.friction.environment, restitution=0.0,

@@ -41,6 +41,7 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--out", type=Path, metavar="FILE",
                         help="write the plan: .json (hidex.plan/1) or .mcap (a Foxglove scene of the plan)")
     parser.add_argument("--json", action="store_true", help="print the statistics as one JSON object on stdout")
+    parser.add_argument("--render", type=Path, metavar="KEYFRAMES.png", help="draw the plan's keyframes as a PNG strip")
     parser.add_argument("--sliding", action="store_true",
                         help="also extend along every sliding mode (full sticking/sliding enumeration)")
     parser.add_argument("--selection", choices=("reference", "paper"), default="reference",
@@ -79,6 +80,10 @@ def plan(args: argparse.Namespace, scenario: Scenario) -> int:
             progress.close()
     if result.plan is not None and args.out is not None:
         write_plan(result.plan, scenario, args.out)
+    if result.plan is not None and args.render is not None:
+        from hidex.sim.render import write_plan_keyframes
+
+        write_plan_keyframes(args.render, result.plan, scenario)
     if args.json:
         print(json.dumps(_json_safe(result.statistics)))
     else:

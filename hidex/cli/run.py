@@ -2,6 +2,10 @@
 
     hidex-run --robot ddhand occluded_grasp --plan plan.json [--sim | --hardware --rig RIG.yaml]
               [--log RUN.mcap] [--json] [--inject-fault KIND[@SECONDS]]
+              [--render KEYFRAMES.png] [--video RUN.mp4|RUN.gif] [--grip-preload MM] [--no-physics]
+
+With ``--sim`` the mock device on the wire moves a pybullet robot (hidex.sim): the report then
+says where the object ended, whether it reached the goal and, if not, why.
 
 Exit codes: 0 the plan was executed; 1 the run stopped on a fault (the report says which);
 2 bad input or a pre-flight refusal (nothing moved); 130 stopped by SIGINT/SIGTERM.
@@ -32,6 +36,9 @@ from hidex.robots import make_robot
 from hidex.robots.base import RobotModel
 from hidex.scenario import Scenario, load
 from hidex.scene.scene import Scene
+from hidex.sim.outcome import judge
+from hidex.sim.render import check_video_path, run_keyframes, write_keyframes, write_video
+from hidex.sim.simulation import grip_preload, simulate
 
 EXIT_FAULT, EXIT_INTERRUPTED = 1, 130
 
@@ -52,6 +59,12 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--json", action="store_true", help="print the run report as one JSON object")
     p.add_argument("--inject-fault", metavar="KIND[@SECONDS]", help=f"simulation drill: one of {', '.join(INJECTABLE)}")
     p.add_argument("--assets", metavar="DIR", type=Path, help="folder that ${assets} in scenario paths refers to")
+    p.add_argument("--grip-preload", type=float, metavar="MM",
+                   help="how far held fingertips are commanded into the object (default: delta 2, DDHand 0)")
+    p.add_argument("--no-physics", action="store_true",
+                   help="simulation without pybullet: the peers' first-order joints (fast drills; no object outcome)")
+    p.add_argument("--render", metavar="KEYFRAMES.png", type=Path, help="a strip of keyframes of the simulated run")
+    p.add_argument("--video", metavar="RUN.mp4", type=Path, help="a video of the simulated run (.mp4 or .gif)")
     return p
 
 
@@ -62,13 +75,19 @@ def run(args: argparse.Namespace) -> int:
         return fail("--rig is only used with --hardware")
     if args.inject_fault and args.hardware:
         return fail("--inject-fault is a simulation drill; it is refused with --hardware")
+    physics = not (args.hardware or args.no_physics)
+    if (args.render or args.video) and not physics:
+        return fail("--render and --video need the physics simulation (--sim without --no-physics)")
+    if args.video is not None:
+        check_video_path(args.video)
     injection = parse_injection(args.inject_fault) if args.inject_fault else None
     config = load_rig(args.rig, args.robot) if args.hardware else default_config(args.robot)
     scenario, plan = _scenario_and_plan(args)
     if plan is None:
         return EXIT_FAULT
     robot = make_robot(scenario)
-    prepared = prepare_plan(plan, scenario, robot, config, Scene.from_scenario(scenario))
+    preload = grip_preload(args.robot, scenario, None if args.grip_preload is None else args.grip_preload / 1000)
+    prepared = prepare_plan(plan, scenario, robot, config, Scene.from_scenario(scenario), preload)
     log_path = args.log or Path("runs") / f"{args.robot}-{scenario.name}-{time.strftime('%Y%m%d-%H%M%S')}.mcap"
     with RunLog(log_path, config.control_rate_hz, config.log_decimation, prepared.joint_names) as log:
         log.info({"scenario": scenario.name, "robot": args.robot, "mode": "hardware" if args.hardware else "sim",
@@ -79,10 +98,26 @@ def run(args: argparse.Namespace) -> int:
         if args.json:
             bar.enabled = False
         try:
-            report = _execute(prepared, config, robot, log, injection, bar, args.hardware)
+            if physics:
+                run_ = simulate(prepared, scenario, config, robot, log=log, injection=injection, progress=bar)
+                report = run_.report
+            else:
+                report, run_ = _execute(prepared, config, robot, log, injection, bar, args.hardware), None
         finally:
             bar.close()
-    return _output(report, prepared, log_path, args.json)
+    extra = {}
+    if run_ is not None:
+        outcome = judge(report, run_.recording, prepared, plan, scenario)
+        report.object_final_position_error = outcome.object_final_position_error
+        report.object_final_rotation_error_rad = outcome.object_final_rotation_error_rad
+        report.reached_goal = outcome.reached_goal
+        extra["physics"] = {**outcome.to_json(), "real_time_factor": run_.real_time_factor,
+                            "physics_hz": run_.physics_hz, "grip_preload_m": preload * scenario.metres_per_unit}
+        if args.render is not None:
+            write_keyframes(args.render, scenario, robot, run_keyframes(run_.recording, prepared))
+        if args.video is not None:
+            write_video(args.video, scenario, robot, run_.recording)
+    return _output(report, prepared, log_path, args.json, extra)
 
 
 def _scenario_and_plan(args: argparse.Namespace) -> tuple[Scenario, Plan | None]:
@@ -131,8 +166,8 @@ def _execute(prepared: PreparedRun, config: RobotConfig, robot: RobotModel, log:
         return execute(DeltaSerialDriver(dataclasses.replace(config, link=sim.link), joints))
 
 
-def _output(report: RunReport, prepared: PreparedRun, log_path: Path, as_json: bool) -> int:
-    out = report.to_json()
+def _output(report: RunReport, prepared: PreparedRun, log_path: Path, as_json: bool, extra: dict) -> int:
+    out = {**report.to_json(), **extra}
     out["log"] = str(log_path)
     out["path_deviation_m"] = prepared.retiming.max_deviation_m
     out["retiming_s"] = prepared.retiming.compute_s
@@ -145,6 +180,12 @@ def _output(report: RunReport, prepared: PreparedRun, log_path: Path, as_json: b
         print(f"  played {report.duration_s:.3f} of {report.planned_duration_s:.3f} s at {report.control_rate_hz:g} Hz, "
               f"{report.frames_sent} frames, {report.deadline_misses} deadline misses, "
               f"max tracking error {report.max_joint_tracking_error}")
+        if "physics" in extra:
+            ph = extra["physics"]
+            verdict = "reached the goal" if ph["reached_goal"] else f"missed the goal ({ph['failure']})"
+            print(f"  object {verdict}: {1000 * ph['object_final_position_error']:.1f} mm, "
+                  f"{ph['object_final_rotation_error_rad']:.3f} rad from it (metric {ph['goal_metric']:.3f}, "
+                  f"tolerance {ph['goal_tolerance']:g}); physics {ph['real_time_factor'] or 0:.2f}× real time")
         print(f"  log: {log_path}")
     if report.fault is None:
         return 0

@@ -1,0 +1,104 @@
+"""Open-loop success table: plan each robot task with several seeds, execute every plan in physics.
+
+    python -m hidex.sim.success [--tasks occluded_grasp passage_2 ...] [--seeds 10] [--time-limit 30]
+                                [--plan-dir DIR] [--jobs 2] [--json table.json]
+
+Each run is the whole stack of ``hidex-run --sim``: plan → fingertips → IK → retiming →
+protocol (virtual CAN FD / pty serial) → pybullet. A run that does not reach the goal is
+counted under its cause: ``no plan`` (the planner found none), ``not executable`` (the
+execution stack refused the plan before anything moved), ``fault: …`` (the run stopped),
+or the physics diagnosis of ``hidex.sim.outcome`` (slip, lost contact, collision, drift).
+``--plan-dir`` keeps the plans (``<task>-<seed>.json``) and reuses them on the next call.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from collections import Counter
+from concurrent.futures import ProcessPoolExecutor
+from pathlib import Path
+
+from hidex.errors import HidexError
+
+DDHAND_TASKS = ("occluded_grasp", "cube_reorient", "flip_pinch", "peg_in_hole_side", "peg_in_hole_upward")
+DELTA_TASKS = ("passage_2", "passage_6", "planar_reorient_5", "planar_reorient_6")
+
+
+def run_one(task: str, seed: int, time_limit: float, plan_dir: Path | None) -> dict:
+    """One seed of one task, end to end; a dict row of the table (never raises for a failed run)."""
+    from hidex.hardware.config import default_config
+    from hidex.hardware.prepare import prepare_plan
+    from hidex.plan import Plan
+    from hidex.robots import make_robot
+    from hidex.scenario import load
+    from hidex.scene.scene import Scene
+    from hidex.sim.outcome import judge
+    from hidex.sim.simulation import grip_preload, simulate
+
+    scenario = load(task)
+    row = {"task": task, "seed": seed, "reached_goal": False}
+    cached = plan_dir / f"{task}-{seed}.json" if plan_dir is not None else None
+    if cached is not None and cached.exists():
+        plan = Plan.read(cached)
+    else:
+        from hidex.search import plan_scenario
+
+        result = plan_scenario(scenario, seed=seed, time_limit=time_limit)
+        if result.plan is None:
+            return {**row, "cause": "no plan", "detail": result.failure}
+        plan = result.plan
+        if cached is not None:
+            plan.write(cached)
+    robot = make_robot(scenario)
+    config = default_config(scenario.robot.kind)
+    try:
+        prepared = prepare_plan(plan, scenario, robot, config, Scene.from_scenario(scenario),
+                                grip_preload(config.kind, scenario))
+    except HidexError as exc:
+        return {**row, "cause": "not executable", "detail": str(exc)}
+    run = simulate(prepared, scenario, config, robot)
+    outcome = judge(run.report, run.recording, prepared, plan, scenario)
+    return {**row, **outcome.to_json(), "cause": outcome.failure or "reached", "detail": run.report.message,
+            "real_time_factor": run.real_time_factor, "duration_s": run.report.duration_s,
+            "max_joint_tracking_error": run.report.max_joint_tracking_error}
+
+
+def table(rows: list[dict]) -> str:
+    """Markdown: per task the runs, the fraction that reached the goal and the causes of the others."""
+    lines = ["| task | runs | reached goal | failures (cause: count) |", "| --- | --- | --- | --- |"]
+    for task in dict.fromkeys(r["task"] for r in rows):
+        mine = [r for r in rows if r["task"] == task]
+        reached = sum(r["reached_goal"] for r in mine)
+        causes = Counter(r["cause"] for r in mine if not r["reached_goal"])
+        why = ", ".join(f"{c}: {n}" for c, n in causes.most_common()) or "—"
+        lines.append(f"| {task} | {len(mine)} | {reached}/{len(mine)} ({reached / len(mine):.0%}) | {why} |")
+    return "\n".join(lines)
+
+
+def main(argv: list[str] | None = None) -> int:
+    p = argparse.ArgumentParser(prog="python -m hidex.sim.success", description=__doc__.splitlines()[0])
+    p.add_argument("--tasks", nargs="+", default=list(DDHAND_TASKS + DELTA_TASKS))
+    p.add_argument("--seeds", type=int, default=10, help="seeds 0 .. N-1 per task")
+    p.add_argument("--time-limit", type=float, default=30.0, help="planning time limit per seed (s)")
+    p.add_argument("--plan-dir", type=Path, help="keep and reuse plans here")
+    p.add_argument("--jobs", type=int, default=1, help="runs in parallel (processes)")
+    p.add_argument("--json", type=Path, help="also write every run's row here")
+    args = p.parse_args(argv)
+    if args.plan_dir is not None:
+        args.plan_dir.mkdir(parents=True, exist_ok=True)
+    work = [(t, s, args.time_limit, args.plan_dir) for t in args.tasks for s in range(args.seeds)]
+    with ProcessPoolExecutor(max_workers=args.jobs) as pool:
+        rows = []
+        for row in pool.map(run_one, *zip(*work)):
+            rows.append(row)
+            print(f"{row['task']} seed {row['seed']}: {row['cause']}", file=sys.stderr, flush=True)
+    if args.json is not None:
+        args.json.write_text(json.dumps(rows, indent=1, default=str) + "\n")
+    print(table(rows))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
