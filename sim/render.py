@@ -134,6 +134,8 @@ def run_keyframes(recording: Recording, prepared: PreparedRun, count: int = KEYF
     """Frames of the simulated run at evenly spaced plan steps (the time each step is reached)."""
     _, step_times = prepared.timeline()
     times = np.asarray(recording.times)
+    if len(times) == 0:  # stopped before the first sample: draw where it started
+        return [Frame(prepared.fingertips.object_poses[0], prepared.trajectory.positions[0], "start (no motion)")]
     frames = []
     for step in _spread(count, len(step_times)):
         i = int(np.clip(np.searchsorted(times, step_times[step]), 0, len(times) - 1))

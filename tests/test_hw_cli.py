@@ -37,7 +37,7 @@ def test_ddhand_plan_runs_in_simulation_and_reports(plans, tmp_path, capsys):
     assert REPORT_KEYS <= report.keys()
     assert report["robot"] == "ddhand" and report["control_rate_hz"] == 12_000 and report["fault"] is None
     assert report["deadline_misses"] == 0 and report["frames_sent"] > 12_000 * report["duration_s"]
-    assert report["object_final_position_error"] is None and report["reached_goal"] is None  # no physics yet
+    assert report["object_final_position_error"] >= 0 and isinstance(report["reached_goal"], bool)  # physics (hidex.sim)
     summary, topics = read_log(tmp_path / "run.mcap")
     assert {"/plan", "/scene", "/tf", "/joint_targets", "/feedback", "/events", "/run/report"} <= topics.keys()
 

@@ -1,0 +1,112 @@
+"""End to end in physics: hidex-run --sim streams a plan over the wire into pybullet and judges the outcome.
+
+A DDHand run plans first (plan → IK → retiming → CAN FD → physics); a delta-array run executes
+a short hand-made pinch-and-push over the pty serial link. Longer sweeps are marked slow.
+"""
+
+import json
+
+import numpy as np
+import pytest
+from PIL import Image
+
+from hidex.cli.plan import main as plan_main
+from hidex.cli.run import main as run_main
+from test_hw_support import plan_step
+
+
+def passage_push(travel_cm: float = 1.0):
+    """passage_2's two robots pinch the block's side faces and push it ``travel_cm`` along -y."""
+    from hidex.plan import FingerContact, Plan
+    from hidex.robots import make_robot
+    from hidex.scenario import load
+
+    s = load("passage_2")
+    robot = make_robot(s)
+    held = [FingerContact(np.array([-4.5, -2.0, 0.0]), np.array([1.0, 0.0, 0.0])),
+            FingerContact(np.array([4.5, -2.0, 0.0]), np.array([-1.0, 0.0, 0.0]))]
+    x0 = s.start.copy()
+    x1 = x0.copy()
+    x1[1] -= travel_cm
+    return Plan(s.name, s.content_hash, "delta_array", s.units, 2, 0,
+                [plan_step(robot, x0, held), plan_step(robot, x1, held, x0)])
+
+PHYSICS_KEYS = {"reached_goal", "goal_metric", "goal_tolerance", "failure", "max_plan_deviation",
+                "real_time_factor", "physics_hz", "object_final_pose"}
+
+
+def _run(capsys, *args):
+    code = run_main(list(args) + ["--json"])
+    out = capsys.readouterr()
+    return code, json.loads(out.out), out.err
+
+
+def test_ddhand_plans_and_runs_in_physics(tmp_path, capsys):
+    code, report, err = _run(capsys, "--robot", "ddhand", "peg_in_hole_upward", "--seed", "1", "--time-limit", "20",
+                             "--sim", "--log", str(tmp_path / "run.mcap"), "--render", str(tmp_path / "keys.png"))
+    assert code == 0, err
+    physics = report["physics"]
+    assert PHYSICS_KEYS <= physics.keys() and physics["physics_hz"] == 12_000
+    assert report["reached_goal"] == (physics["goal_metric"] <= physics["goal_tolerance"])
+    assert report["object_final_position_error"] == pytest.approx(physics["object_final_position_error"])
+    assert (physics["failure"] is None) == report["reached_goal"]
+    image = Image.open(tmp_path / "keys.png")
+    assert image.width > 4 * image.height  # a strip of keyframes
+    assert len({tuple(p) for p in np.asarray(image.convert("RGB")).reshape(-1, 3)[::97]}) > 20  # not blank
+
+
+def test_delta_pinch_and_push_follows_the_plan_in_physics(tmp_path, capsys):
+    passage_push().write(tmp_path / "delta.json")
+    code, report, err = _run(capsys, "--robot", "delta_array", "--plan", str(tmp_path / "delta.json"),
+                             "--log", str(tmp_path / "run.mcap"), "--video", str(tmp_path / "run.gif"))
+    assert code == 0, err
+    physics = report["physics"]
+    assert physics["physics_hz"] == 1000 and physics["grip_preload_m"] == pytest.approx(0.002)
+    # The goal is 8 cm further on; the block must have followed the 1 cm push it was given.
+    assert not report["reached_goal"] and physics["failure"] == "drift"
+    assert physics["max_plan_deviation"] < physics["goal_tolerance"]
+    assert Image.open(tmp_path / "run.gif").n_frames > 10
+
+
+def test_without_grip_preload_the_delta_pinch_leaves_the_block_behind(tmp_path, capsys):
+    passage_push().write(tmp_path / "delta.json")
+    code, report, _ = _run(capsys, "--robot", "delta_array", "--plan", str(tmp_path / "delta.json"),
+                           "--log", str(tmp_path / "run.mcap"), "--grip-preload", "0")
+    assert code == 0
+    assert report["physics"]["failure"] in ("slip", "lost contact (finger 1)", "lost contact (finger 2)")
+
+
+def test_render_and_video_need_physics(tmp_path, capsys):
+    passage_push().write(tmp_path / "delta.json")
+    code = run_main(["--robot", "delta_array", "--plan", str(tmp_path / "delta.json"), "--no-physics",
+                     "--render", str(tmp_path / "k.png")])
+    assert code == 2 and "need the physics simulation" in capsys.readouterr().err
+    code = run_main(["--robot", "delta_array", "--plan", str(tmp_path / "delta.json"), "--video",
+                     str(tmp_path / "run.avi")])
+    assert code == 2 and "must end in .mp4 or .gif" in capsys.readouterr().err
+
+
+def test_hidex_plan_renders_the_plan_keyframes(tmp_path, capsys):
+    code = plan_main(["peg_in_hole_upward", "--seed", "1", "--time-limit", "20", "--render", str(tmp_path / "p.png")])
+    assert code == 0, capsys.readouterr().err
+    image = Image.open(tmp_path / "p.png")
+    assert image.height == 300 and image.width > 4 * 300
+
+
+@pytest.mark.slow
+def test_open_loop_success_sweep_runs_every_task(tmp_path):
+    from hidex.sim.success import DDHAND_TASKS, DELTA_TASKS, main
+
+    assert main(["--tasks", *DDHAND_TASKS[:1], *DELTA_TASKS[:1], "--seeds", "1", "--json",
+                 str(tmp_path / "rows.json")]) == 0
+    rows = json.loads((tmp_path / "rows.json").read_text())
+    assert len(rows) == 2 and all("cause" in r for r in rows)
+
+
+def test_an_mp4_video_with_the_video_extra(tmp_path, capsys):
+    pytest.importorskip("imageio_ffmpeg")
+    passage_push(0.3).write(tmp_path / "delta.json")
+    code, _, err = _run(capsys, "--robot", "delta_array", "--plan", str(tmp_path / "delta.json"),
+                        "--log", str(tmp_path / "run.mcap"), "--video", str(tmp_path / "run.mp4"))
+    assert code == 0, err
+    assert (tmp_path / "run.mp4").stat().st_size > 1000
