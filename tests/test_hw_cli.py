@@ -25,7 +25,7 @@ def plans(tmp_path_factory):
 
 
 def run_json(capsys, *args):
-    code = main(list(args) + ["--json"])
+    code = main(list(args) + ["--json", "--no-physics"])  # the stack's contract; physics: test_sim_e2e.py
     out = capsys.readouterr()
     return code, (json.loads(out.out) if out.out.strip() else None), out.err
 
@@ -37,7 +37,7 @@ def test_ddhand_plan_runs_in_simulation_and_reports(plans, tmp_path, capsys):
     assert REPORT_KEYS <= report.keys()
     assert report["robot"] == "ddhand" and report["control_rate_hz"] == 12_000 and report["fault"] is None
     assert report["deadline_misses"] == 0 and report["frames_sent"] > 12_000 * report["duration_s"]
-    assert report["object_final_position_error"] >= 0 and isinstance(report["reached_goal"], bool)  # physics (hidex.sim)
+    assert report["object_final_position_error"] is None and report["reached_goal"] is None  # no physics here
     summary, topics = read_log(tmp_path / "run.mcap")
     assert {"/plan", "/scene", "/tf", "/joint_targets", "/feedback", "/events", "/run/report"} <= topics.keys()
 
@@ -93,7 +93,7 @@ def test_bad_input_exits_2_with_one_line(plans, tmp_path, capsys, args, message)
 def test_console_script(plans, tmp_path):
     script = os.path.join(os.path.dirname(sys.executable), "hidex-run")
     done = subprocess.run([script, "--robot", "ddhand", "--plan", str(plans / "ddhand.json"), "--json",
-                           "--log", str(tmp_path / "run.mcap")], capture_output=True, text=True, timeout=120)
+                           "--log", str(tmp_path / "run.mcap"), "--no-physics"], capture_output=True, text=True, timeout=120)
     assert done.returncode == 0, done.stderr
     assert json.loads(done.stdout)["fault"] is None
 
@@ -101,7 +101,7 @@ def test_console_script(plans, tmp_path):
 @pytest.mark.slow
 def test_module_entry_point_and_a_default_log_under_runs(plans, tmp_path):
     done = subprocess.run([sys.executable, "-m", "hidex.cli.run", "--robot", "ddhand", "--plan",
-                           str(plans / "ddhand.json")], capture_output=True, text=True, timeout=120, cwd=tmp_path)
+                           str(plans / "ddhand.json"), "--no-physics"], capture_output=True, text=True, timeout=120, cwd=tmp_path)
     assert done.returncode == 0, done.stderr
     assert "ddhand: completed" in done.stdout
     (log,) = (tmp_path / "runs").glob("ddhand-peg_in_hole_side-*.mcap")
