@@ -7,7 +7,6 @@ executing with the unperturbed rig shows what the miscalibration does.
 
 from __future__ import annotations
 
-import dataclasses
 
 import numpy as np
 from scipy.spatial.transform import Rotation

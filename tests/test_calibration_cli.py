@@ -19,6 +19,7 @@ import yaml
 from hidex.calibration.adapter import calibrated_robot
 from hidex.calibration.kinematics import rig_kinematics
 from hidex.cli.calibrate import main as calibrate
+from hidex.cli.run import main as run  # at import: its progress bar binds sys.stderr then
 from hidex.hardware.config import default_config, load_rig
 from hidex.hardware.prepare import prepare_plan
 from hidex.hardware.protocol_can import ANGLE_MAX
@@ -121,8 +122,6 @@ def _run_hardware(tmp_path, rig_path, plan_path, kind, link: dict) -> tuple[int,
     doc["safety"] = {"feedback_timeout_s": 2.0}  # the mock shares this process's CPU
     hw_rig = tmp_path / f"{kind}-hw.yaml"
     hw_rig.write_text(yaml.safe_dump(doc))
-    from hidex.cli.run import main as run
-
     out = io.StringIO()
     with redirect_stdout(out):
         code = run(["--robot", kind, "--plan", str(plan_path), "--hardware", "--rig", str(hw_rig), "--json",

@@ -10,6 +10,7 @@ from hidex.calibration.rig_fields import RigError
 from hidex.calibration.rig_model import JointMap, ProcedureRecord
 from hidex.calibration.rig_write import read_document, write_rig
 from hidex.cli.calibrate import main as calibrate
+from hidex.cli.run import main as run  # at import: its progress bar binds sys.stderr then
 from hidex.hardware.config import load_rig
 
 RIGS = Path(__file__).resolve().parents[1] / "calibration" / "rigs"
@@ -107,8 +108,6 @@ def test_write_then_load_gives_the_same_calibration(tmp_path):
 ])
 def test_a_bad_rig_field_exits_2_with_one_line_from_both_commands(tmp_path, capsys, command):
     path = rig(tmp_path, DDHAND + "hand: {pose: [0, 0, 0.11, 0, 0, 1, 1]}\n")
-    from hidex.cli.run import main as run
-
     main = run if command[0] == "hidex-run" else calibrate
     code = main([a.format(rig=path) for a in command[1:]])
     err = capsys.readouterr().err
