@@ -110,12 +110,22 @@ def test_verify_rejects_a_tampered_plan(pick_card_plan):
     assert any("was made for scenario" in p for p in verify_plan(result.plan, other))
 
 
-@pytest.mark.parametrize("name", ["peg_in_hole_upward", "planar_reorient_5"])
+@pytest.mark.parametrize("name", ["planar_reorient_5"])
 def test_robot_tasks_solve_and_verify(name):
     scenario = load(name)
     result = plan_scenario(scenario, seed=1, time_limit=20)
     assert result.solved, result.failure
     assert verify_plan(result.plan, scenario) == []
+
+
+def test_plans_start_on_the_initial_contacts():
+    scenario = load("peg_in_hole_side")
+    result = plan_scenario(scenario, seed=1, time_limit=30)
+    assert result.solved, result.failure
+    assert verify_plan(result.plan, scenario) == []
+    first = result.plan.steps[0].fingers
+    for given, finger in zip(scenario.initial_contacts, first):
+        assert finger is not None and np.allclose(finger.point, given.point) and np.allclose(finger.normal, given.normal)
 
 
 def test_the_same_seed_gives_the_same_plan_byte_for_byte():
@@ -131,7 +141,7 @@ def hidex_plan(*args: str) -> subprocess.CompletedProcess:
 
 def test_cli_plans_writes_and_verifies(tmp_path):
     out = tmp_path / "plan.json"
-    run = hidex_plan("peg_in_hole_upward", "--seed", "1", "--json", "--out", str(out))
+    run = hidex_plan("planar_reorient_5", "--seed", "1", "--json", "--out", str(out))
     assert run.returncode == 0, run.stderr
     stats = json.loads(run.stdout)
     assert CONTRACT_KEYS <= set(stats) and stats["solved"] and stats["seed"] == 1

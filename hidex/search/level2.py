@@ -18,7 +18,8 @@ import numpy as np
 from hidex.contact.modes import conservative_cs, conservative_mode_from_velocity, mode_from_velocity, with_cs
 from hidex.geometry.pose import relative_twist
 from hidex.search import rewards
-from hidex.search.fingers import FingerSet, changed_fingers, free
+from hidex.search.fingers import FingerSet, changed_fingers
+from hidex.search.fingers import free as free_fingers
 from hidex.search.rewards import Level1Features, Level2Features
 from hidex.search.states import ObjectState, SearchSettings
 from hidex.search.task import Task
@@ -69,8 +70,10 @@ class Level2:
         self.goal_fingertips = goal_fingertips
         self.steps = [self._step(t) for t in range(self.T)]
         self._valid: dict[tuple[FingerSet, int], bool] = {}
-        self._transition: dict[tuple[FingerSet, FingerSet, int], bool] = {}
-        self.root = L2Node(t=0, fingers=free(task.n_fingers))
+        self._transition: dict[tuple, bool] = {}
+        self._releases: dict[tuple[int, int, int], np.ndarray | None] = {}
+        # The fingers start where the scenario puts them (fixing B14: the reference ignores it).
+        self.root = L2Node(t=0, fingers=task.initial_fingers)
         self.nodes = 1
 
     # ---- per-timestep data (§9.5 is_finger_valid, step 1) ----
@@ -117,33 +120,70 @@ class Level2:
             u += 1
         return u - 1
 
-    def transition_valid(self, before: FingerSet, after: FingerSet, t: int) -> bool:
-        """Relocation at t: the staying fingers hold the object (env sticking) and movers have a path."""
+    def transition_valid(self, before: FingerSet, after: FingerSet, t: int,
+                         free: tuple[np.ndarray | None, ...] | None = None) -> bool:
+        """Relocation at t: the staying fingers hold the object (env sticking) and movers have a path.
+
+        ``free`` gives each free finger's world position (``free_positions``); a finger arriving
+        starts from there, exactly as the execution moves it. None: free fingers are parked.
+        """
         relocating = [k for k, (a, b) in enumerate(zip(before, after)) if a >= 0 and a != b]
-        if not relocating:
+        # Fingers placed at t = 0 are there before the motion starts (the execution's lead-in brings
+        # them); a finger arriving later flies in from where it is.
+        arriving = [k for k, (a, b) in enumerate(zip(before, after)) if a < 0 <= b] if t > 0 else []
+        if not relocating and not (arriving and self.s.check_relocation_paths):
             return True
-        key = (before, after, t)
+        starts = tuple(None if free is None or free[k] is None else tuple(np.round(free[k], 9)) for k in arriving)
+        key = (before, after, t, starts)
         hit = self._transition.get(key)
         if hit is not None:
             return hit
-        holding = tuple(a if a == b else -1 for a, b in zip(before, after))
         st = self.steps[t]
-        ok = self.task.relocation_feasible(holding, st.pose, self.traj[t].contacts, st.next_twist)
+        ok = True
+        if relocating:
+            holding = tuple(a if a == b else -1 for a, b in zip(before, after))
+            ok = self.task.relocation_feasible(holding, st.pose, self.traj[t].contacts, st.next_twist)
         if ok and self.s.check_relocation_paths:
-            ok = self._paths_exist(before, after, st.pose)
+            ok = self._paths_exist(before, after, t, free)
         self._transition[key] = ok
         return ok
 
-    def _paths_exist(self, before: FingerSet, after: FingerSet, pose: np.ndarray) -> bool:
+    def _paths_exist(self, before: FingerSet, after: FingerSet, t: int, free) -> bool:
+        """Every finger that changes has a free-space path (the robot model's, as the execution plans it)."""
         task = self.task
         for k, (a, b) in enumerate(zip(before, after)):
-            if a == b:
+            if a == b or (a < 0 and t == 0):
                 continue
             start = None if a < 0 else (task.surface_points[a], task.surface_normals[a])
             end = None if b < 0 else (task.surface_points[b], task.surface_normals[b])
-            if task.robot.relocation_path(pose, k, start, end, task.scene) is None:
+            origin = None if free is None or a >= 0 else free[k]
+            if task.robot.relocation_path(self.steps[t].pose, k, start, end, task.scene, free_position=origin) is None:
                 return False
         return True
+
+    def free_positions(self, history: list[tuple[int, FingerSet]]) -> tuple[np.ndarray | None, ...]:
+        """Where each finger is after the actions ``history`` [(t, fingers), …]: for a free finger the
+        end of its last release path (it holds that world position while the object moves), None if
+        it never touched the object (parked) or is on the object now."""
+        task = self.task
+        out: list[np.ndarray | None] = [None] * task.n_fingers
+        for (_, a), (t, b) in zip(history, history[1:]):
+            for k in range(task.n_fingers):
+                if a[k] >= 0 > b[k]:
+                    out[k] = self._release_end(k, a[k], t)
+                elif b[k] >= 0:
+                    out[k] = None
+        return tuple(out)
+
+    def _release_end(self, finger: int, point: int, t: int) -> np.ndarray | None:
+        key = (finger, point, t)
+        if key not in self._releases:
+            task = self.task
+            lift = task.robot.relocation_path(self.steps[t].pose, finger,
+                                              (task.surface_points[point], task.surface_normals[point]), None,
+                                              task.scene)
+            self._releases[key] = None if lift is None or len(lift) == 0 else np.asarray(lift[-1], dtype=float)
+        return self._releases[key]
 
     # ---- node helpers ----
     def t_max(self, n: L2Node) -> int:
@@ -282,7 +322,18 @@ class Level2:
         return out
 
     def sample_action(self, n: L2Node) -> tuple[int, FingerSet] | None:
-        tc = self._sample_timestep(n)
+        """A new valid action: the timestep drawn by eq. (6), and when no finger set can relocate
+        there, the other admissible timesteps from the latest down (the reference gives up)."""
+        first = self._sample_timestep(n)
+        lowest = 0 if n.parent is None else n.t + 1
+        latest = min(self.t_max(n) + 1, self.T - 1)
+        for tc in [first] + [u for u in range(latest, lowest - 1, -1) if u != first]:
+            action = self._sample_at(n, tc)
+            if action is not None:
+                return action
+        return None
+
+    def _sample_at(self, n: L2Node, tc: int) -> tuple[int, FingerSet] | None:
         cands = self._candidates(n, tc)
         if not cands:
             return None
@@ -292,8 +343,9 @@ class Level2:
         order = self.rng.choice(len(cands), size=len(cands), p=w / w.sum())
         tried = list(dict.fromkeys(cands[int(j)] for j in order))
         self._prefetch_reach(tried, tc)
+        free = self.free_positions([(0, free_fingers(self.task.n_fingers))] + [(m.t, m.fingers) for m in n.path()])
         for f in tried:
-            if self.finger_valid(f, tc) and self.transition_valid(n.fingers, f, tc):
+            if self.finger_valid(f, tc) and self.transition_valid(n.fingers, f, tc, free):
                 return tc, f
         return None
 

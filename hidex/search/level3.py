@@ -39,6 +39,15 @@ def fingers_per_step(path: list[L2Node], T: int) -> list[FingerSet]:
     return out
 
 
+def history_of(fingers: list[FingerSet], n: int) -> list[tuple[int, FingerSet]]:
+    """The actions [(t, fingers), …] from all-free that produce a per-step finger sequence of n fingers."""
+    out: list[tuple[int, FingerSet]] = [(0, (-1,) * n)]
+    for t, f in enumerate(fingers):
+        if f != out[-1][1]:
+            out.append((t, f))
+    return out
+
+
 def check_steps(l2: Level2, path: list[L2Node]) -> list[StepCheck]:
     """Re-check every step: the fingers hold the object from t to t+1, and every relocation is valid."""
     T = l2.T
@@ -48,8 +57,10 @@ def check_steps(l2: Level2, path: list[L2Node]) -> list[StepCheck]:
         if not l2.finger_valid(fingers[t], t):
             out.append(StepCheck(t, False, f"fingers {fingers[t]} cannot hold the object at step {t}"))
             continue
-        if t > 0 and fingers[t] != fingers[t - 1] and not l2.transition_valid(fingers[t - 1], fingers[t], t):
-            out.append(StepCheck(t, False, f"relocation {fingers[t - 1]} → {fingers[t]} infeasible at step {t}"))
+        free = l2.free_positions(history_of(fingers[:t], l2.task.n_fingers))
+        before = fingers[t - 1] if t > 0 else l2.root.fingers
+        if fingers[t] != before and not l2.transition_valid(before, fingers[t], t, free):
+            out.append(StepCheck(t, False, f"relocation {before} → {fingers[t]} infeasible at step {t}"))
             continue
         out.append(StepCheck(t, True))
     return out

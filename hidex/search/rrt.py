@@ -42,7 +42,7 @@ class RRTNode:
     parent: int = -1
     edge_mode: tuple[int, ...] | None = None
     edge_path: np.ndarray | None = None
-    config: FingerSet | None = None  # with search_with_manipulator_config
+    config: FingerSet | None = None  # the finger set that carried the object into this node
     modes: list[CsMode] | None = None
     extended_to_goal: bool = False
     explored: bool = False
@@ -81,7 +81,8 @@ class RRT:
         self.manipulator_config = self.rrt.search_with_manipulator_config
         self.nodes: list[RRTNode] = []
         self._poses = np.zeros((64, 7))
-        self.add(start, task.contacts(start), -1, None, None, None)
+        initial = task.initial_fingers if any(i >= 0 for i in task.initial_fingers) else None
+        self.add(start, task.contacts(start), -1, None, None, initial)
 
     # ---- storage ----
     def add(self, pose, contacts, parent, mode, path, config) -> RRTNode:
@@ -244,35 +245,48 @@ class RRT:
             end = result.path[-1]
             if self._duplicate(near, end, len(result.contacts)):
                 continue
-            node = self.add(end, result.contacts, near.index, mode, np.array(result.path),
-                            fingers if self.manipulator_config else None)
+            node = self.add(end, result.contacts, near.index, mode, np.array(result.path), fingers)
             if near.index != root or tuple(m) == tuple(m_sel):
                 subset.append(node.index)
 
     def _robot_for_extension(self, near: RRTNode, m: CsMode, xi: np.ndarray) -> FingerSet | None:
-        """The finger set that will carry this extension (the relaxation, or the node's own configuration)."""
+        """The finger set that will carry this extension.
+
+        With ``search_with_manipulator_config`` the node's own set continues while it can.
+        Otherwise (the relaxation) any feasible set may take over — but only through a
+        relocation that the fingers staying can hold (the Level-2 relocation check): the
+        reference ignores how the set that carried the object here hands over, so its RRT
+        returns paths no contact sequence can follow.
+        """
         task = self.task
-        if self.manipulator_config and near.config is not None:
-            if task.robot_contact_feasible(near.config, near.pose, m, xi, near.contacts):
-                return near.config
+        before = near.config
+        if self.manipulator_config and before is not None:
+            if task.robot_contact_feasible(before, near.pose, m, xi, near.contacts):
+                return before
             return self._relocate(near, m, xi)
         if task.scenario.planner.transition_pruning and near.parent >= 0:
             return self._pruning_with_transition(near, m, xi)
-        return task.pruning_check(near.pose, m, xi, near.contacts)
+        fingers = task.pruning_check(near.pose, m, xi, near.contacts)
+        if fingers is None or before is None or self._relocatable(before, fingers, near, xi):
+            return fingers
+        if task.robot_contact_feasible(before, near.pose, m, xi, near.contacts):
+            return before
+        return self._relocate(near, m, xi)
+
+    def _relocatable(self, before: FingerSet, after: FingerSet, near: RRTNode, xi: np.ndarray) -> bool:
+        if all(a < 0 or a == b for a, b in zip(before, after)):
+            return True  # no finger leaves its point
+        holding = tuple(a if a == b else -1 for a, b in zip(before, after))
+        return self.task.relocation_feasible(holding, near.pose, near.contacts, xi)
 
     def _relocate(self, near: RRTNode, m: CsMode, xi: np.ndarray) -> FingerSet | None:
-        """A new configuration reachable from the node's one by a feasible relocation (fixes B8)."""
+        """A new finger set reachable from the node's one by a feasible relocation (fixes B8)."""
         task = self.task
-        before = near.config
-        sticking = (0,) * (3 * len(near.contacts))
         candidates = list(dict.fromkeys(task.candidate_sets(near.pose, RELOCATION_SAMPLES)[1:]))
         full = with_cs(mode_from_velocity(near.contacts, xi), m)
         for after, reachable in zip(candidates, task.robot_feasible_many(candidates, near.pose)):
-            if not reachable:
-                continue
-            holding = tuple(a if a == b else -1 for a, b in zip(before, after))
-            if task.mechanics(after, near.pose, near.contacts, full, xi) and task.mechanics(
-                holding, near.pose, near.contacts, sticking, np.zeros(6)
+            if reachable and task.mechanics(after, near.pose, near.contacts, full, xi) and self._relocatable(
+                near.config, after, near, xi
             ):
                 return after
         return None

@@ -53,6 +53,7 @@ class SearchSettings:
     check_relocation_paths: bool = True  # Level 2 asks the robot for a free-space relocation path
     reference_reward_wiring: bool = False  # B1/B2: score Level 2 with the Level-1 reward object
     reference_refine_distance: bool = False  # B11: the reference's refinement distance is always 1.0
+    reference_ignore_initial_contacts: bool = False  # B14: the reference never starts on the initial contacts
     persist_until_time_limit: bool = True  # keep searching (no early give-up) until a solution or the limit
 
 

@@ -39,7 +39,7 @@ class Assignment:
 
 class Task:
     def __init__(self, scenario: Scenario, scene, robot: RobotModel, rng: np.random.Generator,
-                 clock: Clock | None = None):
+                 clock: Clock | None = None, use_initial_contacts: bool = True):
         self.scenario = scenario
         self.clock = clock or Clock()
         self.scene = scene
@@ -57,6 +57,7 @@ class Task:
         self.n_fingers = robot.finger_count
         self.n_points = len(self.surface_points)
         self.uniform = UniformFingerSets(self.n_fingers, self.n_points)
+        self.initial_fingers = self._initial_fingers() if use_initial_contacts else (-1,) * self.n_fingers
         self.dynamics = scenario.dynamics
         self.mu_env = scenario.friction.environment
         self.mu_robot = scenario.friction.robot
@@ -66,6 +67,20 @@ class Task:
         self._wrench_memo: dict[tuple, np.ndarray] = {}
         self._env_memo: dict[tuple, np.ndarray] = {}
         self._reach_memo: dict[bytes, np.ndarray] = {}
+
+    def _initial_fingers(self) -> FingerSet:
+        """The surface points the fingers start on (``Scenario.initial_contacts``), -1 for free fingers.
+
+        The loaders append each initial contact to the candidate points, so each has an index.
+        """
+        out = [-1] * self.n_fingers
+        for k, c in enumerate(self.scenario.initial_contacts or ()):
+            if c is None:
+                continue
+            d = np.linalg.norm(self.surface_points - c.point, axis=1) + np.linalg.norm(self.surface_normals - c.normal,
+                                                                                       axis=1)
+            out[k] = int(np.argmin(d))
+        return tuple(out)
 
     # ---- geometry ----
     def contacts(self, pose: np.ndarray) -> Contacts:

@@ -15,6 +15,7 @@ from hidex.robots import make_robot
 from hidex.scenario.model import Scenario
 from hidex.scene import Scene
 from hidex.search.level2 import Level2
+from hidex.search.level3 import history_of
 from hidex.search.states import ObjectState, SearchSettings
 from hidex.search.task import Task
 
@@ -96,6 +97,8 @@ def verify_plan(plan: Plan, scenario: Scenario, settings: SearchSettings | None 
             problems.append(f"step {t}: fingers {f} unreachable or colliding")
         elif not l2.finger_valid(f, t):
             problems.append(f"step {t}: fingers {f} cannot hold the object ({scenario.dynamics})")
-        if t > 0 and f != fingers_per_step[t - 1] and not l2.transition_valid(fingers_per_step[t - 1], f, t):
-            problems.append(f"step {t}: relocation {fingers_per_step[t - 1]} → {f} is infeasible")
+        free = l2.free_positions(history_of(fingers_per_step[:t], task.n_fingers))
+        before = fingers_per_step[t - 1] if t > 0 else task.initial_fingers
+        if f != before and not l2.transition_valid(before, f, t, free):
+            problems.append(f"step {t}: relocation {before} → {f} is infeasible")
     return problems
