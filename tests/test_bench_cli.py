@@ -70,13 +70,14 @@ def _row(group, variant, solved, **metrics):
 
 
 def test_table_cells_show_ours_beside_the_papers():
-    rows = [_row("pick_card", "hidex", True, solution_found_time_s=t, nodes_in_tree=n)
+    rows = [_row("pick_card", "hidex", True, solution_found_time_s=t, nodes_in_tree=n, grasp_centroid_distance=-1)
             for t, n in ((1.0, 10), (2.0, 20), (3.0, 30))]
     rows.append(_row("pick_card", "hidex", False, solution_found_time_s=""))
     summaries = summarise(TABLE1, rows)
     cell = summaries[0]
     assert cell["ours"]["success"] == 0.75 and cell["ours"]["solution_found_time_s"]["median"] == 2.0
     assert summaries[1]["ours"]["runs"] == 0  # CMGMP of pick_card: no runs given
+    assert cell["ours"]["grasp_centroid_distance"] is None  # -1: the grasp measure is disabled
     text = format_table(TABLE1, summaries)
     assert "2 [1.5-2.5]" in text and "0.75 (3/4)" in text
     assert "5.1" in text and "11" in text  # the paper's pick_card HiDex / CMGMP found times

@@ -2,7 +2,8 @@
 
 Spread is the interquartile range (25th–75th percentile), printed as ``median [q25–q75]``;
 the JSON also carries p10/p90, mean and sd. Metrics are taken over solved runs; the
-success rate over all runs of the cell.
+success rate over all runs of the cell. A grasp centroid distance of −1 means the
+scenario disables the grasp measure (§11) and is left out.
 """
 
 from __future__ import annotations
@@ -20,6 +21,7 @@ CELL = 21
 PAPER = 11
 LABEL = 26
 COLUMNS_PER_BLOCK = 4
+DISABLED_WHEN_NEGATIVE = ("grasp_centroid_distance",)
 
 
 def _number(v) -> float | None:
@@ -51,7 +53,8 @@ def cell_summary(rows: list[dict], metrics: tuple[str, ...]) -> dict:
            "success": len(solved) / len(rows) if rows else None}
     for m in metrics:
         if m != "success":
-            out[m] = describe([x for x in (_number(r.get(m)) for r in solved) if x is not None])
+            values = [x for x in (_number(r.get(m)) for r in solved) if x is not None]
+            out[m] = describe([x for x in values if x >= 0] if m in DISABLED_WHEN_NEGATIVE else values)
     return out
 
 

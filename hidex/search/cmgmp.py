@@ -27,10 +27,10 @@ from hidex.robots import make_robot
 from hidex.scenario.model import Scenario
 from hidex.scene import Scene
 from hidex.search import rewards
-from hidex.search.fingers import FingerSet, free
+from hidex.search.fingers import FingerSet
 from hidex.search.level1 import refine
 from hidex.search.level2 import L2Node, Level2, level1_features
-from hidex.search.level3 import make_plan
+from hidex.search.level3 import check_steps, history_of, make_plan
 from hidex.search.planner import DEFAULT_TIME_LIMIT, WALL_CLOCK_STATISTICS, PlanResult, _statistics
 from hidex.search.rrt import RELOCATION_SAMPLES, RRT
 from hidex.search.states import Clock, ObjectState, SearchSettings
@@ -79,25 +79,29 @@ def contact_sequence(l2: Level2, configs: list[FingerSet], edges: list[int]) -> 
     CMGMP's own rule is applied again here: take the stored set if it holds (a change of
     set is a relocation, which must be feasible), else keep the current set if it still
     holds, else relocate to the first set of the RRT's relocation sampler that holds.
+    The fingers start where the scenario puts them (``Level2.root``).
     """
     task = l2.task
-    path = [L2Node(t=0, fingers=free(task.n_fingers))]
+    path = [l2.root]
+    per_step: list[FingerSet] = []
     for t in range(l2.T):
         current = path[-1].fingers
+        free = l2.free_positions(history_of(per_step, task.n_fingers))
         stored = configs[max(edges[min(t + 1, l2.T - 1)], 1)]
-        chosen = next((f for f in (stored, current) if _holds(l2, current, f, t)), None)
+        chosen = next((f for f in (stored, current) if _holds(l2, current, f, t, free)), None)
         if chosen is None:
             draws = dict.fromkeys(task.candidate_sets(l2.traj[t].pose, RELOCATION_SAMPLES))
-            chosen = next((f for f in draws if _holds(l2, current, f, t)), None)
+            chosen = next((f for f in draws if _holds(l2, current, f, t, free)), None)
         if chosen is None:
             return None
         if chosen != current:
             path.append(L2Node(t=t, fingers=chosen, parent=path[-1]))
+        per_step.append(chosen)
     return path
 
 
-def _holds(l2: Level2, current: FingerSet, fingers: FingerSet, t: int) -> bool:
-    return l2.finger_valid(fingers, t) and l2.transition_valid(current, fingers, t)
+def _holds(l2: Level2, current: FingerSet, fingers: FingerSet, t: int, free) -> bool:
+    return l2.finger_valid(fingers, t) and l2.transition_valid(current, fingers, t, free)
 
 
 class CmgmpSearch:
@@ -137,7 +141,9 @@ class CmgmpSearch:
         tips = task.scenario.goal.fingertips
         l2 = Level2(task, refined, self.s, None if tips is None else list(tips))
         path = contact_sequence(l2, configs, edge_of_states(refined, traj))
-        return None if path is None else (traj, l2, path)
+        if path is None or not all(c.ok for c in check_steps(l2, path)):  # the planner's own final check
+            return None
+        return traj, l2, path
 
     def reward(self, traj: list[ObjectState], l2: Level2, path: list[L2Node]) -> float:
         """The Level-1 reward HiDex would give this path (for the "reward" column; CMGMP ignores it)."""
@@ -159,7 +165,8 @@ def plan_cmgmp(
     settings = settings or SearchSettings()
     scenario = with_manipulator_config(scenario)
     clock = Clock(limit=DEFAULT_TIME_LIMIT if time_limit is None else time_limit, improve_until=math.inf)
-    task = Task(scenario, Scene.from_scenario(scenario), make_robot(scenario), np.random.default_rng(seed), clock)
+    task = Task(scenario, Scene.from_scenario(scenario), make_robot(scenario), np.random.default_rng(seed), clock,
+                not settings.reference_ignore_initial_contacts)
     search = CmgmpSearch(task, settings)
     found = search.search()
     if found is not None:

@@ -2,8 +2,8 @@
 
 The common practice HiDex compares against: plan a finger set for *every* timestep. A
 node (t, F) holds the fingers F during the motion from t to t + 1; every action advances
-one timestep (the root sits at t = −1 with free fingers, so the first action places the
-fingers for t = 0). New actions are the first of ≤ ``level2_candidates`` uniform finger
+one timestep (the root sits at t = −1 with the scenario's initial fingers, so the first
+action places the fingers for t = 0). New actions are the first of ≤ ``level2_candidates`` uniform finger
 sets that passes the same predicates as HiDex's Level 2 (``finger_valid`` at the new
 timestep, ``transition_valid`` from the parent's fingers), so both variants search the
 same feasible space and only the action structure differs. Terminal at t = T − 1; the
@@ -26,7 +26,7 @@ from __future__ import annotations
 from dataclasses import replace
 
 from hidex.search import rewards
-from hidex.search.fingers import FingerSet, free
+from hidex.search.fingers import FingerSet
 from hidex.search.level2 import L2Node, Level2
 from hidex.search.states import ObjectState, SearchSettings
 from hidex.search.task import Task
@@ -40,7 +40,7 @@ class Level2Baseline(Level2):
         # One tree level per timestep: the depth cap must not cut a path short.
         depth = max(settings.level2_max_depth, len(trajectory) + 1)
         super().__init__(task, trajectory, replace(settings, level2_max_depth=depth))
-        self.root = L2Node(t=-1, fingers=free(task.n_fingers))
+        self.root = L2Node(t=-1, fingers=task.initial_fingers)
         self.optimal_found = False
 
     # A node's fingers are only claimed for its own timestep.
@@ -52,8 +52,9 @@ class Level2Baseline(Level2):
 
     def sample_action(self, n: L2Node) -> tuple[int, FingerSet] | None:
         t = n.t + 1
+        free = self.free_positions([(m.t, m.fingers) for m in n.path()])
         for f in self.task.uniform.draw_many(self.rng, self.s.level2_candidates):
-            if self.finger_valid(f, t) and self.transition_valid(n.fingers, f, t):
+            if self.finger_valid(f, t) and self.transition_valid(n.fingers, f, t, free):
                 return t, f
         return None
 
