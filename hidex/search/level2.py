@@ -344,10 +344,17 @@ class Level2:
         tried = list(dict.fromkeys(cands[int(j)] for j in order))
         self._prefetch_reach(tried, tc)
         free = self.free_positions([(0, free_fingers(self.task.n_fingers))] + [(m.t, m.fingers) for m in n.path()])
+        valid: list[FingerSet] = []
         for f in tried:
             if self.finger_valid(f, tc) and self.transition_valid(n.fingers, f, tc, free):
-                return tc, f
-        return None
+                valid.append(f)
+                if len(valid) >= self.s.level2_reach_candidates:
+                    break
+        if not valid:
+            return None
+        # Of the first valid candidates (in the weighted draw's order), the one that carries the
+        # object furthest: fewer relocations follow (1 = the reference: the first valid one).
+        return tc, max(valid, key=lambda f: self.max_forward(f, tc))
 
     def _prefetch_reach(self, sets: list[FingerSet], t: int) -> None:
         """Batch the robot reach/collision checks ``finger_valid`` will ask at t (and t + 1)."""

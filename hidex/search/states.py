@@ -49,6 +49,7 @@ class SearchSettings:
     level2_mode: str = "relocation"  # "relocation" (HiDex) or "per_timestep" (the Fig. 5 baseline)
     level2_candidates: int = 300
     level2_max_depth: int = 10
+    level2_reach_candidates: int = 4  # pick the furthest-reaching of this many valid new finger sets (1: the reference)
     enumerate_sliding: bool = False  # extend with every sliding mode, not only sticking + cs-only
     check_relocation_paths: bool = True  # Level 2 asks the robot for a free-space relocation path
     reference_reward_wiring: bool = False  # B1/B2: score Level 2 with the Level-1 reward object
