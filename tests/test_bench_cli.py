@@ -109,3 +109,27 @@ def test_mechanics_benchmark_times_meaningful_work(capsys):
     for name in ("4 contacts (fresh geometry)", "8 contacts (cached)", "quasistatic", "quasidynamic",
                  "forward-integration step", "target ≤ 0.3 ms"):
         assert name in out
+
+
+@pytest.mark.slow
+def test_a_terminated_batch_keeps_its_rows_and_resumes(tmp_path):
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    cmd = [sys.executable, "-m", "hidex.cli.bench", "fig5", "--runs", "40", "--steps", "2", "--points", "10",
+           "--workers", "1", "--quiet", "--out", str(tmp_path)]
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    csv_path = tmp_path / "fig5.csv"
+    deadline = time.monotonic() + 60
+    while time.monotonic() < deadline and (not csv_path.exists() or len(csv_path.read_text().splitlines()) < 4):
+        time.sleep(0.05)
+    proc.send_signal(signal.SIGTERM)
+    assert proc.wait(timeout=60) == 130
+    kept = csv_path.read_text().splitlines()
+    assert 4 <= len(kept) < 81
+    done = subprocess.run(cmd, capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0
+    rows = csv_path.read_text().splitlines()
+    assert len(rows) == 81 and rows[: len(kept)] == kept

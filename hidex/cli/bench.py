@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import argparse
 import os
+import signal
 import sys
 from collections.abc import Sequence
 from pathlib import Path
@@ -157,7 +158,13 @@ def run(args: argparse.Namespace) -> int:
     return 0
 
 
+def _stop(signum, frame) -> None:
+    raise KeyboardInterrupt
+
+
 def main(argv: Sequence[str] | None = None) -> int:
+    # A scheduler's SIGTERM stops a batch like Ctrl-C: finished rows are in the CSV, the pool shuts down.
+    signal.signal(signal.SIGTERM, _stop)
     return run_cli(build_parser(), run, argv)
 
 
