@@ -33,6 +33,12 @@ DEFAULT_RUNS = {"table1": 100, "table2": 100, "table3": 100, "fig5": 10}  # the 
 DEFAULT_TIME_LIMIT = {"table1": 10.0, "table2": 30.0, "table3": 30.0, "fig5": 60.0}
 DEFAULT_BASELINE_TIME_LIMIT = 60.0
 DEFAULT_STEPS = (3, 5, 8, 12)
+HELP = {
+    "table1": "Table I: extrinsic dexterity, HiDex vs the CMGMP ablation",
+    "table2": "Table II: in-hand reorientation of YCB objects, random start and goal",
+    "table3": "Table III: 5-finger hand with and without reference fingertips",
+    "fig5": "Fig. 5: Level-2 planning time vs search-space size, relocation vs per-timestep",
+}
 DEFAULT_POINTS = (10, 50, 200)
 
 
@@ -50,7 +56,7 @@ def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="hidex-bench", description="Reproduce the HiDex paper's experiments.")
     sub = parser.add_subparsers(dest="command", required=True)
     for name in EXPERIMENTS:
-        p = sub.add_parser(name, help=f"run {name} and print it beside the paper's values")
+        p = sub.add_parser(name, help=HELP[name])
         p.add_argument("--runs", type=int, default=DEFAULT_RUNS[name],
                        help=f"runs per table cell (default {DEFAULT_RUNS[name]}, the paper's)")
         p.add_argument("--time-limit", type=float, default=DEFAULT_TIME_LIMIT[name], metavar="S",
