@@ -163,7 +163,7 @@ class Level1:
             return n.value
         traj = self.trajectory(n)
         refined = refine(self.task, traj, self.opts, self.s)
-        l2 = Level2(self.task, refined, self.s, self._goal_fingertips())
+        l2 = Level2(self.task, refined, self.s, self.goal_fingertips())
         result = l2.search(self.opts.mcts.l2_first_iterations, self.opts.mcts.l2_iterations)
         n.level2, n.level2_result = l2, result
         self._update_value_estimates(n, refined, l2.t_max(result))
@@ -173,7 +173,7 @@ class Level1:
         ratio = l2.total_finger_change(path) / max(l2.t_max(result), 1)
         return rewards.LEVEL1_REWARDS[self.opts.level_1_reward](level1_features(self.task, traj, ratio))
 
-    def _goal_fingertips(self):
+    def goal_fingertips(self):
         tips = self.task.scenario.goal.fingertips
         return None if tips is None else list(tips)
 

@@ -51,7 +51,7 @@ def _finalise(l1: Level1, leaf: L1Node) -> tuple[Level2, list[L2Node]] | None:
         return None
     l2 = leaf.level2
     if l2 is None:
-        l2 = Level2(task, refine(task, l1.trajectory(leaf), opts, l1.s), l1.s, l1._goal_fingertips())
+        l2 = Level2(task, refine(task, l1.trajectory(leaf), opts, l1.s), l1.s, l1.goal_fingertips())
     l1.clock.improve_until = float("inf")  # the final extraction belongs to the answer; only the hard cap applies
     l2.search(opts.mcts.final_l2_first_iterations, opts.mcts.final_l2_iterations)
     path = _best_complete(l2)
