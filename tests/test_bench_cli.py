@@ -133,3 +133,11 @@ def test_a_terminated_batch_keeps_its_rows_and_resumes(tmp_path):
     assert done.returncode == 0
     rows = csv_path.read_text().splitlines()
     assert len(rows) == 81 and rows[: len(kept)] == kept
+
+
+def test_the_sigterm_handler_is_restored_after_a_command(capsys):
+    import signal
+
+    before = signal.getsignal(signal.SIGTERM)
+    assert main(["mechanics", "--samples", "10"]) == 0
+    assert signal.getsignal(signal.SIGTERM) is before

@@ -170,8 +170,11 @@ def _stop(signum, frame) -> None:
 
 def main(argv: Sequence[str] | None = None) -> int:
     # A scheduler's SIGTERM stops a batch like Ctrl-C: finished rows are in the CSV, the pool shuts down.
-    signal.signal(signal.SIGTERM, _stop)
-    return run_cli(build_parser(), run, argv)
+    previous = signal.signal(signal.SIGTERM, _stop)
+    try:
+        return run_cli(build_parser(), run, argv)
+    finally:
+        signal.signal(signal.SIGTERM, previous)
 
 
 if __name__ == "__main__":
