@@ -138,9 +138,12 @@ def test_finger_two_is_mirrored(hand):
     assert not bad.ok[0] and bad.reasons[0].startswith("finger 2")
 
 
-def test_nan_fingertips_park_at_the_default_end_points(hand):
+def test_nan_fingertips_go_to_the_park_high_on_each_fingers_own_side(hand):
     E = hand.linkage_end_points(np.full((1, 2, 3), np.nan))
-    assert np.allclose(E, [[-0.040, -0.050, 0.040, -0.050]])
+    # contact points (∓25, −55) mm in the hand frame, not the reference's rest (end points (∓40, −50) mm,
+    # rods 79 mm below the hand: inside occluded_grasp's block)
+    assert np.allclose(E, [[-0.025 - G.end_offset_x, -0.055 + G.end_offset_z, 0.025 + G.end_offset_x,
+                            -0.055 + G.end_offset_z]])
     assert hand.inverse_kinematics(np.full((3, 2, 3), np.nan)).ok.all()
     park = hand.park_positions() / hand.scale
     assert np.allclose(hand.linkage_end_points(park[None]), E)
@@ -185,7 +188,9 @@ def test_calibration_and_default_rows_reproduce_the_reference(reference_data):
         calibration = model.calibration_fingertips(start)
         defaults = model.default_fingertips(start)
         assert np.allclose(calibration[0], rows[0, 4:7], atol=1e-9)  # row 1: finger 2's world columns are garbage
-        assert np.allclose(model.linkage_end_points(calibration[None] / spec.scale), rows[0, :4], atol=1e-9)
+        # finger 2 is parked in row 1: at our park, not the reference's rest (see the park test)
+        ends = model.linkage_end_points(calibration[None] / spec.scale)[0]
+        assert np.allclose(ends[:2], rows[0, :2], atol=1e-9) and np.allclose(ends[2:], G.park_end_points[1])
         assert np.allclose(defaults, rows[1, [[4, 5, 6], [10, 11, 12]]], atol=1e-9)
         assert np.allclose(model.linkage_end_points(defaults[None] / spec.scale), rows[1, :4], atol=1e-9)
         assert model.inverse_kinematics(defaults[None] / spec.scale).ok.all()
@@ -313,24 +318,47 @@ def test_relocation_walks_around_the_object_at_the_relocation_distance(hand):
 
 
 def test_relocation_is_none_when_every_route_is_blocked(hand):
-    scene = TableAndBox(table_z=0.0, half_extents=HALF)
+    scene = TableAndBox(table_z=0.5, half_extents=HALF)  # the table 0.5 under the box
     start = np.array([-1.7, 0.0, 0.05]), np.array([1.0, 0.0, 0.0])
-    bottom = np.array([-1.0, 0.0, -0.5]), np.array([0.0, 0.0, 1.0])  # under the box, inside the table
+    bottom = np.array([-1.0, 0.0, -0.5]), np.array([0.0, 0.0, 1.0])  # its lift-off point is inside the table
     assert hand.relocation_path(HELD, 0, start, bottom, scene) is None
 
 
-def test_release_backs_off_and_arrival_comes_from_the_park_point(hand):
+def test_release_lifts_off_and_goes_to_the_park_and_arrival_reverses_it(hand):
     scene = TableAndBox(table_z=0.0, half_extents=HALF)
     contact = np.array([-1.0, 0.0, 0.5]), np.array([0.0, 0.0, -1.0])
+    park = hand.park_positions()[0]
     release = hand.relocation_path(HELD, 0, contact, None, scene)
-    assert release.shape == (2, 3)
-    assert np.allclose(release[1] - release[0], [0.0, 0.0, 0.8])
+    assert np.allclose(release[0], contact[0] + HELD[:3]) and np.allclose(release[-1], park)
+    assert np.allclose(release[1] - release[0], [0.0, 0.0, 0.8])  # lift off along the outward normal
     arrival = hand.relocation_path(HELD, 0, None, contact, scene)
-    assert np.allclose(arrival[0], hand.park_positions()[0])
-    assert np.allclose(arrival[-1], contact[0] + HELD[:3])
-    held = release[1]
-    again = hand.relocation_path(HELD, 0, None, contact, scene, free_position=held)
-    assert np.allclose(again[0], held) and len(again) <= len(arrival)
+    assert np.allclose(arrival, release[::-1])  # free_position None = at the park point
+    again = hand.relocation_path(HELD, 0, None, contact, scene, free_position=release[1])
+    assert np.allclose(again[0], release[1]) and np.allclose(again[-1], release[0])
+    assert not hand.free_finger_collides(HELD, 0, hand.park_positions(), scene).any()
+
+
+class WalledOff(TableAndBox):
+    """TableAndBox plus a wall filling x < ``wall_x`` (here: around finger 1's park point)."""
+
+    wall_x = -3.0
+
+    def spheres_collide(self, object_pose, centres, radius, check_object=True):
+        hit = super().spheres_collide(object_pose, centres, radius, check_object)
+        return hit | (np.asarray(centres, dtype=float).reshape(-1, 3)[:, 0] - radius < self.wall_x)
+
+    def cylinders_collide(self, object_pose, centres, axes, radius, length, check_object=True):
+        hit = super().cylinders_collide(object_pose, centres, axes, radius, length, check_object)
+        return hit | (np.asarray(centres, dtype=float).reshape(-1, 3)[:, 0] - radius < self.wall_x)
+
+
+def test_release_holds_at_the_lift_off_point_when_the_park_is_blocked(hand):
+    scene = WalledOff(table_z=0.0, half_extents=HALF)
+    assert scene.cylinders_collide(HELD, hand.park_positions()[:1], np.array([[0.0, 1.0, 0.0]]), 0.2, 2.0)[0]
+    contact = np.array([-1.0, 0.0, 0.5]), np.array([0.0, 0.0, -1.0])
+    release = hand.relocation_path(HELD, 0, contact, None, scene)
+    assert release.shape == (2, 3) and np.allclose(release[1] - release[0], [0.0, 0.0, 0.8])
+    assert hand.relocation_path(HELD, 0, None, contact, scene, free_position=release[1]) is not None
 
 
 def test_relocation_needs_the_surface():
@@ -338,3 +366,20 @@ def test_relocation_needs_the_surface():
     contact = np.array([-1.0, 0.0, 0.5]), np.array([0.0, 0.0, -1.0])
     with pytest.raises(Exception, match="surface points"):
         model.relocation_path(HELD, 0, contact, contact, TableAndBox())
+
+
+@pytest.mark.parametrize("yaw", [0.01, -0.02])
+def test_relocation_tolerates_a_slightly_yawed_hand(yaw):
+    """A calibrated hand pose is never exactly axis-aligned: its rods then meet a face at a small angle."""
+    pose = HAND.copy()
+    pose[3:] = [0.0, 0.0, math.sin(yaw / 2), math.cos(yaw / 2)]
+    yawed = make_robot(DDHand(hand_pose=pose), surface=box_outline())
+    scene = TableAndBox(table_z=0.0, half_extents=HALF)
+    start = np.array([-1.7, 0.0, 0.05]), np.array([1.0, 0.0, 0.0])
+    end = np.array([-0.3, 0.0, 0.5]), np.array([0.0, 0.0, -1.0])
+    assert yawed.collision_feasibility(HELD, *one(0, *start), scene)
+    for a, b in ((start, end), (None, end), (start, None)):
+        path = yawed.relocation_path(HELD, 0, a, b, scene)
+        assert path is not None and np.isfinite(path).all()
+    steep = np.array([0.5, -1.7, 0.0]), np.array([0.0, 1.0, 0.0])  # the rod along y still pokes into a y face
+    assert not yawed.collision_feasibility(HELD, *one(1, *steep), scene)

@@ -215,7 +215,7 @@ def test_relocation_lifts_traverses_and_lowers_inside_the_cylinder(array):
     pose = np.array([1.2, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0])  # box beside robot 1's axis
     start = np.array([-1.0, 0.0, 0.0]), np.array([1.0, 0.0, 0.0])  # left face, centre (−0.55, 0, 1)
     end = np.array([-1.0, 0.0, 0.0]), np.array([1.0, 0.0, 0.0])
-    end = np.array([-1.0, 0.6, -0.1]), end[1]
+    end = np.array([-1.0, 0.6, 0.1]), end[1]  # centre 1.1 above the table: clear of it by more than FREE_CLEARANCE
     path = array.relocation_path(pose, 0, start, end, scene)
     assert path is not None
     tips = array.fingertip_positions(pose, *one(3, 0, *start))[0], array.fingertip_positions(pose, *one(3, 0, *end))[0]
@@ -234,22 +234,44 @@ def test_relocation_to_a_target_outside_the_cylinder_is_none(array):
     assert array.relocation_path(pose, 0, start, far, scene) is None
 
 
-def test_release_retracts_and_arrival_rises_from_the_retracted_point(array):
-    scene = TableAndBox(table_z=0.0, half_extents=(1.0, 1.0, 1.0))
+class Enclosed(TableAndBox):
+    """TableAndBox under a ceiling at ``ceiling_z`` and beside a wall filling x < ``wall_x``."""
+
+    def __init__(self, ceiling_z: float = np.inf, wall_x: float = -np.inf):
+        super().__init__(table_z=0.0, half_extents=(1.0, 1.0, 1.0))
+        self.ceiling_z, self.wall_x = ceiling_z, wall_x
+
+    def spheres_collide(self, object_pose, centres, radius, check_object=True):
+        c = np.asarray(centres, dtype=float).reshape(-1, 3)
+        hit = super().spheres_collide(object_pose, c, radius, check_object)
+        return hit | (c[:, 2] + radius > self.ceiling_z) | (c[:, 0] - radius < self.wall_x)
+
+
+def test_release_rises_to_the_top_and_arrival_comes_down_from_above(array):
+    scene = Enclosed()
     pose = np.array([1.2, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0])
     contact = np.array([-1.0, 0.0, 0.0]), np.array([1.0, 0.0, 0.0])  # centre (−0.55, 0, 1), backed (−1.3, 0, 1)
     release = array.relocation_path(pose, 0, contact, None, scene)
-    assert np.allclose(release[0], [-0.55, 0.0, 1.0]) and np.allclose(release[-1], [-1.3, 0.0, r])
+    assert np.allclose(release[0], [-0.55, 0.0, 1.0]) and np.allclose(release[-1], [-1.3, 0.0, H])
     assert any(np.allclose(q, [-1.3, 0.0, 1.0]) for q in release)
-    arrival = array.relocation_path(pose, 0, None, contact, scene)
-    assert np.allclose(arrival[0], [-1.3, 0.0, r]) and np.allclose(arrival[-1], [-0.55, 0.0, 1.0])
-    assert np.allclose(arrival[: len(release)][::-1], release)  # the same route, reversed
-    under = np.array([0.8, 0.0, r])  # retracted under the box: rising there is blocked
+    assert np.allclose(array.park_positions()[0], [0.0, 0.0, H])
+    arrival = array.relocation_path(pose, 0, None, contact, scene)  # from the park point
+    assert np.allclose(arrival[0], [0.0, 0.0, H]) and np.allclose(arrival[-1], [-0.55, 0.0, 1.0])
+    assert any(np.allclose(q, [-1.3, 0.0, H]) for q in arrival)  # traverse on top, then lower
+    again = array.relocation_path(pose, 0, None, contact, scene, free_position=release[-1])
+    assert np.allclose(again, release[::-1])  # the same route, reversed
+    under = np.array([0.8, 0.0, r])  # under the box: no way out
     assert array.relocation_path(pose, 0, None, contact, scene, free_position=under) is None
-    shelf = TableAndBox(table_z=0.0, half_extents=(1.0, 1.0, 1.0))
-    shelf.table_z = 0.2  # a raised floor: the finger cannot retract, so it holds at the back-off point
-    held = array.relocation_path(pose, 0, contact, None, shelf)
-    assert held is not None and np.allclose(held[-1], [-1.3, 0.0, 1.0])
+
+
+def test_release_under_a_ceiling_moves_radially_away_or_holds(array):
+    pose = np.array([1.2, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0])
+    contact = np.array([-1.0, 0.0, 0.0]), np.array([1.0, 0.0, 0.0])
+    away = array.relocation_path(pose, 0, contact, None, Enclosed(ceiling_z=2.5))
+    assert np.allclose(away[-1], [-R, 0.0, 1.5 * r])  # to the cylinder wall, then down near the table
+    held = array.relocation_path(pose, 0, contact, None, Enclosed(ceiling_z=2.5, wall_x=-2.3))
+    assert np.allclose(held[-1], [-1.3, 0.0, 1.0])  # held at the back-off point
+    assert array.relocation_path(pose, 0, contact, None, Enclosed(ceiling_z=2.5, wall_x=-1.5)) is None
 
 
 def test_reference_delta_tasks_build_and_their_plans_are_mostly_feasible(reference_data):

@@ -49,3 +49,17 @@ def test_delta_reference_fingertips_are_collision_free_in_the_passage_scene(refe
     for row in rows:
         fingers = row[: 6 * n].reshape(n, 6)
         assert robot.collision_feasibility(row[6 * n :], fingers[:, :3], fingers[:, 3:], scene)
+
+
+@pytest.mark.parametrize("name", ["occluded_grasp", "cube_reorient", "flip_pinch", "peg_in_hole_side",
+                                  "peg_in_hole_upward", "passage_2", "passage_6", "planar_reorient_5",
+                                  "planar_reorient_6"])
+def test_park_points_are_clear_of_the_scene_at_the_start_and_the_goal(name):
+    """Fingers that never touch the object sit at their park points while it moves (robots.md: Park)."""
+    scenario = load(name)
+    robot = make_robot(scenario)
+    scene = scene_module.Scene.from_scenario(scenario)
+    for pose in (scenario.start, scenario.goal.pose):
+        for finger, park in enumerate(robot.park_positions()):
+            assert not robot.free_finger_collides(pose, finger, park[None], scene)[0], (name, finger)
+    assert robot.inverse_kinematics(np.full((1, robot.finger_count, 3), np.nan)).ok.all()

@@ -76,6 +76,10 @@ class RobotModel(Protocol):
     # Whether ``point_contacts`` depends on the object's orientation (the DDHand's rod axis does;
     # sphere patches lie in the surface's tangent plane and do not), so callers can cache them.
     contacts_depend_on_orientation: bool
+    # How far (scenario units) the fingertip overlaps the object when its reference point is driven
+    # onto a contact: 0 for spheres (the centre sits r outside), r_tip for the DDHand (the reference
+    # IK drives the rod's axis onto the contact point). Execution backs a held finger off by it.
+    contact_overlap: float
 
     # ---- planner side (scenario units, object-frame assignments) ----
     def fingertip_positions(self, pose: np.ndarray, points: np.ndarray, normals: np.ndarray) -> np.ndarray:

@@ -75,6 +75,27 @@ def main(argv: list[str] | None = None) -> None:
     report("delta kinematic_feasibility (single)", measure(lambda: delta.kinematic_feasibility(IDENTITY, pd[0], nd[0]), reps), 1, "call")
     report(f"delta kinematic_feasibility_many, B={B}", measure(lambda: delta.kinematic_feasibility_many(IDENTITY, pd, nd), reps), B, "assignment")
     report("delta point_contacts (patch, 6 fingers)", measure(lambda: delta.point_contacts(IDENTITY, pd[0], nd[0]), reps), 1, "call")
+    relocations(reps)
+
+
+def relocations(reps: int) -> None:
+    """``relocation_path`` as Level 2 calls it, on shipped tasks with their real scene."""
+    from hidex.scenario import load
+    from hidex.scene.scene import Scene
+
+    for name in ("occluded_grasp", "passage_6"):
+        scenario = load(name)
+        robot, scene = make_robot(scenario), Scene.from_scenario(scenario)
+        S, N = scenario.object.surface.points, scenario.object.surface.normals
+        pose, finger = scenario.start, 0
+        reach = robot.points_in_workspace(pose, S, finger, N)
+        top = reach[np.isclose(N[reach] @ [0.0, 0.0, -1.0], 1.0)]
+        a, b = (top[0], top[-1]) if len(top) > 1 else (reach[0], reach[-1])  # far apart, both reachable
+        contacts = (S[a], N[a]), (S[b], N[b])
+        for what, start, end in (("contact to contact", *contacts), ("release", contacts[0], None),
+                                 ("arrival from the park", None, contacts[1])):
+            seconds = measure(lambda: robot.relocation_path(pose, finger, start, end, scene), reps)
+            report(f"{robot.kind} relocation_path, {what}", seconds, 1, "call")
 
 
 if __name__ == "__main__":

@@ -6,8 +6,10 @@ finger geometry is multiplied by s. Execution-side methods work in metres: the h
 metres is ``hand_pose[:3] / s``.
 
 Reference point. The point the hand drives is the rod contact point p itself (the reference
-IK uses the raw contact point; dx, dz encode the rod geometry). The rod's collision body sits
-outside the surface: its axis passes through p − s·r_tip·n (tangent to the object at p).
+IK uses the raw contact point; dx, dz encode the rod geometry), and what it drives there is
+the rod's axis: a rod driven to a contact overlaps the object by r_tip (``contact_overlap``),
+which the execution takes out, so the rod meets the object tangent at p, as the planner's
+collision body (axis through p − s·r_tip·n) assumes.
 
 Pair constraints (planner only). Two contacts must be 2.5·r_tip apart in the hand x–z plane
 (the rods lie along hand y, so that is the distance that keeps them apart; the reference
@@ -48,11 +50,12 @@ from hidex.robots.ddhand_kinematics import (
     finger_failure,
     finger_joints,
 )
-from hidex.robots.paths import LIFT_FRACTIONS, path_length
+from hidex.robots.paths import FREE_CLEARANCE, LIFT_FRACTIONS, path_length, polyline
 from hidex.robots.surface_walk import surface_walk
 from hidex.scenario.model import DDHand, SurfacePoints
 
 DIRECTIONS = (1, -1)  # counter-clockwise and clockwise about the hand y axis
+ROD_TILT_TOLERANCE = 0.05  # |rod axis · contact normal| a rod contact tolerates (≈ 3°; calibrated yaws ≈ 0.01)
 
 
 class DDHandModel:
@@ -78,6 +81,7 @@ class DDHandModel:
         self._rod_axis = self._hand_rotation[:, 1]  # hand y in the world
         self._hand_up = self._hand_rotation[:, 2]
         self.body_radius = s * g.tip_radius
+        self.contact_overlap = self.body_radius  # the rod's axis is on the driven point
         self.rod_length = s * g.rod_length
         self.min_separation = s * g.min_separation
         self._offsets_x = g.end_offsets_x
@@ -139,18 +143,48 @@ class DDHandModel:
         )
 
     def _bodies(self, world_points: np.ndarray, world_normals: np.ndarray, scene: SceneQueries, pose, check_object):
-        """Which fingers' collision bodies (robots.md §2.9) hit the scene, for world points/normals (k, 3)."""
+        """Which fingers' collision bodies (robots.md §2.9) hit the scene, for world contacts/normals (k, 3).
+
+        The body is tangent to the object at the contact. A rod whose axis is slightly out of the
+        contact's tangent plane (a hand yawed by a calibration, |axis·n| ≤ ``ROD_TILT_TOLERANCE``)
+        would dig one end into the face, so it is moved out by that end's depth, L/2·|axis·n|:
+        the rod then touches with one end. A steeper rod pokes into the object and collides.
+        """
+        return self._body_at(self._touching(world_points, world_normals), scene, pose,
+                             self.body_radius * (1.0 - TOUCH_TOLERANCE), check_object)
+
+    def _touching(self, world_points: np.ndarray, world_normals: np.ndarray) -> np.ndarray:
+        """Where the body of a finger on contacts (k, 3) sits: its rod axis (vertical: sphere base)."""
         r = self.body_radius
-        query_r = r * (1.0 - TOUCH_TOLERANCE)
-        touch = world_points - r * world_normals
+        if self.spec.finger_type != "horizontal":
+            return world_points - r * world_normals
+        tilt = np.abs(world_normals @ self._rod_axis)
+        depth = np.where(tilt <= ROD_TILT_TOLERANCE, 0.5 * self.rod_length * tilt, 0.0)
+        return world_points - (r + depth)[:, None] * world_normals
+
+    def _body_at(self, touch: np.ndarray, scene: SceneQueries, pose, radius: float, check_object: bool) -> np.ndarray:
+        """(k,) bool: the finger bodies whose rod axis (vertical: sphere base) passes through ``touch``."""
+        r = self.body_radius
         if self.spec.finger_type == "horizontal":
             axes = np.broadcast_to(self._rod_axis, touch.shape)
-            return np.asarray(scene.cylinders_collide(pose, touch, axes, query_r, self.rod_length, check_object))
-        sphere_hit = scene.spheres_collide(pose, touch + 1.1 * r * self._hand_up, query_r, check_object)
+            return np.asarray(scene.cylinders_collide(pose, touch, axes, radius, self.rod_length, check_object))
+        sphere_hit = scene.spheres_collide(pose, touch + 1.1 * r * self._hand_up, radius, check_object)
         stem = touch + 0.5 * (self.rod_length + 1.2 * r) * self._hand_up
         axes = np.broadcast_to(self._hand_up, touch.shape)
-        stem_hit = scene.cylinders_collide(pose, stem, axes, query_r, self.rod_length, check_object)
+        stem_hit = scene.cylinders_collide(pose, stem, axes, radius, self.rod_length, check_object)
         return np.asarray(sphere_hit) | np.asarray(stem_hit)
+
+    def free_finger_collides(self, pose: np.ndarray, finger: int, positions: np.ndarray, scene: SceneQueries) -> np.ndarray:
+        """(k,) bool: a finger off the object, its reference point at world ``positions`` (k, 3), hits
+        the environment or the object at ``pose``, with ``FREE_CLEARANCE`` to spare.
+
+        Off the object the rod's axis is on the driven point (as in the hand itself,
+        docs/simulation.md), not tangent to a contact.
+        """
+        positions = np.asarray(positions, dtype=float).reshape(-1, 3)
+        if len(positions) == 0:
+            return np.zeros(0, dtype=bool)
+        return self._body_at(positions, scene, pose, self.body_radius * (1.0 + FREE_CLEARANCE), True)
 
     def _world_contacts(self, pose: np.ndarray, points: np.ndarray, normals: np.ndarray):
         R, t = pose_frame(pose)
@@ -226,57 +260,83 @@ class DDHandModel:
     ) -> np.ndarray | None:
         """World waypoints of the rod contact point (scenario units), robots.md §2.10.
 
-        Contact to contact: lift off along the outward normal by ``relocation_distance``, walk
-        around the object at that offset (both directions; every waypoint but the first must
-        pass IK and collision; the shorter valid walk wins), approach along the normal.
-        Release (``end`` None): back off as far as feasible up to the relocation distance; the
-        finger is then held there. Arrival (``start`` None): from ``free_position`` (default:
-        the park point) to the offset surface point nearest it, then walk as above. The first
-        waypoint is where the finger already is and is not checked.
+        Contact to contact: lift off along the outward normal by ``relocation_distance``, then
+        either straight across to the target's lift-off point or walk around the object at
+        that offset (both directions), and approach along the normal; the shortest valid route
+        wins. Arrival (``start`` None): the same from ``free_position`` — the finger's current
+        free position; None means the park point (``park_positions()``), where a finger that
+        never touched the object sits. Release (``end`` None): the arrival route from the park
+        point reversed (lift, traverse, go to the park); when none is valid the finger backs
+        off as far as is clear up to the relocation distance and is held there.
+
+        The first waypoint is where the finger already is and is not checked. Every other is
+        checked for single-finger IK and collision, straight segments every 2·r_tip: the
+        contact itself with the tangent rod body, every other point with the rod's axis on the
+        point (as in the hand), the final rest of a released finger with ``FREE_CLEARANCE``.
+        Deterministic, and cheap enough for Level 2.
         """
-        d = self.spec.relocation_distance
-        if end is None:
-            if start is None:
-                return np.zeros((0, 3))
-            return self._lift_off(pose, finger, start, scene, d)
+        if start is None and end is None:
+            return np.zeros((0, 3))
         if self.surface is None:
             raise HidexError("the DDHand relocation walk needs the object's surface points (pass surface=...)")
-        p_end, n_end = (np.asarray(v, dtype=float) for v in end)
-        S, N = self.surface.points, self.surface.normals
+        if end is None:
+            park = inverse_transform_points(pose, self.park_positions()[finger][None])[0]
+            route = self._route(pose, finger, None, park, start, scene, arriving=False)
+            if route is None:
+                return self._lift_off(pose, finger, start, scene)
+            return transform_points(pose, route[::-1])
         if start is None:
             origin = self.park_positions()[finger] if free_position is None else np.asarray(free_position, float)
-            origin_obj = inverse_transform_points(pose, origin[None])[0]
-            nearest = int(np.argmin(np.linalg.norm(S - d * N - origin_obj, axis=1)))
-            walk_from, head = S[nearest], [origin_obj, S[nearest] - d * N[nearest]]
-            head_normals = [N[nearest], N[nearest]]
+            route = self._route(pose, finger, None, inverse_transform_points(pose, origin[None])[0], end, scene)
+        else:
+            route = self._route(pose, finger, start, None, end, scene)
+        return None if route is None else transform_points(pose, route)
+
+    def _route(self, pose, finger: int, start, origin: np.ndarray | None, end, scene, arriving: bool = True):
+        """Object-frame corners from contact ``start`` (or the free point ``origin``) to contact ``end``.
+
+        Candidates: straight to the target's lift-off point, and the surface walk both ways;
+        the shortest whose checked points are all valid. ``arriving`` False checks ``origin``
+        (the park the finger will stay at, with clearance) and not the contact (where it is).
+        """
+        d = self.spec.relocation_distance
+        S, N = self.surface.points, self.surface.normals
+        p_end, n_end = (np.asarray(v, dtype=float) for v in end)
+        if start is None:
+            nearest = int(np.argmin(np.linalg.norm(S - d * N - origin, axis=1)))
+            walk_from, head = S[nearest], [origin, S[nearest] - d * N[nearest]]
         else:
             p_start, n_start = (np.asarray(v, dtype=float) for v in start)
-            walk_from, head, head_normals = p_start, [p_start, p_start - d * n_start], [n_start, n_start]
-        tail, tail_normals = [p_end - d * n_end, p_end], [n_end, n_end]
+            walk_from, head = p_start, [p_start, p_start - d * n_start]
+        tail = [p_end - d * n_end, p_end]
         axis = self.rod_axis_in_object(pose)
-        best: np.ndarray | None = None
+        candidates = [np.array(head[:1] + tail)] if start is None else [np.array(head + tail)]
         for direction in DIRECTIONS:
             visit = surface_walk(S, walk_from, p_end, axis, direction)
-            path = np.concatenate((np.array(head), S[visit] - d * N[visit], np.array(tail)))
-            path_normals = np.concatenate((np.array(head_normals), N[visit], np.array(tail_normals)))
-            if self._waypoints_ok(pose, finger, path[1:], path_normals[1:], scene) and (
-                best is None or path_length(path) < path_length(best)
-            ):
-                best = path
-        return None if best is None else transform_points(pose, best)
+            candidates.append(np.concatenate((np.array(head), S[visit] - d * N[visit], np.array(tail))))
+        candidates.sort(key=path_length)
+        free = [polyline(list(c[:-1]), 2.0 * self.body_radius)[1:] for c in candidates]  # all but the ends
+        points = np.concatenate(free + [p_end[None]])
+        world = transform_points(pose, points)
+        if arriving:  # the contact's body is tangent there; every other point has the rod's axis on it
+            world[-1] = self._touching(world[-1:], self._world_contacts(pose, p_end[None], n_end[None])[1])[0]
+        ok = self._single_finger_ok(pose, points, finger) & ~self._body_at(
+            world, scene, pose, self.body_radius * (1.0 - TOUCH_TOLERANCE), True)
+        if not arriving:  # the park: where the released finger stays while the object moves on
+            ok[-1] = bool(self._single_finger_ok(pose, origin[None], finger)[0]) and not self.free_finger_collides(
+                pose, finger, transform_points(pose, origin[None]), scene)[0]
+        bounds = np.cumsum([0] + [len(f) for f in free])
+        for k, c in enumerate(candidates):
+            if ok[bounds[k] : bounds[k + 1]].all() and ok[-1]:
+                return c
+        return None
 
-    def _waypoints_ok(self, pose, finger: int, points: np.ndarray, normals: np.ndarray, scene) -> bool:
-        if not self._single_finger_ok(pose, points, finger).all():
-            return False
-        world_p, world_n = self._world_contacts(pose, points, normals)
-        return not self._bodies(world_p, world_n, scene, pose, True).any()
-
-    def _lift_off(self, pose, finger: int, start, scene, distance: float) -> np.ndarray | None:
+    def _lift_off(self, pose, finger: int, start, scene) -> np.ndarray | None:
+        """[contact, held point] in the world: the longest clear back-off up to the relocation distance."""
         p, n = (np.asarray(v, dtype=float) for v in start)
-        lifted = p - (distance * LIFT_FRACTIONS)[:, None] * n
-        reachable = self._single_finger_ok(pose, lifted, finger)
-        world_p, world_n = self._world_contacts(pose, lifted, np.broadcast_to(n, lifted.shape))
-        clear = reachable & ~self._bodies(world_p, world_n, scene, pose, True)
+        lifted = p - (self.spec.relocation_distance * LIFT_FRACTIONS)[:, None] * n
+        clear = self._single_finger_ok(pose, lifted, finger) & ~self.free_finger_collides(
+            pose, finger, transform_points(pose, lifted), scene)
         if not clear.any():
             return None
         return transform_points(pose, np.stack((p, lifted[int(np.argmax(clear))])))

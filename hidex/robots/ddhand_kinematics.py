@@ -49,8 +49,11 @@ class DDHandGeometry:
     corner_theta1: float = math.radians(-140.0)  # forbidden: θ1 < −140° and θ2 > −70°
     corner_theta2: float = math.radians(-70.0)
     separation_factor: float = 2.5  # two contacts at least 2.5·r_tip apart
-    # Linkage end points (hand frame, m) of a finger with no point to reach [C getHandFrameConfig].
-    park_end_points: np.ndarray = field(default_factory=lambda: np.array([[-0.040, -0.050], [0.040, -0.050]]))
+    # Contact point (hand frame X, Z, m) of finger 1 with no point to reach; finger 2 is mirrored. The
+    # reference parks the linkage end points at (∓0.040, −0.050) [C getHandFrameConfig], which puts the
+    # rods 7.9 cm below the hand — inside occluded_grasp's block. This park is near the highest contact
+    # height each finger reaches on its own side with ≥ 5 mm to every limit (docs/robots.md: Park).
+    park_contact: tuple[float, float] = (-0.025, -0.055)
 
     @property
     def half_spacing(self) -> float:
@@ -67,7 +70,13 @@ class DDHandGeometry:
 
     def park_contact_points(self) -> np.ndarray:
         """Hand-frame contact points (X, Z) (2, 2) of the parked fingers."""
-        return self.park_end_points - np.stack((self.end_offsets_x, np.full(2, self.end_offset_z)), axis=1)
+        x, z = self.park_contact
+        return np.array([[x, z], [-x, z]])
+
+    @property
+    def park_end_points(self) -> np.ndarray:
+        """Linkage end points (X ∓ dx, Z + dz) (2, 2) of the parked fingers."""
+        return self.park_contact_points() + np.stack((self.end_offsets_x, np.full(2, self.end_offset_z)), axis=1)
 
     def joint_box(self) -> tuple[np.ndarray, np.ndarray]:
         """Per-joint lower and upper angles implied by the limits (necessary, not sufficient).

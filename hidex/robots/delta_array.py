@@ -37,7 +37,8 @@ from hidex.robots.sphere_fingertips import SphereFingertipRobot, SphereFingertip
 from hidex.scenario.model import DeltaArray, SurfacePoints
 
 SEPARATION_FACTOR = 3.0  # fingertips at least 3·r apart in x–y
-TRAVERSE_LEVELS = 13  # candidate traverse heights between the park height and the cylinder top
+TRAVERSE_LEVELS = 13  # candidate traverse heights between r above the bottom and the cylinder top
+LOW_PARK_HEIGHT = 1.5  # a released fingertip parked near the table sits this many radii above the bottom
 
 
 class DeltaArrayModel(SphereFingertipRobot):
@@ -159,12 +160,37 @@ class DeltaArrayModel(SphereFingertipRobot):
 
     # ---------------------------------------------------------------- relocation
     def park_positions(self) -> np.ndarray:
-        """World fingertip centres (n, 3), scenario units, of retracted fingers: on the axis, r above the bottom."""
-        return self.locations + np.array([0.0, 0.0, self.radius])
+        """World fingertip centres (n, 3), scenario units, of fingers that never touched the object:
+        on the robot's axis at the top of its cylinder, above the objects of the shipped tasks (≤ 3 cm
+        tall in a 6 cm cylinder), which can then move under them."""
+        return self.locations + np.array([0.0, 0.0, self.workspace_height])
 
-    def _retracted(self, finger: int, point: np.ndarray) -> np.ndarray:
-        """The retracted position below ``point``: r above the bottom of the finger's cylinder."""
-        return np.array([point[0], point[1], self.locations[finger, 2] + self.radius])
+    def _release_options(self, pose, finger: int, contact, backed: np.ndarray) -> list[list[np.ndarray]]:
+        """Where a released fingertip goes from its back-off point, in order of preference: straight up
+        to the top of its cylinder; radially away from the object to the cylinder wall and down to
+        near the table; nowhere (held at the back-off point)."""
+        top = self.locations[finger, 2] + self.workspace_height
+        options = [[np.array([backed[0], backed[1], top])]]
+        R, _ = pose_frame(pose)
+        away = -(R @ np.asarray(contact[1], dtype=float))[:2]
+        if np.linalg.norm(away) > 1e-9:
+            u = away / np.linalg.norm(away)
+            rel = backed[:2] - self.locations[finger, :2]
+            b = float(rel @ u)
+            reach = -b + np.sqrt(max(b * b - rel @ rel + self.workspace_radius**2, 0.0))  # to the wall along u
+            wall = backed[:2] + reach * u
+            low = self.locations[finger, 2] + LOW_PARK_HEIGHT * self.radius
+            options.append([np.array([*wall, backed[2]]), np.array([*wall, low])])
+        options.append([])
+        return options
+
+    def _clear(self, pose, finger: int, moving: np.ndarray, resting: np.ndarray, scene: SceneQueries) -> bool:
+        """Waypoints inside the cylinder and collision-free: ``moving`` ones may touch (the object is
+        held still meanwhile), ``resting`` ones — where a released finger stays while the object
+        moves on — keep ``FREE_CLEARANCE``."""
+        inside = self._inside(finger, np.concatenate((moving, resting))).all()
+        return bool(inside and not self.tips.collide(scene, pose, moving).any()
+                    and not self.tips.free_collide(scene, pose, resting).any())
 
     def _blocked(self, pose, finger: int, waypoints: np.ndarray, scene: SceneQueries) -> np.ndarray:
         return self.tips.collide(scene, pose, waypoints) | ~self._inside(finger, waypoints)
@@ -178,17 +204,19 @@ class DeltaArrayModel(SphereFingertipRobot):
         scene: SceneQueries,
         free_position: np.ndarray | None = None,
     ) -> np.ndarray | None:
-        """World sphere-centre waypoints inside the finger's cylinder: back off, lift or sink, traverse, approach.
+        """World sphere-centre waypoints inside the finger's cylinder: back off, lift, traverse, lower, approach.
 
-        A fingertip off the object is *retracted*: lowered to r above its cylinder's bottom.
         Contact to contact: back off along the outward normal (the longest back-off up to
         ``relocation_distance`` that stays in the cylinder), change height to a traverse level,
         traverse, go to the target's back-off point and approach; the level is the one giving
-        the shortest path whose waypoints (every r/2, all but the first) are inside the
-        cylinder and collision-free. Release (``end`` None): back off and retract straight
-        down, or hold at the back-off point if that is blocked. Arrival (``start`` None): from
-        ``free_position``, by default rising from the retracted point under the target's
-        back-off point. None when the target is outside the cylinder or nothing is clear.
+        the shortest path (the higher one on a tie) whose waypoints (every r/2, all but the
+        first) are inside the cylinder and collision-free. Release (``end`` None): back off,
+        then rise straight up to the top of the cylinder, or else move radially away to the
+        cylinder wall and down, or else hold at the back-off point. Arrival (``start`` None):
+        from ``free_position`` — where the finger was left; None means the park point
+        (``park_positions()``), where a finger that never touched the object sits — by the same
+        traverse. Where a released finger stays keeps ``FREE_CLEARANCE``. None when the target
+        is outside the cylinder or nothing is clear.
         """
         step = 0.5 * self.radius
         if end is None:
@@ -197,36 +225,39 @@ class DeltaArrayModel(SphereFingertipRobot):
             centre, backed = self._backed_off(pose, finger, start)
             if backed is None:
                 return None
-            for corners in ([centre, backed, self._retracted(finger, backed)], [centre, backed]):
-                path = polyline(corners, step)
-                if not self._blocked(pose, finger, path[1:], scene).any():
+            for rest in self._release_options(pose, finger, start, backed):
+                path = polyline([centre, backed, *rest], step)
+                if self._clear(pose, finger, path[1:-1], path[-1:], scene):
                     return path
             return None
         end_centre, end_backed = self._backed_off(pose, finger, end)
         if end_backed is None:
             return None
         if start is None:
-            origin = self._retracted(finger, end_backed) if free_position is None else np.asarray(free_position, float)
-            head = [origin, origin]  # no back-off: the height change starts where the finger is
+            origin = self.park_positions()[finger] if free_position is None else np.asarray(free_position, float)
+            lift = origin[None]
         else:
             start_centre, start_backed = self._backed_off(pose, finger, start)
             if start_backed is None:
                 return None
-            head = [start_centre, start_backed]
+            lift = polyline([start_centre, start_backed], step)
+        approach = polyline([end_backed, end_centre], step)[1:]
+        level_from = lift[-1]
         bottom = self.locations[finger, 2] + self.radius
         top = self.locations[finger, 2] + self.workspace_height
-        levels = np.unique(np.concatenate((np.linspace(bottom, top, TRAVERSE_LEVELS), [head[1][2], end_backed[2]])))
+        levels = np.unique(np.concatenate((np.linspace(bottom, top, TRAVERSE_LEVELS), [level_from[2], end_backed[2]])))
         levels = levels[(levels >= bottom) & (levels <= top)]
-        candidates = []
-        for z in levels:
-            corners = head + [np.array([*head[1][:2], z]), np.array([*end_backed[:2], z]), end_backed, end_centre]
-            candidates.append(polyline(corners, step))
-        candidates.sort(key=path_length)
-        hits = self._blocked(pose, finger, np.concatenate([c[1:] for c in candidates]), scene)
-        offsets = np.cumsum([0] + [len(c) - 1 for c in candidates])
-        for k, path in enumerate(candidates):
-            if not hits[offsets[k] : offsets[k + 1]].any():
-                return path
+        middles = [polyline([level_from, np.array([*level_from[:2], z]), np.array([*end_backed[:2], z]), end_backed],
+                            step)[1:] for z in levels]
+        order = sorted(range(len(levels)), key=lambda k: (round(path_length(np.vstack((level_from, middles[k]))), 9),
+                                                          -levels[k]))
+        if not self._clear(pose, finger, np.concatenate((lift[1:], approach)), np.zeros((0, 3)), scene):
+            return None
+        hits = self._blocked(pose, finger, np.concatenate(middles), scene)
+        bounds = np.cumsum([0] + [len(m) for m in middles])
+        for k in order:
+            if not hits[bounds[k] : bounds[k + 1]].any():
+                return np.concatenate((lift, middles[k], approach))
         return None
 
     def _backed_off(self, pose, finger: int, contact) -> tuple[np.ndarray, np.ndarray | None]:

@@ -2,30 +2,27 @@
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 
 # Lift-off distances tried, as fractions of the relocation distance, longest first: a finger
 # leaving the object backs off as far as it can up to the full distance (robots.md §2.10).
 LIFT_FRACTIONS = np.linspace(1.0, 0.1, 10)
+# A finger resting off the object (parked, or held where a release left it) keeps this fraction of
+# its body radius clear of everything: the object in physics is never exactly where the plan has it.
+FREE_CLEARANCE = 0.25
 
 
 def path_length(path: np.ndarray) -> float:
     return float(np.linalg.norm(np.diff(path, axis=0), axis=1).sum())
 
 
-def segment(a: np.ndarray, b: np.ndarray, max_step: float) -> np.ndarray:
-    """Points from ``a`` (excluded) to ``b`` (included), at most ``max_step`` apart."""
-    count = max(1, math.ceil(float(np.linalg.norm(b - a)) / max_step))
-    fractions = np.arange(1, count + 1)[:, None] / count
-    return a + fractions * (b - a)
-
-
 def polyline(corners: list[np.ndarray], max_step: float) -> np.ndarray:
     """The corners joined by straight segments sampled at most ``max_step`` apart (repeats dropped)."""
-    pieces = [corners[0][None, :]]
-    for a, b in zip(corners[:-1], corners[1:]):
-        if np.any(a != b):
-            pieces.append(segment(a, b, max_step))
-    return np.concatenate(pieces)
+    c = np.asarray(corners, dtype=float).reshape(-1, 3)
+    delta = np.diff(c, axis=0)
+    lengths = np.linalg.norm(delta, axis=1)
+    counts = np.where(lengths > 0, np.maximum(1, np.ceil(lengths / max_step)), 0).astype(int)
+    which = np.repeat(np.arange(len(delta)), counts)  # the segment of every sample
+    k = np.arange(len(which)) - np.repeat(np.cumsum(counts) - counts, counts) + 1  # 1..count within it
+    samples = c[which] + (k / counts[which])[:, None] * delta[which]
+    return np.concatenate((c[:1], samples))

@@ -15,7 +15,7 @@ import numpy as np
 from hidex.robots.assignment import TOUCH_TOLERANCE, active_fingers, as_batch, pose_frame
 from hidex.robots.base import FEASIBLE, Feasibility, SceneQueries
 from hidex.robots.contact_patches import expand_contacts
-from hidex.robots.paths import LIFT_FRACTIONS
+from hidex.robots.paths import FREE_CLEARANCE, LIFT_FRACTIONS
 
 
 class SphereFingertips:
@@ -44,6 +44,14 @@ class SphereFingertips:
             return np.zeros(0, dtype=bool)
         check_object = check_object and self.checks_object
         return np.asarray(scene.spheres_collide(pose, centres, self._query_radius, check_object), dtype=bool)
+
+    def free_collide(self, scene: SceneQueries, pose: np.ndarray, centres: np.ndarray) -> np.ndarray:
+        """(k,) bool: spheres off the object at world ``centres`` (k, 3) within ``FREE_CLEARANCE`` of anything."""
+        centres = np.asarray(centres, dtype=float).reshape(-1, 3)
+        if len(centres) == 0:
+            return np.zeros(0, dtype=bool)
+        radius = self.radius * (1.0 + FREE_CLEARANCE)
+        return np.asarray(scene.spheres_collide(pose, centres, radius, self.checks_object), dtype=bool)
 
     def collision_feasibility(
         self, pose: np.ndarray, points: np.ndarray, normals: np.ndarray, scene: SceneQueries
@@ -94,6 +102,7 @@ class SphereFingertipRobot:
     """The planner answers shared by robots whose fingertips are spheres (free spheres, delta array)."""
 
     contacts_depend_on_orientation = False  # patches lie in the contact's tangent plane
+    contact_overlap = 0.0  # the sphere centre sits r outside the contact: tangent when driven there
 
     tips: SphereFingertips
 
@@ -108,3 +117,7 @@ class SphereFingertipRobot:
 
     def point_contacts(self, pose: np.ndarray, points: np.ndarray, normals: np.ndarray):
         return self.tips.point_contacts(points, normals)
+
+    def free_finger_collides(self, pose: np.ndarray, finger: int, positions: np.ndarray, scene: SceneQueries) -> np.ndarray:
+        """(k,) bool: the sphere of a finger off the object, centred at world ``positions``, hits something."""
+        return self.tips.free_collide(scene, pose, positions)
