@@ -55,6 +55,23 @@ class Safety:
 
 
 @dataclass(frozen=True)
+class Grip:
+    """How hard held fingertips press (docs/simulation.md: grip).
+
+    A position-controlled finger placed exactly on the surface presses with no force, so each
+    held fingertip is commanded ``min(max(planned normal force, min_force), max_force) /
+    stiffness`` into the object along the contact's inward normal, after taking out the robot
+    model's ``contact_overlap`` (``hidex.hardware.fingertips.grip_depths``; the floor only while
+    two or more fingers hold the object). The plan's forces are read as newtons (the
+    simulation's convention: the scenario's weight is in newtons).
+    """
+
+    stiffness: float  # N/m: the fingertip along the contact normal, its servo in series with its cover
+    min_force: float  # N: the least each finger of a grasp presses with (a friction margin)
+    max_force: float  # N: the most any held finger is commanded to press with
+
+
+@dataclass(frozen=True)
 class CanLink:
     """python-can bus settings; ``options`` are passed through to ``can.Bus`` unchanged."""
 
@@ -110,6 +127,7 @@ class RobotConfig:
     link: CanLink | SerialLink
     stream: CanStream | ChunkStream
     log_decimation: int  # log every N-th joint target
+    grip: Grip
     hardware: bool = False  # True when loaded from a rig file (a real link)
     source: str = "defaults"
     calibration: RigCalibration | None = None  # joint zeros, frames, geometry (rig files only)
@@ -142,6 +160,7 @@ def default_config(kind: str) -> RobotConfig:
             link=CanLink(),
             stream=CanStream(),
             log_decimation=12,
+            grip=Grip(stiffness=270.0, min_force=0.3, max_force=1.0),
         )
     if kind == "delta_array":
         return RobotConfig(
@@ -158,20 +177,21 @@ def default_config(kind: str) -> RobotConfig:
             link=SerialLink(),
             stream=ChunkStream(),
             log_decimation=1,
+            grip=Grip(stiffness=660.0, min_force=0.8, max_force=3.0),
         )
     raise HidexError(f"robot: '{kind}' has no execution stack (choose one of {', '.join(ROBOT_KINDS)})")
 
 
 # ---- rig files --------------------------------------------------------------------------
 
-_SECTIONS = {"limits": "limits", "safety": "safety", "stream": "stream"}
+_SECTIONS = {"limits": "limits", "safety": "safety", "stream": "stream", "grip": "grip"}
 
 
 def load_rig(path: Path | str, kind: str | None = None) -> RobotConfig:
     """A RobotConfig from a minimal rig YAML; every unknown key or bad value names its field.
 
     ``robot`` is required and must match ``kind`` when given; ``can`` (DDHand) or
-    ``serial`` (delta array) names the link; ``limits``, ``safety``, ``stream``,
+    ``serial`` (delta array) names the link; ``limits``, ``safety``, ``stream``, ``grip``,
     ``control_rate_hz`` and ``log_decimation`` override the defaults; ``joints``, ``hand``
     (DDHand) or ``deltas`` (delta array) and ``calibrated`` are the calibration (rig_fields.py).
     """
@@ -252,7 +272,7 @@ def _value(value: Any, default: Any, where: str, name: str) -> Any:
         raise RigError(where, name, f"expected an integer, got {value!r}")
     if not math.isfinite(value):
         raise RigError(where, name, f"expected a finite number, got {value!r}")
-    minimum = 0 if name.endswith("node_id") else None
+    minimum = 0 if name.endswith(("node_id", "min_force")) else None
     if (minimum is None and not value > 0) or (minimum is not None and value < minimum):
         raise RigError(where, name, f"expected a positive number, got {value!r}")
     return type(default)(value) if isinstance(default, (int, float)) else value

@@ -5,8 +5,10 @@ object-frame contacts, so each finger's world reference point follows the dense 
 step i's path. At step i's pose, every finger whose contact changes relocates along the
 robot model's ``relocation_path`` (one finger at a time, the others holding). A finger
 without a contact holds its last position; one that never had any sits at its park point
-(a NaN row, which the robot models' IK sends to the park point). This module is the one
-place where plan units become SI.
+(a NaN row, which the robot models' IK sends to the park point). With a ``Grip``, held
+fingers (and arriving ones, at the end of their approach) are commanded into the object so
+that they press with the plan's force. This module is the one place where plan units
+become SI.
 """
 
 from __future__ import annotations
@@ -18,6 +20,7 @@ import numpy as np
 from hidex.errors import HidexError
 from hidex.geometry.pose import rotate_vectors
 from hidex.plan import FingerContact, Plan
+from hidex.hardware.config import Grip
 from hidex.robots.base import RobotModel, SceneQueries
 from hidex.scenario.model import METRES_PER_UNIT
 
@@ -55,29 +58,60 @@ def _same(a: FingerContact | None, b: FingerContact | None) -> bool:
     return bool(np.allclose(a.point, b.point, atol=1e-9) and np.allclose(a.normal, b.normal, atol=1e-9))
 
 
-def fingertip_path(plan: Plan, robot: RobotModel, scene: SceneQueries | None, preload: float = 0.0) -> FingertipPath:
+def grip_depths(plan: Plan, robot: RobotModel, grip: Grip | None) -> np.ndarray:
+    """(T, F) plan units: how far each finger held from step t on is commanded into the object
+    along its contact's inward normal (negative: held off it), so that it presses with the plan's force.
+
+    depth = min(max(f·n, floor), max_force) / stiffness − contact_overlap, with f the finger's
+    planned force (world, at step t) and n its inward normal there. The planned forces sit on
+    the friction-cone boundary (minimum-norm), so a grasp needs a margin: while two or more
+    fingers hold the object each presses with at least ``grip.min_force`` (their extra squeeze
+    largely cancels); a lone finger presses with its planned force only, since pressing it
+    harder pushes the object off its plan (seen in physics: a plate pivoting on its edge).
+    Only the normal part is commanded: a tangential offset would drag the object along with a
+    sticking finger. Without a grip: 0, the plan's own reference points.
+    """
+    depths = np.zeros((len(plan.steps), plan.finger_count))
+    if grip is None:
+        return depths
+    metres = METRES_PER_UNIT[plan.units]
+    overlap = float(getattr(robot, "contact_overlap", 0.0))
+    for t, st in enumerate(plan.steps):
+        floor = grip.min_force if sum(c is not None for c in st.fingers) >= 2 else 0.0
+        for k, (contact, force) in enumerate(zip(st.fingers, st.forces)):
+            if contact is None:
+                continue
+            normal_force = 0.0 if force is None else float(np.dot(force, rotate_vectors(st.pose, contact.normal)))
+            pressing = min(max(normal_force, floor), grip.max_force)
+            depths[t, k] = pressing / grip.stiffness / metres - overlap
+    return depths
+
+
+def fingertip_path(plan: Plan, robot: RobotModel, scene: SceneQueries | None, grip: Grip | None = None) -> FingertipPath:
     """The world fingertip waypoints (metres) a robot follows to execute ``plan``.
 
-    ``preload`` (plan units): fingers holding the object are commanded this far into it along
-    the contact's inward normal while the object moves, so a position-controlled finger
-    presses with its servo's stiffness × preload (docs/simulation.md: grip preload).
+    ``grip``: held fingers press as ``grip_depths`` says (None: on the planned reference points).
     """
 
-    def gripping(pose: np.ndarray, points: np.ndarray, normals: np.ndarray) -> np.ndarray:
+    def gripping(pose: np.ndarray, points: np.ndarray, normals: np.ndarray, depth: np.ndarray):
+        """Commanded reference points (F, 3) and the grip's shift in them."""
         tips = np.asarray(robot.fingertip_positions(pose, points, normals), dtype=float)
-        return tips + preload * rotate_vectors(pose, normals) if preload else tips
+        shift = np.nan_to_num(depth[:, None] * rotate_vectors(pose, normals))
+        return tips + shift, shift
 
     if plan.units not in METRES_PER_UNIT:
         raise PlanExecutionError(f"plan: unknown length unit '{plan.units}'")
     metres = METRES_PER_UNIT[plan.units]
     if robot.finger_count != plan.finger_count:
         raise PlanExecutionError(f"plan has {plan.finger_count} fingers, the {robot.kind} has {robot.finger_count}")
+    depths = grip_depths(plan, robot, grip)
     first = plan.steps[0]
-    tips = gripping(first.pose, *_contact_arrays(first.fingers))
-    rows, steps, kinds, poses = [], [], [], []
+    tips, shift = gripping(first.pose, *_contact_arrays(first.fingers), depths[0])
+    rows, shifts, steps, kinds, poses = [], [], [], [], []
 
     def add(step: int, kind: int, pose: np.ndarray) -> None:
         rows.append(tips.copy())
+        shifts.append(shift.copy())
         steps.append(step)
         kinds.append(kind)
         poses.append(pose)
@@ -88,8 +122,8 @@ def fingertip_path(plan: Plan, robot: RobotModel, scene: SceneQueries | None, pr
         points, normals = _contact_arrays(held)
         active = np.array([f is not None for f in held])
         for pose in plan.steps[i].path[1:]:
-            moved = gripping(pose, points, normals)
-            tips[active] = moved[active]
+            moved, moved_shift = gripping(pose, points, normals, depths[i - 1])
+            tips[active], shift[active] = moved[active], moved_shift[active]
             add(i, OBJECT_MOTION, pose)
         pose = plan.steps[i].pose
         for f, (before, after) in enumerate(zip(held, plan.steps[i].fingers)):
@@ -97,11 +131,35 @@ def fingertip_path(plan: Plan, robot: RobotModel, scene: SceneQueries | None, pr
                 continue
             start = None if before is None else (before.point, before.normal)
             end = None if after is None else (after.point, after.normal)
-            free = tips[f].copy() if before is None and np.isfinite(tips[f]).all() else None
+            free = tips[f] - shift[f] if before is None and np.isfinite(tips[f]).all() else None
             path = robot.relocation_path(pose, f, start, end, scene, free_position=free)
             if path is None:
                 raise PlanExecutionError(f"plan step {i}: no feasible relocation path for finger {f + 1}")
-            for waypoint in np.asarray(path, dtype=float)[1:]:
+            path = np.array(path, dtype=float)
+            shift[f] = 0.0
+            for waypoint in path[1:-1]:
                 tips[f] = waypoint
                 add(i, RELOCATION, pose)
-    return FingertipPath(np.array(rows) * metres, np.array(steps), np.array(kinds), np.array(poses, dtype=float))
+            tips[f] = path[-1]
+            if after is not None:  # the approach ends pressing like the held fingers
+                arrived, arrived_shift = gripping(pose, *_contact_arrays(plan.steps[i].fingers), depths[i])
+                tips[f], shift[f] = arrived[f], arrived_shift[f]
+            if len(path) > 1:
+                add(i, RELOCATION, pose)
+    points = _reachable_grip(robot, np.array(rows) * metres, np.array(shifts) * metres)
+    return FingertipPath(points, np.array(steps), np.array(kinds), np.array(poses, dtype=float))
+
+
+def _reachable_grip(robot: RobotModel, points: np.ndarray, shifts: np.ndarray) -> np.ndarray:
+    """``points`` (K, F, 3) m, with the grip's ``shifts`` taken back wherever a shifted fingertip is
+    out of the robot's reach (the planner checked the reference points; the grip is a bonus)."""
+    shifted = np.flatnonzero(np.abs(shifts).sum(axis=2).ravel() > 0)
+    if shifted.size == 0:
+        return points
+    K, F, _ = points.shape
+    alone = np.full((shifted.size, F, 3), np.nan)  # each shifted fingertip alone, the others parked
+    alone[np.arange(shifted.size), shifted % F] = points.reshape(-1, 3)[shifted]
+    out = points.reshape(-1, 3).copy()
+    bad = shifted[~robot.inverse_kinematics(alone).ok]
+    out[bad] -= shifts.reshape(-1, 3)[bad]
+    return out.reshape(K, F, 3)

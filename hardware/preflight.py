@@ -1,10 +1,11 @@
 """Pre-flight checks: reject a plan or trajectory before anything moves, naming what is wrong.
 
-Order: identity (the plan belongs to this scenario and robot), reachability of every
-waypoint, then on the retimed samples — position, velocity and acceleration limits, the
-workspace (every sample's fingertips must be IK-feasible, which catches a joint-space
-curve leaving the reachable set between waypoints), the fingertip path deviation, the
-set-point decimation of a chunked link, and the link budget.
+Order: identity (the plan belongs to this scenario and robot), free fingers clear of the
+moving object, reachability of every waypoint, then on the retimed samples — position,
+velocity and acceleration limits, the workspace (every sample's fingertips must be
+IK-feasible, which catches a joint-space curve leaving the reachable set between
+waypoints), the fingertip path deviation, the set-point decimation of a chunked link, and
+the link budget.
 """
 
 from __future__ import annotations
@@ -15,9 +16,10 @@ import numpy as np
 
 from hidex.errors import HidexError
 from hidex.hardware.config import ChunkStream, RobotConfig
-from hidex.hardware.fingertips import FingertipPath
+from hidex.hardware.fingertips import OBJECT_MOTION, FingertipPath
 from hidex.hardware.retiming import Kinematics, KinematicLimits, RetimingReport, Trajectory
 from hidex.plan import Plan
+from hidex.robots.base import RobotModel, SceneQueries
 from hidex.scenario.model import METRES_PER_UNIT, DDHand, Scenario
 
 LIMIT_TOLERANCE = 1e-9  # absolute, joint units
@@ -55,6 +57,26 @@ def joint_waypoints(path: FingertipPath, robot: Kinematics) -> np.ndarray:
         what = "relocation" if path.kind[k] else "object motion"
         raise PreflightError(f"plan step {path.step[k]} ({what}, waypoint {k}): unreachable: {ik.reasons[k]}")
     return ik.joints
+
+
+def check_free_fingers(path: FingertipPath, plan: Plan, robot: RobotModel, scene: SceneQueries | None) -> None:
+    """Fingers off the object — parked, or held where a release left them — keep clear of the
+    object along its whole planned motion, and of the environment (``free_finger_collides``)."""
+    if scene is None:
+        return
+    metres = METRES_PER_UNIT[plan.units]
+    park = getattr(robot, "park_positions", None)
+    parked = park() if park is not None else np.full((robot.finger_count, 3), np.nan)
+    moving = np.flatnonzero(path.kind == OBJECT_MOTION)
+    for k in moving:
+        step = int(path.step[k])
+        held = plan.steps[max(step - 1, 0)].fingers
+        for f in (f for f, c in enumerate(held) if c is None):
+            where = path.points[k, f] / metres
+            where = parked[f] if not np.isfinite(where).all() else where
+            if np.isfinite(where).all() and robot.free_finger_collides(path.object_poses[k], f, where[None], scene)[0]:
+                raise PreflightError(f"plan step {step} (object motion, waypoint {k}): free finger {f + 1} at "
+                                     f"{np.round(where, 3).tolist()} is in the way of the object or the environment")
 
 
 def check_samples(

@@ -14,7 +14,7 @@ import numpy as np
 from hidex.hardware import preflight
 from hidex.hardware.busload import LinkLoad
 from hidex.hardware.can_driver import check_can_budget
-from hidex.hardware.config import ChunkStream, RobotConfig
+from hidex.hardware.config import ChunkStream, Grip, RobotConfig
 from hidex.hardware.fingertips import OBJECT_MOTION, FingertipPath, fingertip_path
 from hidex.hardware.retiming import Kinematics, KinematicLimits, RetimingReport, Trajectory, retime
 from hidex.hardware.serial_driver import check_serial_budget
@@ -94,11 +94,13 @@ def prepare_joint_path(
 
 def prepare_plan(
     plan: Plan, scenario: Scenario, robot: RobotModel, config: RobotConfig, scene: SceneQueries | None,
-    preload: float = 0.0,
+    grip: Grip | None = None,
 ) -> PreparedRun:
-    """Everything between a plan file and the first frame; ``preload`` as in ``fingertip_path``."""
+    """Everything between a plan file and the first frame; ``grip`` as in ``fingertip_path``
+    (``config.grip`` makes held fingers press with the planned forces)."""
     preflight.check_identity(plan, scenario, config.kind)
-    path = fingertip_path(plan, robot, scene, preload)
+    path = fingertip_path(plan, robot, scene, grip)
+    preflight.check_free_fingers(path, plan, robot, scene)
     joints = preflight.joint_waypoints(path, robot)
     lower, upper = robot.joint_limits()
     run = prepare_joint_path(joints, config, lower, upper, tuple(robot.joint_names), robot)

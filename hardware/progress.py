@@ -11,9 +11,11 @@ PERIOD_S = 0.1  # redraw at most this often
 
 
 class ProgressBar:
-    def __init__(self, label: str, total_s: float, stream: TextIO = sys.stderr):
-        self.label, self.total_s, self.stream = label, total_s, stream
-        self.enabled = stream.isatty()
+    def __init__(self, label: str, total_s: float, stream: TextIO | None = None):
+        """``stream`` defaults to ``sys.stderr`` as it is when the bar is made (tests replace it)."""
+        self.label, self.total_s = label, total_s
+        self.stream = sys.stderr if stream is None else stream
+        self.enabled = self.stream.isatty()
         self._last = 0.0
 
     def __call__(self, fraction: float) -> None:

@@ -4,7 +4,8 @@ import numpy as np
 import pytest
 
 from hidex.geometry.pose import transform_points
-from hidex.hardware.fingertips import OBJECT_MOTION, RELOCATION, PlanExecutionError, fingertip_path
+from hidex.hardware.config import Grip
+from hidex.hardware.fingertips import OBJECT_MOTION, RELOCATION, PlanExecutionError, fingertip_path, grip_depths
 from hidex.plan import FingerContact, Plan, PlanStep
 
 PARK = np.array([0.0, 0.0, 10.0])
@@ -100,3 +101,58 @@ def test_bad_units_finger_count_and_missing_relocation_are_refused():
     robot.relocation_path = lambda *a, **k: None
     with pytest.raises(PlanExecutionError, match="plan step 2: no feasible relocation path for finger 2"):
         fingertip_path(make_plan(), robot, None)
+
+
+class ReachingFingers(PointFingers):
+    """PointFingers with an IK that reaches x ≤ 4.02 cm only, and a rod-like overlap of 0.1 unit."""
+
+    contact_overlap = 0.1
+
+    def inverse_kinematics(self, tips):
+        from hidex.robots.base import IKResult
+
+        tips = np.asarray(tips, dtype=float)
+        ok = ~(np.nan_to_num(tips[..., 0], nan=-1.0) > 0.0402).any(axis=1)
+        return IKResult(np.zeros((len(tips), 6)), ok, ("",) * len(tips))
+
+
+def forced_plan(forces_1, forces_2):
+    """make_plan() with the given per-step finger forces (world, N)."""
+    plan = make_plan()
+    for st, f1, f2 in zip(plan.steps, forces_1, forces_2):
+        st.forces = [None if f1 is None else np.asarray(f1, float), None if f2 is None else np.asarray(f2, float)]
+    return plan
+
+
+GRIP = Grip(stiffness=100.0, min_force=0.3, max_force=1.0)  # 0.01 m per N: 1 unit (cm) per N
+
+
+def test_grip_depths_press_with_the_planned_force_and_a_floor_only_in_a_grasp():
+    robot = ReachingFingers()
+    # make_plan: finger 1 held at steps 0-2 and 5, finger 2 at steps 2-5; inward normals +x
+    plan = forced_plan([[0.2, 0, 0], [0.2, 0, 0], [2.0, 0.5, 0], None, None, [0.1, 0, 0]],
+                       [None, None, [0.0, 0, 0], [-0.1, 0, 0], [0.05, 0, 0], [0.0, 0, 0]])
+    depths = grip_depths(plan, robot, GRIP)
+    # alone: the planned normal force only (none when it pulls); in a grasp (steps 2, 5) at least
+    # min_force; never more than max_force; always less the robot's overlap
+    assert np.allclose(depths[:, 0], [0.2 - 0.1, 0.2 - 0.1, 1.0 - 0.1, 0.0, 0.0, 0.3 - 0.1])
+    assert np.allclose(depths[:, 1], [0.0, 0.0, 0.3 - 0.1, 0.0 - 0.1, 0.05 - 0.1, 0.3 - 0.1])
+    assert not grip_depths(plan, robot, None).any()
+
+
+def test_gripped_fingers_are_commanded_into_the_object_unless_that_leaves_the_reach():
+    robot = ReachingFingers()
+    robot.calls = []
+    plan = forced_plan([[0.2, 0, 0]] * 6, [None, None] + [[0.5, 0, 0]] * 4)
+    plain = fingertip_path(plan, robot, None).points
+    robot.calls = []
+    gripped = fingertip_path(plan, robot, None, GRIP).points
+    moving = np.isfinite(plain[:, 0, 0])
+    shift = (gripped - plain)[moving & (fingertip_path(plan, robot, None).kind == OBJECT_MOTION)] / 0.01
+    assert np.allclose(shift[:2, 0], [0.1, 0, 0])  # finger 1 alone: 0.2 N − 0.1 overlap, along +x
+    arrived = fingertip_path(plan, robot, None, GRIP)
+    last_arrival = np.flatnonzero((arrived.kind == RELOCATION) & (arrived.step == 2))[-1]
+    assert np.allclose(arrived.points[last_arrival, 1], [(3.0 + 0.4) * 0.01, 0, 0])  # the approach ends pressing
+    # at x = 4 (step 3) finger 2's gripped target (4 + 1 + 0.4 cm) is out of reach: it stays on the contact
+    step3 = (arrived.kind == OBJECT_MOTION) & (arrived.step == 3)
+    assert np.allclose(arrived.points[step3][-1, 1], [5.0 * 0.01, 0, 0])

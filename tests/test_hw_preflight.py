@@ -119,3 +119,42 @@ def test_delta_interpolation_error_is_measured_and_small():
     # linear interpolation of a jerk-limited curve over 20 ms: at most a·h²/8
     assert 0 < err <= lim.acceleration.max() * 0.02**2 / 8 + 1e-12
     assert interpolation_error(traj, 1) == 0.0
+
+
+class ParkedInTheWay:
+    """A stand-in robot whose parked finger 2 is in the object's way once the object passes x = 1."""
+
+    finger_count = 2
+
+    def park_positions(self):
+        return np.array([[0.0, 0.0, 9.0], [1.5, 0.0, 0.0]])
+
+    def free_finger_collides(self, pose, finger, positions, scene):
+        return np.array([pose[0] >= 1.0 and np.allclose(p, [1.5, 0.0, 0.0]) for p in positions])
+
+
+def test_a_free_finger_in_the_moving_objects_way_is_refused():
+    from hidex.hardware.fingertips import OBJECT_MOTION, FingertipPath
+    from hidex.hardware.preflight import check_free_fingers
+    from hidex.plan import Plan
+
+    held = FingerContact(np.array([-1.0, 0.0, 0.0]), np.array([1.0, 0.0, 0.0]))
+    poses = [np.array([x, 0, 0, 0, 0, 0, 1.0]) for x in (0.0, 0.5, 1.0)]
+    steps = [plan_step(None_robot(), poses[0], [held, None])] + [
+        plan_step(None_robot(), p, [held, None], poses[0]) for p in poses[1:]]
+    plan = Plan("s", "h", "free_spheres", "cm", 2, 0, steps)
+    points = np.array([[[-1.0 + p[0], 0, 0], [np.nan] * 3] for p in poses]) * 0.01  # finger 2 parked (NaN)
+    path = FingertipPath(points, np.arange(3), np.full(3, OBJECT_MOTION), np.array(poses))
+    check_free_fingers(FingertipPath(points[:2], np.arange(2), np.full(2, OBJECT_MOTION), np.array(poses[:2])),
+                       plan, ParkedInTheWay(), scene=object())
+    with pytest.raises(PreflightError, match=r"plan step 2 \(object motion, waypoint 2\): free finger 2 .* in the way"):
+        check_free_fingers(path, plan, ParkedInTheWay(), scene=object())
+
+
+def None_robot():
+    """plan_step's robot: reference points are the contact points."""
+    from types import SimpleNamespace
+
+    from hidex.geometry.pose import transform_points
+
+    return SimpleNamespace(fingertip_positions=lambda pose, p, n: transform_points(pose, np.nan_to_num(p)))

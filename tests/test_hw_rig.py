@@ -38,6 +38,8 @@ def test_delta_rig_with_overrides(tmp_path):
         ("robot: ddhand\ncan: {}\nspeed: 3\n", "speed"),
         ("robot: delta_array\nserial: {baudrate: 57600}\n", "serial.port"),
         ("robot: delta_array\nserial: {port: /dev/x}\nstream: {retries: 1.5}\n", "stream.retries"),
+        ("robot: delta_array\nserial: {port: /dev/x}\ngrip: {stiffness: 0}\n", "grip.stiffness"),
+        ("robot: ddhand\ncan: {}\ngrip: {min_force: -0.1}\n", "grip.min_force"),
         ("- just a list\n", ""),
     ],
 )
@@ -47,6 +49,28 @@ def test_bad_rig_names_file_and_field(tmp_path, text, field):
     message = str(err.value)
     assert message.startswith(str(tmp_path / "rig.yaml")) and "\n" not in message
     assert f": {field}:" in message if field else True
+
+
+def test_a_rig_sets_the_grip_and_a_zero_floor_is_allowed(tmp_path):
+    cfg = load_rig(rig(tmp_path, "robot: ddhand\ncan: {}\ngrip: {stiffness: 900, min_force: 0}\n"))
+    assert cfg.grip.stiffness == 900.0 and cfg.grip.min_force == 0.0 and cfg.grip.max_force == 1.0
+
+
+def test_the_progress_bar_writes_to_stderr_as_it_is_when_the_bar_is_made(monkeypatch):
+    import io
+
+    from hidex.hardware.progress import ProgressBar
+
+    class Terminal(io.StringIO):
+        def isatty(self):
+            return True
+
+    stream = Terminal()
+    monkeypatch.setattr("sys.stderr", stream)
+    bar = ProgressBar("run", 2.0)
+    bar(0.5)
+    bar.close()
+    assert bar.stream is stream and "50%" in stream.getvalue()
 
 
 def test_rig_for_the_other_robot_is_refused(tmp_path):
