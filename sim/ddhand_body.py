@@ -40,11 +40,17 @@ Y_TO_Z = (-math.sqrt(0.5), 0.0, 0.0, math.sqrt(0.5))  # rotation taking a shape'
 
 @dataclass(frozen=True)
 class ServoGains:
-    """Joint position servo of one motor (rad, N·m). Defaults: a direct-drive gimbal motor class."""
+    """Joint position servo of one motor (rad, N·m). Defaults: a direct-drive gimbal motor class.
 
-    stiffness: float = 1.0  # N·m/rad
+    Assumptions for a real rig, set together (docs/simulation.md: servo, grip and tracking
+    bound): 5 N·m/rad makes the fingertip ≈ 1500–2000 N/m stiff, so the ≤ 0.5 N of a grip
+    costs ≈ 0.01 rad of tracking; the host's 0.05 rad bound is then ≈ 0.25 N·m (≈ 3.5 N at
+    the fingertip, a collision) and the 0.5 N·m limit still pushes back past it.
+    """
+
+    stiffness: float = 5.0  # N·m/rad
     damping_ratio: float = 1.0
-    torque_limit: float = 0.2  # N·m
+    torque_limit: float = 0.5  # N·m
     rotor_inertia: float = 1e-5  # kg m², about the motor axis
     link_mass: float = 0.002  # kg per link: light, the servo carries the rest
     linkage_torque_limit: float = 2.0  # N·m the fingertip orientation linkage (joint C) can hold

@@ -25,9 +25,15 @@ from hidex.sim.world import World
 
 @dataclass(frozen=True)
 class TipServo:
-    """Cartesian position servo of one fingertip (N/m, N)."""
+    """Cartesian position servo of one fingertip (N/m, N).
 
-    stiffness: float = 300.0
+    Assumptions for a real rig (docs/simulation.md): the geared L12 actuators hardly back-drive,
+    so the fingertip's stiffness is the compliant legs', taken as 2000 N/m; in series with the
+    1000 N/m cover a held fingertip is ≈ 660 N/m stiff (the default ``Grip.stiffness``), and the
+    host's 2 mm tracking bound is ≈ 4 N, well under the 10 N force limit.
+    """
+
+    stiffness: float = 2000.0
     damping_ratio: float = 1.0
     force_limit: float = 10.0
     mass: float = 0.01  # kg moved by each axis (light: the servo carries the rest)

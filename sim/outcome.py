@@ -3,7 +3,8 @@
 Reached: the scenario's own goal test, its pose metric (L·w_t·‖Δp‖ + w_r·θ, scenario units)
 to the goal pose within the goal tolerance. Errors are also reported in SI (metres, radians).
 Diagnosis: along the run the simulated object is compared with the plan's object pose at the
-same device time; where the deviation first exceeds the tolerance the run is classified:
+same device time; where the deviation last rose above the tolerance for good (a brief
+excursion the object came back from is not the cause of the miss) the run is classified:
 
 - ``fault: <kind>`` — the executor stopped (tracking error, link, ...), prefixed with the
   physics cause below when the object had already left the plan;
@@ -11,7 +12,7 @@ same device time; where the deviation first exceeds the tolerance the run is cla
   touched the object;
 - ``lost contact`` — a finger the plan has on the object was not touching it;
 - ``slip`` — every planned finger touched the object, which moved away from the plan anyway;
-- ``drift`` — the object followed the plan within tolerance but ended outside the goal.
+- ``drift`` — the object ended within tolerance of the plan but outside the goal.
 """
 
 from __future__ import annotations
@@ -97,10 +98,10 @@ def _diagnose(report: RunReport, recording: Recording, plan: Plan, deviation: np
 
 def _physics_cause(recording: Recording, plan: Plan, deviation: np.ndarray, steps: np.ndarray,
                    tolerance: float) -> tuple[str, int | None]:
-    beyond = np.flatnonzero(deviation > tolerance)
-    if beyond.size == 0:
-        return "drift", None
-    i = int(beyond[0])
+    within = np.flatnonzero(deviation <= tolerance)
+    if within.size and within[-1] == len(deviation) - 1:
+        return "drift", None  # it ended on the plan: the plan itself ends too far from the goal
+    i = int(within[-1]) + 1 if within.size else 0  # where it left the plan for good
     window = range(max(0, i - 10), i + 1)  # the samples leading up to it
     if any(recording.robot_hits_environment[j] for j in window):
         return "collision", i

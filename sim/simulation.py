@@ -16,6 +16,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from hidex.calibration.rig_model import JointMap
 from hidex.hardware.config import RobotConfig
 from hidex.hardware.executor import Executor, RunReport
 from hidex.hardware.faults import Injection
@@ -29,21 +30,13 @@ from hidex.scenario.model import Scenario
 from hidex.sim.backend import PhysicsDynamics, SharedPhysics, SimRobot
 from hidex.sim.ddhand_body import DDHandBody, ServoGains
 from hidex.sim.fingertip_body import FingertipBody, TipServo, fingertip_radius_and_patch
+from hidex.sim.peers.dynamics import JointDynamics
+from hidex.sim.peers.encoders import Encoders
 from hidex.sim.world import PhysicsSettings, World
 
-# Grip preload (metres) commanded into held contacts (``prepare_plan(..., preload=...)``): the
-# delta's sphere sits tangent at the planned contact, so without it a pinch carries no force;
-# the DDHand's rod already has its axis on the contact point, which presses it r_tip in.
-GRIP_PRELOAD_M = {"ddhand": 0.0, "delta_array": 0.002}
-RECORD_HZ = 50.0
-COLLISION_FORCE_N = 0.05  # a robot body pressing on the environment harder than this has hit it  # object and fingertip samples per simulated second (outcome, video)
+RECORD_HZ = 50.0  # object and fingertip samples per simulated second (outcome, video)
+COLLISION_FORCE_N = 0.05  # a robot body pressing on the environment harder than this has hit it
 PHYSICS_HZ_MIN = 1000.0  # sub-step slower control rates up to at least this physics rate
-
-
-def grip_preload(kind: str, scenario: Scenario, metres: float | None = None) -> float:
-    """The preload in plan units for ``prepare_plan``: ``metres`` or the robot's default."""
-    value = GRIP_PRELOAD_M.get(kind, 0.0) if metres is None else metres
-    return value / scenario.metres_per_unit
 
 
 @dataclass(frozen=True)
@@ -118,6 +111,7 @@ def simulate(
     robot: RobotModel,
     *,
     true_robot: RobotModel | None = None,
+    true_joints: JointMap | None = None,
     log: RunLog | None = None,
     injection: Injection | None = None,
     progress=None,
@@ -126,7 +120,10 @@ def simulate(
     """Stream ``prepared`` through the wire into a pybullet robot built from ``true_robot`` (default ``robot``).
 
     ``robot`` is the model the host used for IK (it checks the approach); ``true_robot`` is
-    the robot that is really there. Returns the executor's report and the recording.
+    the robot that is really there, and ``true_joints`` its encoders (``drive = sign · model +
+    zero_offset``; default: the drive speaks model joints), so a rig believed with other zeros
+    or frames than the truth's shows what the miscalibration does to the object. Returns the
+    executor's report and the recording.
     """
     from hidex.hardware.can_driver import DDHandCanDriver
     from hidex.hardware.serial_driver import DeltaSerialDriver
@@ -136,23 +133,33 @@ def simulate(
     home = traj.positions[0]
     lower, upper = prepared.limits.lower, prepared.limits.upper
     with Simulation(scenario, true_robot or robot, config.control_rate_hz, settings) as sim:
-        sim.dynamics.reset(home)
 
         def execute(driver) -> RunReport:
             lead_in = lambda measured: approach(prepared, measured, config, robot)  # noqa: E731
             return Executor(driver, traj, config, prepared.limits, log, injection, progress, lead_in).run()
 
         if config.kind == "ddhand":
-            with simulated_ddhand(config, lower, upper, home, injection, traj.duration,
-                                  dynamics=sim.dynamics) as peer:
+            dynamics = _encoders(sim.dynamics, true_joints, np.arange(len(home)), len(home))
+            dynamics.reset(home)
+            with simulated_ddhand(config, lower, upper, home, injection, traj.duration, dynamics=dynamics) as peer:
                 report = execute(DDHandCanDriver(dataclasses.replace(config, link=peer.link), peer.bus_factory))
         else:
-            joints = traj.positions.shape[1]
-            shared = SharedPhysics(sim.dynamics, [j for _, j in module_layout(joints, config.stream)])
+            layout = [j for _, j in module_layout(len(home), config.stream)]
+            shared = SharedPhysics(sim.dynamics, layout)
+            modules = [_encoders(shared.module(i, ACTUATORS), true_joints, joints, ACTUATORS)
+                       for i, joints in enumerate(layout)]
+            sim.dynamics.reset(home if true_joints is None else true_joints.to_model(home))
             with simulated_delta(config, lower, upper, home, injection, traj.duration,
-                                 dynamics=lambda index: shared.module(index, ACTUATORS)) as peer:
-                report = execute(DeltaSerialDriver(dataclasses.replace(config, link=peer.link), joints))
+                                 dynamics=lambda index: modules[index]) as peer:
+                report = execute(DeltaSerialDriver(dataclasses.replace(config, link=peer.link), len(home)))
         return SimRun(report, sim.recording, sim.dynamics.real_time_factor,
                       config.control_rate_hz * sim.substeps)
 
 
+def _encoders(dynamics: JointDynamics, joint_map: JointMap | None, joints: np.ndarray, width: int) -> JointDynamics:
+    """``dynamics`` seen through the true encoders of ``joints`` (its first ``len(joints)`` of ``width``)."""
+    if joint_map is None:
+        return dynamics
+    sign, offset = np.ones(width), np.zeros(width)
+    sign[: len(joints)], offset[: len(joints)] = joint_map.sign[joints], joint_map.zero_offset[joints]
+    return Encoders(dynamics, sign, offset)

@@ -35,7 +35,7 @@ def run_one(task: str, seed: int, time_limit: float, plan_dir: Path | None) -> d
     from hidex.scenario import load
     from hidex.scene.scene import Scene
     from hidex.sim.outcome import judge
-    from hidex.sim.simulation import grip_preload, simulate
+    from hidex.sim.simulation import simulate
 
     scenario = load(task)
     row = {"task": task, "seed": seed, "reached_goal": False}
@@ -54,8 +54,7 @@ def run_one(task: str, seed: int, time_limit: float, plan_dir: Path | None) -> d
     robot = make_robot(scenario)
     config = default_config(scenario.robot.kind)
     try:
-        prepared = prepare_plan(plan, scenario, robot, config, Scene.from_scenario(scenario),
-                                grip_preload(config.kind, scenario))
+        prepared = prepare_plan(plan, scenario, robot, config, Scene.from_scenario(scenario), config.grip)
     except HidexError as exc:
         return {**row, "cause": "not executable", "detail": str(exc)}
     run = simulate(prepared, scenario, config, robot)

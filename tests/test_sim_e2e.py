@@ -61,17 +61,17 @@ def test_delta_pinch_and_push_follows_the_plan_in_physics(tmp_path, capsys):
                              "--log", str(tmp_path / "run.mcap"), "--video", str(tmp_path / "run.gif"))
     assert code == 0, err
     physics = report["physics"]
-    assert physics["physics_hz"] == 1000 and physics["grip_preload_m"] == pytest.approx(0.002)
+    assert physics["physics_hz"] == 1000 and physics["grip"] == {"stiffness": 660.0, "min_force": 0.8, "max_force": 3.0}
     # The goal is 8 cm further on; the block must have followed the 1 cm push it was given.
     assert not report["reached_goal"] and physics["failure"] == "drift"
     assert physics["max_plan_deviation"] < physics["goal_tolerance"]
     assert Image.open(tmp_path / "run.gif").n_frames > 10
 
 
-def test_without_grip_preload_the_delta_pinch_leaves_the_block_behind(tmp_path, capsys):
+def test_without_grip_the_delta_pinch_leaves_the_block_behind(tmp_path, capsys):
     passage_push().write(tmp_path / "delta.json")
     code, report, _ = _run(capsys, "--robot", "delta_array", "--plan", str(tmp_path / "delta.json"),
-                           "--log", str(tmp_path / "run.mcap"), "--grip-preload", "0")
+                           "--log", str(tmp_path / "run.mcap"), "--no-grip")
     assert code == 0
     assert report["physics"]["failure"] in ("slip", "lost contact (finger 1)", "lost contact (finger 2)")
 
@@ -110,3 +110,48 @@ def test_an_mp4_video_with_the_video_extra(tmp_path, capsys):
                         "--log", str(tmp_path / "run.mcap"), "--video", str(tmp_path / "run.mp4"))
     assert code == 0, err
     assert (tmp_path / "run.mp4").stat().st_size > 1000
+
+
+def _delta_rig(tmp_path, robot1_offset_m: float):
+    """A two-robot passage_2 rig whose robot 1 carriages read ``robot1_offset_m`` high."""
+    offsets = [robot1_offset_m] * 3 + [0.0] * 3
+    path = tmp_path / "rig.yaml"
+    path.write_text("robot: delta_array\nserial: {port: /dev/null}\n"
+                    f"joints: {{sign: [1, 1, 1, 1, 1, 1], zero_offset: {offsets}}}\n")
+    return path
+
+
+def test_sim_with_a_rig_executes_what_the_host_believes_against_the_nominal_robot(tmp_path, capsys):
+    """--sim --rig: the host applies the rig's calibration, the simulated robot is the scenario's nominal one."""
+    passage_push().write(tmp_path / "delta.json")
+    runs = {}
+    for offset in (0.0, 0.025):  # robot 1's fingertip 2.5 cm higher than the host believes: over the block
+        code, report, err = _run(capsys, "--robot", "delta_array", "--plan", str(tmp_path / "delta.json"), "--sim",
+                                 "--rig", str(_delta_rig(tmp_path, offset)), "--log", str(tmp_path / "run.mcap"))
+        assert code == 0, err
+        runs[offset] = report["physics"]
+    assert runs[0.0]["failure"] == "drift"  # a nominal rig follows the 1 cm push as without one
+    assert runs[0.025]["failure"] != "drift" and runs[0.025]["max_plan_deviation"] > runs[0.0]["max_plan_deviation"]
+
+
+def test_true_encoder_offsets_move_the_physics_and_a_rig_that_knows_them_cancels_them(tmp_path):
+    from hidex.calibration.adapter import calibrated_robot
+    from hidex.hardware.config import default_config, load_rig
+    from hidex.hardware.prepare import prepare_plan
+    from hidex.robots import make_robot
+    from hidex.scenario import load
+    from hidex.scene.scene import Scene
+    from hidex.sim.outcome import judge
+    from hidex.sim.simulation import simulate
+
+    scenario, plan = load("passage_2"), passage_push()
+    truth = load_rig(_delta_rig(tmp_path, 0.025), "delta_array").calibration
+    config = default_config("delta_array")
+    failures = {}
+    for name, believed in (("nominal", None), ("calibrated", truth)):
+        robot = calibrated_robot(scenario, believed)
+        prepared = prepare_plan(plan, scenario, robot, config, Scene.from_scenario(scenario), config.grip)
+        run = simulate(prepared, scenario, config, robot, true_robot=make_robot(scenario), true_joints=truth.joints)
+        failures[name] = judge(run.report, run.recording, prepared, plan, scenario).failure
+    assert failures["nominal"] != "drift"  # the drive reads 2.5 cm high: robot 1 is really 2.5 cm lower
+    assert failures["calibrated"] == "drift"  # the host that knows the offsets follows the plan

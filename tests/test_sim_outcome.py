@@ -63,6 +63,22 @@ def test_a_missing_finger_is_lost_contact_and_a_fault_names_what_came_first(peg)
     assert out.failure == "lost contact (finger 2), then fault: tracking-error" and not out.reached_goal
 
 
+def test_the_cause_is_where_the_object_left_the_plan_for_good(peg):
+    scenario, plan = peg
+    times = np.arange(61) * 0.05  # the plan's steps are 1 s apart
+    steps = np.minimum(times.astype(int), len(plan.steps) - 1)
+    poses = [plan.steps[k].pose.copy() for k in steps]
+    touching = [[True, True] for _ in times]
+    for k in range(20, 23):  # a brief excursion at 1 s with finger 2 off: not the cause
+        poses[k] = poses[k] + np.array([1.0, 0, 0, 0, 0, 0, 0])
+        touching[k] = [True, False]
+    poses[-1] = plan.steps[-2].pose  # left behind at the last step (the plan moves on by 0.5), both fingers on
+    recording = _recording(poses, touching)
+    recording.times = list(times)
+    out = judge(RunReport("ddhand", 12_000.0), recording, _Prepared(plan), plan, scenario)
+    assert not out.reached_goal and out.failure == "slip" and out.failure_step == len(plan.steps) - 1
+
+
 def test_a_robot_pressing_on_the_environment_is_a_collision(peg):
     scenario, plan = peg
     poses = [plan.steps[0].pose] * len(plan.steps)

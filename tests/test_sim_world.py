@@ -54,7 +54,7 @@ def test_the_simulated_hand_puts_its_rods_where_the_model_forward_kinematics_doe
         body = build_robot_body(world, robot, s, SimSettings())
         g = robot.geometry
         for _ in range(4):
-            tips = robot.park_positions() * robot.metres_per_unit + [0, 0, 0.01] + rng.uniform(-0.004, 0.004, (2, 3))
+            tips = robot.park_positions() * robot.metres_per_unit - [0, 0, 0.01] + rng.uniform(-0.004, 0.004, (2, 3))
             ik = robot.inverse_kinematics(tips[None])
             assert ik.ok[0]
             body.reset(ik.joints[0])
@@ -71,7 +71,7 @@ def test_the_simulated_hand_puts_its_rods_where_the_model_forward_kinematics_doe
 def test_delta_fingertips_map_carriages_through_the_true_kinematics():
     s = load("passage_6")
     robot = make_robot(s)
-    centres = robot.park_positions() * robot.metres_per_unit + np.array([0.005, -0.004, 0.01])
+    centres = robot.park_positions() * robot.metres_per_unit + np.array([0.005, -0.004, -0.01])
     joints = robot.inverse_kinematics(centres[None]).joints
     with World(s, 1e-3) as world:
         body = build_robot_body(world, robot, s, SimSettings())
@@ -83,7 +83,7 @@ def test_delta_fingertips_map_carriages_through_the_true_kinematics():
 def test_the_servo_holds_a_free_space_target_and_the_clock_counts_ticks():
     s = load("cube_reorient")
     robot = make_robot(s)
-    tips = robot.park_positions() * robot.metres_per_unit + np.array([[0, 0, 0.02], [0, 0, 0.02]])
+    tips = robot.park_positions() * robot.metres_per_unit - np.array([[0, 0, 0.02], [0, 0, 0.02]])
     q = robot.inverse_kinematics(tips[None]).joints[0]
     with Simulation(s, robot, 12_000.0) as sim:
         sim.dynamics.reset(q)

@@ -1,11 +1,14 @@
 """``hidex-run``: execute a plan on the DDHand or the delta array — simulated or real — and log it.
 
-    hidex-run --robot ddhand occluded_grasp --plan plan.json [--sim | --hardware --rig RIG.yaml]
+    hidex-run --robot ddhand occluded_grasp --plan plan.json [--sim | --hardware] [--rig RIG.yaml]
               [--log RUN.mcap] [--json] [--inject-fault KIND[@SECONDS]]
-              [--render KEYFRAMES.png] [--video RUN.mp4|RUN.gif] [--grip-preload MM] [--no-physics]
+              [--render KEYFRAMES.png] [--video RUN.mp4|RUN.gif] [--grip-force N | --no-grip] [--no-physics]
 
+The joints come from the rig's calibration (``hidex.calibration.adapter.calibrated_robot``).
 With ``--sim`` the mock device on the wire moves a pybullet robot (hidex.sim): the report then
-says where the object ended, whether it reached the goal and, if not, why.
+says where the object ended, whether it reached the goal and, if not, why. ``--sim --rig``
+executes with the rig the host believes against the nominal robot of the scenario (what a
+calibration that is off by the rig's values does to the object).
 
 Exit codes: 0 the plan was executed; 1 the run stopped on a fault (the report says which);
 2 bad input or a pre-flight refusal (nothing moved); 130 stopped by SIGINT/SIGTERM.
@@ -16,11 +19,13 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import json
+import math
 import sys
 import time
 from collections.abc import Sequence
 from pathlib import Path
 
+from hidex.calibration.adapter import calibrated_robot
 from hidex.cli.common import fail, run_cli
 from hidex.hardware.progress import ProgressBar
 from hidex.errors import HidexError
@@ -38,7 +43,7 @@ from hidex.scenario import Scenario, load
 from hidex.scene.scene import Scene
 from hidex.sim.outcome import judge
 from hidex.sim.render import check_video_path, run_keyframes, write_keyframes, write_video
-from hidex.sim.simulation import grip_preload, simulate
+from hidex.sim.simulation import simulate
 
 EXIT_FAULT, EXIT_INTERRUPTED = 1, 130
 
@@ -54,13 +59,17 @@ def build_parser() -> argparse.ArgumentParser:
     mode = p.add_mutually_exclusive_group()
     mode.add_argument("--sim", action="store_true", help="mock device on the same wire (default)")
     mode.add_argument("--hardware", action="store_true", help="the real robot, configured by --rig")
-    p.add_argument("--rig", metavar="RIG.yaml", type=Path, help="rig file: link, limits, safety (with --hardware)")
+    p.add_argument("--rig", metavar="RIG.yaml", type=Path,
+                   help="rig file: link, limits, safety, grip, calibration (with --sim: the rig the host believes)")
     p.add_argument("--log", metavar="RUN.mcap", type=Path, help="MCAP log (default: runs/<robot>-<scenario>-<time>.mcap)")
     p.add_argument("--json", action="store_true", help="print the run report as one JSON object")
     p.add_argument("--inject-fault", metavar="KIND[@SECONDS]", help=f"simulation drill: one of {', '.join(INJECTABLE)}")
     p.add_argument("--assets", metavar="DIR", type=Path, help="folder that ${assets} in scenario paths refers to")
-    p.add_argument("--grip-preload", type=float, metavar="MM",
-                   help="how far held fingertips are commanded into the object (default: delta 2, DDHand 0)")
+    grip = p.add_mutually_exclusive_group()
+    grip.add_argument("--grip-force", type=float, metavar="N",
+                      help="the least force each held finger presses with (default: the rig's grip.min_force)")
+    grip.add_argument("--no-grip", action="store_true",
+                      help="command held fingers exactly onto the planned contacts (they then press with no force)")
     p.add_argument("--no-physics", action="store_true",
                    help="simulation without pybullet: the peers' first-order joints (fast drills; no object outcome)")
     p.add_argument("--render", metavar="KEYFRAMES.png", type=Path, help="a strip of keyframes of the simulated run")
@@ -71,8 +80,8 @@ def build_parser() -> argparse.ArgumentParser:
 def run(args: argparse.Namespace) -> int:
     if args.hardware and args.rig is None:
         return fail("--hardware needs --rig RIG.yaml (the link and limits of the real robot)")
-    if args.rig is not None and not args.hardware:
-        return fail("--rig is only used with --hardware")
+    if args.grip_force is not None and not (math.isfinite(args.grip_force) and args.grip_force >= 0):
+        return fail(f"--grip-force: expected a force ≥ 0 in newtons, got {args.grip_force:g}")
     if args.inject_fault and args.hardware:
         return fail("--inject-fault is a simulation drill; it is refused with --hardware")
     physics = not (args.hardware or args.no_physics)
@@ -81,13 +90,16 @@ def run(args: argparse.Namespace) -> int:
     if args.video is not None:
         check_video_path(args.video)
     injection = parse_injection(args.inject_fault) if args.inject_fault else None
-    config = load_rig(args.rig, args.robot) if args.hardware else default_config(args.robot)
+    config = default_config(args.robot) if args.rig is None else load_rig(args.rig, args.robot)
     scenario, plan = _scenario_and_plan(args)
     if plan is None:
         return EXIT_FAULT
-    robot = make_robot(scenario)
-    preload = grip_preload(args.robot, scenario, None if args.grip_preload is None else args.grip_preload / 1000)
-    prepared = prepare_plan(plan, scenario, robot, config, Scene.from_scenario(scenario), preload)
+    robot = calibrated_robot(scenario, config.calibration)  # what the host believes
+    truth = make_robot(scenario)  # what the simulation moves: the scenario's nominal robot
+    grip = None if args.no_grip else config.grip
+    if grip is not None and args.grip_force is not None:
+        grip = dataclasses.replace(grip, min_force=args.grip_force)
+    prepared = prepare_plan(plan, scenario, robot, config, Scene.from_scenario(scenario), grip)
     log_path = args.log or Path("runs") / f"{args.robot}-{scenario.name}-{time.strftime('%Y%m%d-%H%M%S')}.mcap"
     with RunLog(log_path, config.control_rate_hz, config.log_decimation, prepared.joint_names) as log:
         log.info({"scenario": scenario.name, "robot": args.robot, "mode": "hardware" if args.hardware else "sim",
@@ -99,7 +111,8 @@ def run(args: argparse.Namespace) -> int:
             bar.enabled = False
         try:
             if physics:
-                run_ = simulate(prepared, scenario, config, robot, log=log, injection=injection, progress=bar)
+                run_ = simulate(prepared, scenario, config, robot, true_robot=truth, log=log, injection=injection,
+                                progress=bar)
                 report = run_.report
             else:
                 report, run_ = _execute(prepared, config, robot, log, injection, bar, args.hardware), None
@@ -112,11 +125,11 @@ def run(args: argparse.Namespace) -> int:
         report.object_final_rotation_error_rad = outcome.object_final_rotation_error_rad
         report.reached_goal = outcome.reached_goal
         extra["physics"] = {**outcome.to_json(), "real_time_factor": run_.real_time_factor,
-                            "physics_hz": run_.physics_hz, "grip_preload_m": preload * scenario.metres_per_unit}
+                            "physics_hz": run_.physics_hz, "grip": None if grip is None else dataclasses.asdict(grip)}
         if args.render is not None:
-            write_keyframes(args.render, scenario, robot, run_keyframes(run_.recording, prepared))
+            write_keyframes(args.render, scenario, truth, run_keyframes(run_.recording, prepared))
         if args.video is not None:
-            write_video(args.video, scenario, robot, run_.recording)
+            write_video(args.video, scenario, truth, run_.recording)
     return _output(report, prepared, log_path, args.json, extra)
 
 
