@@ -70,6 +70,9 @@ def _parse_pose(pose) -> tuple[box_box.Mat, box_box.Vec]:
     return R, (x, y, z)
 
 
+OBJECT_HIT_CACHE = 200_000  # memoised object-frame robot-body answers before the cache starts over
+
+
 class Scene:
     """The object's shape, the fixed environment, and the contact and collision queries."""
 
@@ -99,6 +102,10 @@ class Scene:
         self._other = [i for i in range(len(self.parts)) if i not in paired]
         self._other_env = [i for i in range(len(self.parts)) if i not in boxes]
         self._rod_geometry: dict[tuple[float, float], fcl.Cylinder] = {}
+        # Whether a robot body hits the object depends only on where it is in the object's frame,
+        # and a fingertip on surface point i is always at the same place there: cache the answers
+        # (they cost ~40 ms for a mesh object's inside test, µs for a lookup).
+        self._object_hits: dict[tuple, bool] = {}
 
     @classmethod
     def from_scenario(cls, s: Scenario) -> "Scene":
@@ -244,8 +251,34 @@ class Scene:
         for index in self._other_env:
             hit |= spheres_hit(self._placed[index], centres, limit)
         if check_object:
-            hit |= spheres_hit(self._object_at(object_pose), centres, limit)
+            obj = self._object_at(object_pose)
+            hit |= self._cached_object_hits(obj, obj.local(centres), ("sphere", limit),
+                                            lambda rows: spheres_hit(obj, centres[rows], limit))
         return hit
+
+    def _cached_object_hits(self, obj: Placed, local: np.ndarray, kind: tuple, compute) -> np.ndarray:
+        """Object collisions of bodies at object-frame ``local`` positions, memoised per position."""
+        finite = np.isfinite(local).all(axis=1)
+        rounded = np.round(np.where(finite[:, None], local, 0.0), 9).tolist()
+        keys = [kind + tuple(row) if ok else None for row, ok in zip(rounded, finite.tolist())]
+        out = np.zeros(len(keys), dtype=bool)  # free fingers (NaN rows) never collide
+        missing = []
+        for i, key in enumerate(keys):
+            if key is None:
+                continue
+            known = self._object_hits.get(key)
+            if known is None:
+                missing.append(i)
+            else:
+                out[i] = known
+        if missing:
+            rows = np.asarray(missing)
+            fresh = np.asarray(compute(rows), dtype=bool)
+            out[rows] = fresh
+            if len(self._object_hits) > OBJECT_HIT_CACHE:
+                self._object_hits.clear()
+            self._object_hits.update(zip((keys[i] for i in missing), fresh.tolist()))
+        return out
 
     def cylinders_collide(
         self, object_pose, centres, axes, radius: float, length: float, check_object: bool = True
@@ -259,10 +292,17 @@ class Scene:
         key = (r, 2.0 * half)
         if key not in self._rod_geometry:
             self._rod_geometry[key] = fcl.Cylinder(*key)
-        targets = list(self._placed) + ([self._object_at(object_pose)] if check_object else [])
+        rod = self._rod_geometry[key]
         hit = np.zeros(len(centres), dtype=bool)
-        for target in targets:
+        for target in self._placed:
             rows = np.flatnonzero(~hit)
             if len(rows):
-                hit[rows] = rods_collide(target, centres[rows], axes[rows], r, half, self._rod_geometry[key])
+                hit[rows] = rods_collide(target, centres[rows], axes[rows], r, half, rod)
+        rows = np.flatnonzero(~hit & np.isfinite(centres).all(axis=1))
+        if check_object and len(rows):
+            obj = self._object_at(object_pose)
+            local = np.hstack((obj.local(centres[rows]), axes[rows] @ obj.R))
+            hit[rows] = self._cached_object_hits(
+                obj, local, ("rod", r, half), lambda sub: rods_collide(obj, centres[rows][sub], axes[rows][sub], r, half, rod)
+            )
         return hit

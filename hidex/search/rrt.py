@@ -267,11 +267,19 @@ class RRT:
         if task.scenario.planner.transition_pruning and near.parent >= 0:
             return self._pruning_with_transition(near, m, xi)
         fingers = task.pruning_check(near.pose, m, xi, near.contacts)
-        if fingers is None or before is None or self._relocatable(before, fingers, near, xi):
+        if fingers is None or before is None or not self._hands_over_by_relocation(near):
+            return fingers
+        if self._relocatable(before, fingers, near, xi):
             return fingers
         if task.robot_contact_feasible(before, near.pose, m, xi, near.contacts):
             return before
         return self._relocate(near, m, xi)
+
+    def _hands_over_by_relocation(self, near: RRTNode) -> bool:
+        rule = self.s.relocation_aware_rrt
+        if rule == "auto":
+            return len(near.contacts) > 0 or self.task.n_fingers == 1
+        return rule == "always"
 
     def _relocatable(self, before: FingerSet, after: FingerSet, near: RRTNode, xi: np.ndarray) -> bool:
         if all(a < 0 or a == b for a, b in zip(before, after)):

@@ -52,6 +52,10 @@ class SearchSettings:
     level2_reach_candidates: int = 4  # pick the furthest-reaching of this many valid new finger sets (1: the reference)
     enumerate_sliding: bool = False  # extend with every sliding mode, not only sticking + cs-only
     check_relocation_paths: bool = True  # Level 2 asks the robot for a free-space relocation path
+    # The RRT hands the object between finger sets only by relocations the staying fingers (and the
+    # environment) can hold: "auto" where the environment touches the object or there is one finger
+    # (a lone finger cannot let go mid-air); in hand, regrasps are left to Level 2.
+    relocation_aware_rrt: str = "auto"  # "auto" | "always" | "never"
     reference_reward_wiring: bool = False  # B1/B2: score Level 2 with the Level-1 reward object
     reference_refine_distance: bool = False  # B11: the reference's refinement distance is always 1.0
     reference_ignore_initial_contacts: bool = False  # B14: the reference never starts on the initial contacts
