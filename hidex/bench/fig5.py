@@ -33,7 +33,7 @@ from hidex.scenario.model import EnvironmentPart, FreeSpheres, Friction, Surface
 from hidex.scene import Scene
 from hidex.search.level2 import L2Node, Level2
 from hidex.search.level2_baseline import Level2Baseline, baseline_settings
-from hidex.search.planner import _best_complete
+from hidex.search.planner import best_complete_path
 from hidex.search.states import Clock, ObjectState, SearchSettings
 from hidex.search.task import Task
 
@@ -136,7 +136,7 @@ def run_fig5(variant: str, steps: int, points: int, seed: int, time_limit: float
         l2 = _TimedBaseline(task, traj, baseline_settings())
     l2.search(first, then)
     elapsed = clock.elapsed()
-    best = _best_complete(l2)
+    best = best_complete_path(l2)
     return Fig5Result(
         solved=best is not None,
         solution_found_time_s=l2.found_at,

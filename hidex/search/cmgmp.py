@@ -12,7 +12,7 @@ predicates (``Level2.finger_valid`` / ``transition_valid``), so a CMGMP plan sat
 exactly what a HiDex plan does; where a stored set fails at Level 2's finer resolution,
 CMGMP's own keep-or-relocate rule is applied again (``contact_sequence``), and a path
 that still fails is set aside (its nodes stay explored) while the RRT grows on. Statistics come from the planner's
-``_statistics`` so both Table I columns are computed by one code base; "nodes in tree"
+``statistics_of`` so both Table I columns are computed by one code base; "nodes in tree"
 counts RRT nodes, the only tree CMGMP has.
 """
 
@@ -31,7 +31,7 @@ from hidex.search.fingers import FingerSet
 from hidex.search.level1 import refine
 from hidex.search.level2 import L2Node, Level2, level1_features
 from hidex.search.level3 import check_steps, history_of, make_plan
-from hidex.search.planner import DEFAULT_TIME_LIMIT, WALL_CLOCK_STATISTICS, PlanResult, _statistics
+from hidex.search.planner import DEFAULT_TIME_LIMIT, WALL_CLOCK_STATISTICS, PlanResult, statistics_of
 from hidex.search.rrt import RELOCATION_SAMPLES, RRT
 from hidex.search.states import Clock, ObjectState, SearchSettings
 from hidex.search.task import Task
@@ -39,7 +39,7 @@ from hidex.search.task import Task
 
 @dataclass
 class _SearchView:
-    """What ``planner._statistics`` reads of a Level-1 search, filled from the RRT."""
+    """What ``planner.statistics_of`` reads of a Level-1 search, filled from the RRT."""
 
     task: Task
     rrt: RRT
@@ -174,7 +174,7 @@ def plan_cmgmp(
     traj, l2, path = found if found is not None else (None, None, None)
     value = search.reward(traj, l2, path) if found is not None else 0.0
     view = _SearchView(task, search.rrt, len(search.rrt.nodes))
-    stats = _statistics(view, _Leaf(value), None if found is None else (l2, path), clock, seed)
+    stats = statistics_of(view, _Leaf(value), None if found is None else (l2, path), clock, seed)
     stats["rejected_paths"] = search.rejected_paths
     if found is None:
         return PlanResult(False, None, stats, f"no solution within {clock.limit:g} s")

@@ -93,4 +93,4 @@ class Level2Baseline(Level2):
 
 def baseline_settings(settings: SearchSettings | None = None) -> SearchSettings:
     """The Fig. 5 baseline's knobs: η = 0.2, per-timestep mode."""
-    return replace(settings or SearchSettings(), eta_level2=BASELINE_ETA, level2_mode="per_timestep")
+    return replace(settings or SearchSettings(), eta_level2=BASELINE_ETA)

@@ -30,7 +30,7 @@ class PlanResult:
     failure: str = ""  # why no plan was returned
 
 
-def _best_complete(l2: Level2) -> list[L2Node] | None:
+def best_complete_path(l2: Level2) -> list[L2Node] | None:
     """The highest-scoring root→node path of the tree whose fingers carry the object to the end."""
     best, best_score = None, 0.0
     stack = [l2.root]
@@ -54,11 +54,11 @@ def _finalise(l1: Level1, leaf: L1Node) -> tuple[Level2, list[L2Node]] | None:
         l2 = Level2(task, refine(task, l1.trajectory(leaf), opts, l1.s), l1.s, l1.goal_fingertips())
     l1.clock.improve_until = float("inf")  # the final extraction belongs to the answer; only the hard cap applies
     l2.search(opts.mcts.final_l2_first_iterations, opts.mcts.final_l2_iterations)
-    path = _best_complete(l2)
+    path = best_complete_path(l2)
     return None if path is None else (l2, path)
 
 
-def _statistics(l1: Level1, leaf: L1Node, final: tuple[Level2, list[L2Node]] | None, clock: Clock,
+def statistics_of(l1: Level1, leaf: L1Node, final: tuple[Level2, list[L2Node]] | None, clock: Clock,
                 seed: int) -> dict:
     task = l1.task
     stats = {
@@ -127,7 +127,7 @@ def plan_scenario(
         failure = f"no solution within {clock.limit:g} s"
     else:
         failure = "the final Level-2 search found no complete contact sequence"
-    stats = _statistics(l1, leaf, final, clock, seed)
+    stats = statistics_of(l1, leaf, final, clock, seed)
     if final is None:
         return PlanResult(False, None, stats, failure)
     l2, path = final

@@ -46,7 +46,6 @@ class SearchSettings:
     eta_level2: float = 0.1
     widening_alpha: float = 0.4
     level1_selection: str = "reference"  # "reference": Q = v + v_est, uniform p; "paper": λ and mode prior
-    level2_mode: str = "relocation"  # "relocation" (HiDex) or "per_timestep" (the Fig. 5 baseline)
     level2_candidates: int = 300
     level2_max_depth: int = 10
     level2_reach_candidates: int = 4  # pick the furthest-reaching of this many valid new finger sets (1: the reference)
