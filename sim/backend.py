@@ -41,6 +41,8 @@ class SimRobot(Protocol):
 
     def touching(self, other: int, min_force: float = 0.0) -> list[bool]: ...
 
+    def normal_forces(self, other: int) -> np.ndarray: ...
+
 
 Observer = Callable[[int], None]  # called with the tick count after every ``observe_every`` ticks
 

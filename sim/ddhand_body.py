@@ -111,10 +111,13 @@ class DDHandBody:
                               jointDamping=0.0, physicsClientId=c)
             pb.setJointMotorControl2(self.body, j, pb.VELOCITY_CONTROL, force=0.0, physicsClientId=c)
         # C: the linkage that keeps the fingertip's orientation, a rigid (constraint) motor
+        # No rolling friction: a face turning about a rod's axis rolls freely on the line contact
+        # (pybullet's isotropic rolling friction, r_tip·μ·N, held a tipping cube back by a torque
+        # of the order of its weight's); the line's contact points resist the other rotations.
         patch = g.tip_radius * friction
         for link in self.rods:
             pb.changeDynamics(self.body, link, lateralFriction=friction, spinningFriction=patch,
-                              rollingFriction=patch, restitution=0.0, contactStiffness=gains.contact_stiffness,
+                              rollingFriction=0.0, restitution=0.0, contactStiffness=gains.contact_stiffness,
                               contactDamping=gains.contact_damping, physicsClientId=c)
         k = gains.stiffness
         self._kp = np.full(4, k)
@@ -203,3 +206,9 @@ class DDHandBody:
         return [any(cp[9] > min_force for cp in pb.getContactPoints(self.body, other, linkIndexA=link,
                                                                      physicsClientId=self.client))
                 for link in self.rods]
+
+    def normal_forces(self, other: int) -> np.ndarray:
+        """Per finger: the total normal force (N) it presses on body ``other`` with."""
+        return np.array([sum(cp[9] for cp in pb.getContactPoints(self.body, other, linkIndexA=link,
+                                                                 physicsClientId=self.client))
+                         for link in self.rods])

@@ -144,6 +144,12 @@ class FingertipBody:
                                                                      physicsClientId=self.client))
                 for link in self.tips]
 
+    def normal_forces(self, other: int) -> np.ndarray:
+        """Per finger: the total normal force (N) it presses on body ``other`` with."""
+        return np.array([sum(cp[9] for cp in pb.getContactPoints(self.body, other, linkIndexA=link,
+                                                                 physicsClientId=self.client))
+                         for link in self.tips])
+
 
 def fingertip_radius_and_patch(model: RobotModel) -> tuple[float, bool]:
     """Sphere radius (scenario units) and patch flag of a sphere-fingertip model."""

@@ -55,6 +55,7 @@ class Recording:
     object_poses: list[np.ndarray] = field(default_factory=list)  # scenario units
     joints: list[np.ndarray] = field(default_factory=list)  # measured wire joints
     touching: list[list[bool]] = field(default_factory=list)  # per finger: on the object
+    normal_forces: list[np.ndarray] = field(default_factory=list)  # per finger: N on the object
     robot_hits_environment: list[bool] = field(default_factory=list)
 
 
@@ -76,6 +77,7 @@ class Simulation:
         r.object_poses.append(w.object_pose())
         r.joints.append(self.dynamics.positions)
         r.touching.append(self.body.touching(w.object))
+        r.normal_forces.append(self.body.normal_forces(w.object))
         r.robot_hits_environment.append(any(any(self.body.touching(e, COLLISION_FORCE_N)) for e in w.environment))
 
     def close(self) -> None:

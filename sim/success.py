@@ -1,14 +1,15 @@
 """Open-loop success table: plan each robot task with several seeds, execute every plan in physics.
 
-    python -m hidex.sim.success [--tasks occluded_grasp passage_2 ...] [--seeds 10] [--time-limit 30]
-                                [--plan-dir DIR] [--jobs 2] [--json table.json]
+    python -m hidex.sim.success [--tasks occluded_grasp passage_2 ...] [--seeds 10] [--first-seed 0]
+                                [--time-limit 30] [--plan-dir DIR] [--saved-only] [--jobs 2] [--json table.json]
 
 Each run is the whole stack of ``hidex-run --sim``: plan → fingertips → IK → retiming →
 protocol (virtual CAN FD / pty serial) → pybullet. A run that does not reach the goal is
 counted under its cause: ``no plan`` (the planner found none), ``not executable`` (the
 execution stack refused the plan before anything moved), ``fault: …`` (the run stopped),
 or the physics diagnosis of ``hidex.sim.outcome`` (slip, lost contact, collision, drift).
-``--plan-dir`` keeps the plans (``<task>-<seed>.json``) and reuses them on the next call.
+``--plan-dir`` keeps the plans (``<task>-<seed>.json``) and reuses them on the next call;
+``--saved-only`` re-executes the saved plans without planning (a seed without one: ``no plan``).
 """
 
 from __future__ import annotations
@@ -26,8 +27,11 @@ DDHAND_TASKS = ("occluded_grasp", "cube_reorient", "flip_pinch", "peg_in_hole_si
 DELTA_TASKS = ("passage_2", "passage_6", "planar_reorient_5", "planar_reorient_6")
 
 
-def run_one(task: str, seed: int, time_limit: float, plan_dir: Path | None) -> dict:
-    """One seed of one task, end to end; a dict row of the table (never raises for a failed run)."""
+def run_one(task: str, seed: int, time_limit: float, plan_dir: Path | None, saved_only: bool = False) -> dict:
+    """One seed of one task, end to end; a dict row of the table (never raises for a failed run).
+
+    ``saved_only``: execute the plan saved in ``plan_dir`` only, never plan.
+    """
     from hidex.hardware.config import default_config
     from hidex.hardware.prepare import prepare_plan
     from hidex.plan import Plan
@@ -42,6 +46,8 @@ def run_one(task: str, seed: int, time_limit: float, plan_dir: Path | None) -> d
     cached = plan_dir / f"{task}-{seed}.json" if plan_dir is not None else None
     if cached is not None and cached.exists():
         plan = Plan.read(cached)
+    elif saved_only:
+        return {**row, "cause": "no plan", "detail": "no saved plan"}
     else:
         from hidex.search import plan_scenario
 
@@ -79,15 +85,20 @@ def table(rows: list[dict]) -> str:
 def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(prog="python -m hidex.sim.success", description=__doc__.splitlines()[0])
     p.add_argument("--tasks", nargs="+", default=list(DDHAND_TASKS + DELTA_TASKS))
-    p.add_argument("--seeds", type=int, default=10, help="seeds 0 .. N-1 per task")
+    p.add_argument("--seeds", type=int, default=10, help="seeds per task: FIRST .. FIRST+N-1")
+    p.add_argument("--first-seed", type=int, default=0, metavar="FIRST", help="the first seed (default 0)")
     p.add_argument("--time-limit", type=float, default=30.0, help="planning time limit per seed (s)")
     p.add_argument("--plan-dir", type=Path, help="keep and reuse plans here")
+    p.add_argument("--saved-only", action="store_true", help="execute the plans saved in --plan-dir only, never plan")
     p.add_argument("--jobs", type=int, default=1, help="runs in parallel (processes)")
     p.add_argument("--json", type=Path, help="also write every run's row here")
     args = p.parse_args(argv)
+    if args.saved_only and args.plan_dir is None:
+        p.error("--saved-only needs --plan-dir")
     if args.plan_dir is not None:
         args.plan_dir.mkdir(parents=True, exist_ok=True)
-    work = [(t, s, args.time_limit, args.plan_dir) for t in args.tasks for s in range(args.seeds)]
+    work = [(t, s, args.time_limit, args.plan_dir, args.saved_only)
+            for t in args.tasks for s in range(args.first_seed, args.first_seed + args.seeds)]
     with ProcessPoolExecutor(max_workers=args.jobs) as pool:
         rows = []
         for row in pool.map(run_one, *zip(*work)):

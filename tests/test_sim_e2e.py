@@ -103,6 +103,17 @@ def test_open_loop_success_sweep_runs_every_task(tmp_path):
     assert len(rows) == 2 and all("cause" in r for r in rows)
 
 
+def test_the_sweep_re_executes_saved_plans_only_when_asked(tmp_path, capsys):
+    from hidex.sim.success import main
+
+    # no saved plan for seeds 3-4: counted as "no plan" without planning (instant)
+    assert main(["--tasks", "passage_2", "--seeds", "2", "--first-seed", "3", "--plan-dir", str(tmp_path),
+                 "--saved-only", "--json", str(tmp_path / "rows.json")]) == 0
+    rows = json.loads((tmp_path / "rows.json").read_text())
+    assert [(r["seed"], r["cause"]) for r in rows] == [(3, "no plan"), (4, "no plan")]
+    assert "| passage_2 | 2 | 0/2 (0%) | no plan: 2 |" in capsys.readouterr().out
+
+
 def test_an_mp4_video_with_the_video_extra(tmp_path, capsys):
     pytest.importorskip("imageio_ffmpeg")
     passage_push(0.3).write(tmp_path / "delta.json")

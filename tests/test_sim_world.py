@@ -92,3 +92,16 @@ def test_the_servo_holds_a_free_space_target_and_the_clock_counts_ticks():
         assert out.shape == (1200, 4) and sim.dynamics.ticks == 1200
         assert np.abs(out[-1] - target).max() < 3e-3  # the light links' weight is the only load
         assert sim.dynamics.real_time_factor > 0 and len(sim.recording.times) == 5  # 50 Hz
+
+
+def test_rods_roll_freely_on_a_face_and_resist_its_spin():
+    # a face turning about a rod's axis rolls on the line contact: pybullet's (isotropic) rolling
+    # friction there held a tipping cube back by a torque of the order of its weight's
+    s = load("cube_reorient")
+    robot = make_robot(s)
+    with World(s, 1e-3) as world:
+        body = build_robot_body(world, robot, s, SimSettings())
+        for link in body.rods:
+            info = pb.getDynamicsInfo(body.body, link, physicsClientId=world.client)
+            assert info[6] == 0.0 and info[7] == pytest.approx(robot.geometry.tip_radius * s.friction.robot)
+        assert body.normal_forces(world.object).tolist() == [0.0, 0.0]  # parked: off the cube
