@@ -58,18 +58,47 @@ def _same(a: FingerContact | None, b: FingerContact | None) -> bool:
     return bool(np.allclose(a.point, b.point, atol=1e-9) and np.allclose(a.normal, b.normal, atol=1e-9))
 
 
-def grip_depths(plan: Plan, robot: RobotModel, grip: Grip | None) -> np.ndarray:
+def squeezing(points: np.ndarray, normals: np.ndarray, friction: float,
+              env_normals: np.ndarray | None = None) -> np.ndarray:
+    """(F,) bool: which held fingers can squeeze the object against another held finger or the environment.
+
+    Against a finger: the line between the two contacts lies in both friction cones (inward
+    normals, half-angle atan μ), so pushing along it the extra forces cancel and friction holds
+    them. Against the environment: one of its contacts faces the finger (inward normals
+    opposed within the cone), so the object is pinned between them (a plate pressed on the
+    table). Fingers pushing one face of a block across the table have neither: an extra press
+    there is a net force the plan does not have (seen in physics: passage_6's block pushed
+    ahead of its two pushers until neither touched it). ``env_normals``: inward normals of
+    the environment's contacts on the object (object frame). Free fingers (NaN points): False.
+    """
+    held = np.isfinite(points).all(axis=1)
+    cos_cone = float(np.cos(np.arctan(friction))) - 1e-9
+    out = np.zeros(len(points), dtype=bool)
+    if env_normals is not None and len(env_normals):
+        out = held & ((np.nan_to_num(normals) @ np.asarray(env_normals, dtype=float).T) <= -cos_cone).any(axis=1)
+    for k in np.flatnonzero(held & ~out):
+        line = points[held] - points[k]
+        length = np.linalg.norm(line, axis=1)
+        apart = length > 1e-9
+        line, others = line[apart] / length[apart, None], normals[held][apart]
+        out[k] = bool(((line @ normals[k] >= cos_cone) & (np.einsum("ij,ij->i", line, others) <= -cos_cone)).any())
+    return out
+
+
+def grip_depths(plan: Plan, robot: RobotModel, grip: Grip | None, friction: float | None = None) -> np.ndarray:
     """(T, F) plan units: how far each finger held from step t on is commanded into the object
     along its contact's inward normal (negative: held off it), so that it presses with the plan's force.
 
     depth = min(max(f·n, floor), max_force) / stiffness − contact_overlap, with f the finger's
     planned force (world, at step t) and n its inward normal there. The planned forces sit on
     the friction-cone boundary (minimum-norm), so a grasp needs a margin: while two or more
-    fingers hold the object each presses with at least ``grip.min_force`` (their extra squeeze
-    largely cancels); a lone finger presses with its planned force only, since pressing it
-    harder pushes the object off its plan (seen in physics: a plate pivoting on its edge).
-    Only the normal part is commanded: a tangential offset would drag the object along with a
-    sticking finger. Without a grip: 0, the plan's own reference points.
+    fingers hold the object, each that can squeeze it (``squeezing`` with the fingertip
+    friction ``friction``: against another finger or the environment) presses with at least
+    ``grip.min_force``; a lone finger, or one pushing beside another, presses with its planned
+    force only, since pressing harder pushes the object off its plan (seen in physics: a plate
+    pivoting on its edge, a block pushed ahead). ``friction=None``: every finger of a grasp
+    squeezes. Only the normal part is commanded: a tangential offset would drag the object
+    along with a sticking finger. Without a grip: 0, the plan's own reference points.
     """
     depths = np.zeros((len(plan.steps), plan.finger_count))
     if grip is None:
@@ -77,20 +106,26 @@ def grip_depths(plan: Plan, robot: RobotModel, grip: Grip | None) -> np.ndarray:
     metres = METRES_PER_UNIT[plan.units]
     overlap = float(getattr(robot, "contact_overlap", 0.0))
     for t, st in enumerate(plan.steps):
-        floor = grip.min_force if sum(c is not None for c in st.fingers) >= 2 else 0.0
+        points, normals = _contact_arrays(st.fingers)
+        held = np.isfinite(points).all(axis=1)
+        env_normals = np.array([c["normal"] for c in st.env_contacts], dtype=float).reshape(-1, 3)
+        grasp = held if friction is None else squeezing(points, normals, friction, env_normals)
+        floors = np.where(grasp & (held.sum() >= 2), grip.min_force, 0.0)
         for k, (contact, force) in enumerate(zip(st.fingers, st.forces)):
             if contact is None:
                 continue
             normal_force = 0.0 if force is None else float(np.dot(force, rotate_vectors(st.pose, contact.normal)))
-            pressing = min(max(normal_force, floor), grip.max_force)
+            pressing = min(max(normal_force, floors[k]), grip.max_force)
             depths[t, k] = pressing / grip.stiffness / metres - overlap
     return depths
 
 
-def fingertip_path(plan: Plan, robot: RobotModel, scene: SceneQueries | None, grip: Grip | None = None) -> FingertipPath:
+def fingertip_path(plan: Plan, robot: RobotModel, scene: SceneQueries | None, grip: Grip | None = None,
+                   friction: float | None = None) -> FingertipPath:
     """The world fingertip waypoints (metres) a robot follows to execute ``plan``.
 
-    ``grip``: held fingers press as ``grip_depths`` says (None: on the planned reference points).
+    ``grip``: held fingers press as ``grip_depths`` says with the fingertip friction ``friction``
+    (None: on the planned reference points).
     """
 
     def gripping(pose: np.ndarray, points: np.ndarray, normals: np.ndarray, depth: np.ndarray):
@@ -104,7 +139,7 @@ def fingertip_path(plan: Plan, robot: RobotModel, scene: SceneQueries | None, gr
     metres = METRES_PER_UNIT[plan.units]
     if robot.finger_count != plan.finger_count:
         raise PlanExecutionError(f"plan has {plan.finger_count} fingers, the {robot.kind} has {robot.finger_count}")
-    depths = grip_depths(plan, robot, grip)
+    depths = grip_depths(plan, robot, grip, friction)
     first = plan.steps[0]
     tips, shift = gripping(first.pose, *_contact_arrays(first.fingers), depths[0])
     rows, shifts, steps, kinds, poses = [], [], [], [], []

@@ -99,7 +99,7 @@ def prepare_plan(
     """Everything between a plan file and the first frame; ``grip`` as in ``fingertip_path``
     (``config.grip`` makes held fingers press with the planned forces)."""
     preflight.check_identity(plan, scenario, config.kind)
-    path = fingertip_path(plan, robot, scene, grip)
+    path = fingertip_path(plan, robot, scene, grip, scenario.friction.robot)
     preflight.check_free_fingers(path, plan, robot, scene)
     joints = preflight.joint_waypoints(path, robot)
     lower, upper = robot.joint_limits()

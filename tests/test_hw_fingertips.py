@@ -5,7 +5,8 @@ import pytest
 
 from hidex.geometry.pose import transform_points
 from hidex.hardware.config import Grip
-from hidex.hardware.fingertips import OBJECT_MOTION, RELOCATION, PlanExecutionError, fingertip_path, grip_depths
+from hidex.hardware.fingertips import (OBJECT_MOTION, RELOCATION, PlanExecutionError, fingertip_path, grip_depths,
+                                      squeezing)
 from hidex.plan import FingerContact, Plan, PlanStep
 
 PARK = np.array([0.0, 0.0, 10.0])
@@ -138,6 +139,45 @@ def test_grip_depths_press_with_the_planned_force_and_a_floor_only_in_a_grasp():
     assert np.allclose(depths[:, 0], [0.2 - 0.1, 0.2 - 0.1, 1.0 - 0.1, 0.0, 0.0, 0.3 - 0.1])
     assert np.allclose(depths[:, 1], [0.0, 0.0, 0.3 - 0.1, 0.0 - 0.1, 0.05 - 0.1, 0.3 - 0.1])
     assert not grip_depths(plan, robot, None).any()
+
+
+def opposed(plan):
+    """``plan`` with finger 2's contacts turned to face finger 1 (inward normal −x): a pinch."""
+    for st in plan.steps:
+        if st.fingers[1] is not None:
+            st.fingers[1] = FingerContact(st.fingers[1].point, np.array([-1.0, 0, 0]))
+    return plan
+
+
+PINCH_FORCES = ([[0.2, 0, 0], [0.2, 0, 0], [2.0, 0.5, 0], None, None, [0.1, 0, 0]],
+                [None, None, [0.0, 0, 0], [0.1, 0, 0], [-0.05, 0, 0], [0.0, 0, 0]])
+
+
+def test_with_friction_the_floor_is_only_for_fingers_that_squeeze():
+    robot = ReachingFingers()
+    # make_plan's normals are all +x: two fingers pushing the same way get their planned force only
+    pushing = grip_depths(forced_plan(*PINCH_FORCES), robot, GRIP, friction=0.8)
+    assert np.allclose(pushing[2], [1.0 - 0.1, 0.0 - 0.1]) and np.allclose(pushing[5], [0.1 - 0.1, 0.0 - 0.1])
+    # finger 2 turned to face finger 1: a pinch, both at least min_force (steps 2 and 5)
+    pinch = grip_depths(opposed(forced_plan(*PINCH_FORCES)), robot, GRIP, friction=0.8)
+    assert np.allclose(pinch[2], [1.0 - 0.1, 0.3 - 0.1]) and np.allclose(pinch[5], [0.3 - 0.1, 0.3 - 0.1])
+    # an environment contact facing the pushers (inward −x, a wall) pins the object between them
+    plan = forced_plan(*PINCH_FORCES)
+    plan.steps[5].env_contacts = [{"point": [2.0, 0.0, 0.0], "normal": [-1.0, 0.0, 0.0], "distance": 0.0}]
+    assert np.allclose(grip_depths(plan, robot, GRIP, friction=0.8)[5], [0.3 - 0.1, 0.3 - 0.1])
+
+
+def test_squeezing_needs_the_line_between_two_fingers_inside_both_friction_cones():
+    points = np.array([[-1.0, 0, 0], [1.0, 0, 2.0], [np.nan] * 3])
+    normals = np.array([[1.0, 0, 0], [-1.0, 0, 0], [0.0, 0, 0]])
+    # the line is 45° off both normals: inside cones of μ = 1.1, outside μ = 0.9; free fingers never squeeze
+    assert squeezing(points, normals, 1.1).tolist() == [True, True, False]
+    assert squeezing(points, normals, 0.9).tolist() == [False, False, False]
+    top = np.array([[0.0, 0, -1.0]] * 2)  # two fingers pressing down on one face ...
+    assert not squeezing(points[:2], top, 5.0).any()
+    # ... pin the object on a table under it (inward normal +z), not on a wall beside it
+    assert squeezing(points[:2], top, 0.5, np.array([[0.0, 0, 1.0]])).all()
+    assert not squeezing(points[:2], top, 0.5, np.array([[1.0, 0, 0.0]])).any()
 
 
 def test_gripped_fingers_are_commanded_into_the_object_unless_that_leaves_the_reach():
