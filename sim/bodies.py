@@ -75,3 +75,9 @@ def solid_mass_properties(shape: Shape, mass: float, metres: float, centre: np.n
     if np.linalg.det(vectors) < 0:
         vectors[:, 0] = -vectors[:, 0]
     return MassProperties(mass, np.asarray(centre, dtype=float), moments, rot_to_quat(vectors))
+
+
+def contact_forces(client: int, body: int, links: tuple[int, ...], other: int) -> list[list[float]]:
+    """Per link of ``body``: the normal forces (N) of its contact points with body ``other``."""
+    return [[cp[9] for cp in pb.getContactPoints(body, other, linkIndexA=link, physicsClientId=client)]
+            for link in links]

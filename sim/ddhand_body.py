@@ -29,7 +29,7 @@ import numpy as np
 import pybullet as pb
 
 from hidex.robots.ddhand import DDHandModel
-from hidex.sim.bodies import ROBOT_RGBA
+from hidex.sim.bodies import ROBOT_RGBA, contact_forces
 from hidex.sim.world import World
 
 ROD_RGBA = (0.15, 0.15, 0.18, 1.0)
@@ -203,12 +203,9 @@ class DDHandBody:
 
     def touching(self, other: int, min_force: float = 0.0) -> list[bool]:
         """Per finger: does it press on body ``other`` with more than ``min_force`` (N)?"""
-        return [any(cp[9] > min_force for cp in pb.getContactPoints(self.body, other, linkIndexA=link,
-                                                                     physicsClientId=self.client))
-                for link in self.rods]
+        per_link = contact_forces(self.client, self.body, self.rods, other)
+        return [any(f > min_force for f in forces) for forces in per_link]
 
     def normal_forces(self, other: int) -> np.ndarray:
         """Per finger: the total normal force (N) it presses on body ``other`` with."""
-        return np.array([sum(cp[9] for cp in pb.getContactPoints(self.body, other, linkIndexA=link,
-                                                                 physicsClientId=self.client))
-                         for link in self.rods])
+        return np.array([sum(forces) for forces in contact_forces(self.client, self.body, self.rods, other)])
