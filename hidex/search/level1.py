@@ -16,7 +16,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from hidex.search import rewards
-from hidex.search.level2 import L2Node, Level2, level1_features
+from hidex.scene.types import Contacts
+from hidex.search.level2 import L2_TRACK, L2Node, Level2, level1_features
 from hidex.search.rrt import RRT
 from hidex.search.states import Clock, ObjectState, SearchSettings
 from hidex.search.task import Task
@@ -241,13 +242,35 @@ def refine(task: Task, traj: list[ObjectState], opts, settings: SearchSettings) 
     step = 1.0 if settings.reference_refine_distance else opts.refine_distance
     metric = task.metric
     out = [traj[0]]
-    for s in traj[1:]:
+    for prev, s in zip(traj, traj[1:]):
         path = s.path
         last = path[0]
         cut = 0
         for j in range(1, len(path) - 1):
             if metric(last, path[j]) >= step:
-                out.append(ObjectState(path[j], task.contacts(path[j]), [], -1, path[cut : j + 1]))
+                contacts = task.contacts(path[j])
+                if settings.reference_refined_modes or prev.mode is None:
+                    out.append(ObjectState(path[j], contacts, [], -1, path[cut : j + 1]))
+                else:
+                    cs = carried_cs(prev.mode, prev.contacts, contacts)
+                    out.append(ObjectState(path[j], contacts, [cs], 0, path[cut : j + 1]))
                 last, cut = path[j], j
         out.append(ObjectState(s.pose, s.contacts, s.modes, s.mode_index, path[cut:]))
     return out
+
+
+def carried_cs(mode: tuple[int, ...], before: Contacts, now: Contacts) -> tuple[int, ...]:
+    """The edge's cs mode read at a state inside the edge: each contact takes the value of the
+    contact it continues (Level 2's tracking), a new one is contacting.
+
+    Without it (the reference) a refined state has no mode, so Level 2 holds every contact
+    there — a block lifting off the table mid-edge cannot be carried although the RRT carried it.
+    """
+    if len(now) == 0:
+        return ()
+    if len(before) == 0:
+        return (0,) * len(now)
+    close = np.linalg.norm(now.points[:, None, :] - before.points[None, :, :], axis=2) < L2_TRACK[0]
+    aligned = now.normals @ before.normals.T > L2_TRACK[1]
+    match = close & aligned
+    return tuple(int(mode[int(np.argmax(row))]) if row.any() else 0 for row in match)

@@ -17,6 +17,7 @@ import numpy as np
 
 from hidex.contact.modes import conservative_cs, conservative_mode_from_velocity, mode_from_velocity, with_cs
 from hidex.geometry.pose import relative_twist
+from hidex.mechanics.projection import project_velocity
 from hidex.search import rewards
 from hidex.search.fingers import FingerSet, changed_fingers
 from hidex.search.fingers import free as free_fingers
@@ -26,6 +27,7 @@ from hidex.search.task import Task
 
 L2_TRACK = (0.25, 0.3)  # contact tracking (distance, cos) for the conservative cs reading
 GOAL_FINGER_THRESHOLD = 1.0
+MIN_STEP_TWIST = 1e-6
 
 
 @dataclass(eq=False)
@@ -34,6 +36,7 @@ class L2Node:
     fingers: FingerSet
     parent: "L2Node | None" = None
     t_max: int | None = None
+    reach: int = -1  # the furthest t_max in this subtree: progress where no sequence is complete yet
     value: float = 0.0
     visits: int = 0
     children: dict[tuple[int, FingerSet], "L2Node"] = field(default_factory=dict)
@@ -87,11 +90,27 @@ class Level2:
             target = nxt.path[1] if len(nxt.path) > 1 else nxt.pose
             twist = relative_twist(s.pose, target)
             next_pose, next_twist = nxt.pose, relative_twist(s.pose, nxt.pose)
+            if not self.s.reference_check_twists:
+                twist, next_twist = self._check_twists(s, ref, twist, next_twist)
         else:
             ref, twist, next_pose, next_twist = (0,) * k, np.zeros(6), None, None
         qs = conservative_mode_from_velocity(s.contacts, ref, twist)
         qd = with_cs(mode_from_velocity(s.contacts, twist), ref)
         return _Step(s.pose, next_pose, twist, qs, qd, next_twist)
+
+    def _check_twists(self, s: ObjectState, ref: tuple[int, ...], twist: np.ndarray,
+                      next_twist: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The step's twists as the RRT asked them. The integrator moved along the mode's velocity
+        cone and corrected drift off the held contacts afterwards; the pose difference carries that
+        correction, which reads as separating or turns sliding into sticking, so take the cone's
+        motion; and both at the force checks' length (``Task.check_twist``)."""
+        if len(s.contacts):
+            along = project_velocity(twist, s.contacts, ref)
+            if float(np.linalg.norm(along)) > MIN_STEP_TWIST:
+                twist = along
+        if float(np.linalg.norm(twist)) > MIN_STEP_TWIST:
+            twist = self.task.check_twist(twist)
+        return twist, self.task.check_twist(next_twist)
 
     # ---- predicates ----
     def finger_valid(self, fingers: FingerSet, t: int) -> bool:
@@ -334,9 +353,18 @@ class Level2:
         return None
 
     def _sample_at(self, n: L2Node, tc: int) -> tuple[int, FingerSet] | None:
+        valid = self._valid_actions(n, tc, self.s.level2_reach_candidates)
+        if not valid:
+            return None
+        # Of the first valid candidates (in the weighted draw's order), the one that carries the
+        # object furthest: fewer relocations follow (1 = the reference: the first valid one).
+        return tc, max(valid, key=lambda f: self.max_forward(f, tc))
+
+    def _valid_actions(self, n: L2Node, tc: int, limit: int) -> list[FingerSet]:
+        """Up to ``limit`` valid finger sets to relocate to at tc, in the order of a weighted draw."""
         cands = self._candidates(n, tc)
         if not cands:
-            return None
+            return []
         w = np.array([self.weight(f, tc) for f in cands])
         if not np.all(np.isfinite(w)) or w.sum() <= 0:
             w = np.ones(len(cands))
@@ -346,15 +374,11 @@ class Level2:
         free = self.free_positions([(0, free_fingers(self.task.n_fingers))] + [(m.t, m.fingers) for m in n.path()])
         valid: list[FingerSet] = []
         for f in tried:
-            if self.finger_valid(f, tc) and self.transition_valid(n.fingers, f, tc, free):
+            if f != n.fingers and self.finger_valid(f, tc) and self.transition_valid(n.fingers, f, tc, free):
                 valid.append(f)
-                if len(valid) >= self.s.level2_reach_candidates:
+                if len(valid) >= limit:
                     break
-        if not valid:
-            return None
-        # Of the first valid candidates (in the weighted draw's order), the one that carries the
-        # object furthest: fewer relocations follow (1 = the reference: the first valid one).
-        return tc, max(valid, key=lambda f: self.max_forward(f, tc))
+        return valid
 
     def _prefetch_reach(self, sets: list[FingerSet], t: int) -> None:
         """Batch the robot reach/collision checks ``finger_valid`` will ask at t (and t + 1)."""
@@ -409,10 +433,12 @@ class Level2:
                 n = self.child(n, a)
                 self.t_max(n)
             r = self.evaluate(n)
+            reach = self.t_max(n)
             m: L2Node | None = n
             while m is not None:
                 m.value = (m.visits * m.value + r) / (m.visits + 1)
                 m.visits += 1
+                m.reach = max(m.reach, reach)
                 m = m.parent
 
     def search(self, first_budget: int, budget: int, start: L2Node | None = None) -> L2Node:
@@ -476,7 +502,9 @@ def _cs_from_tracking(a, b) -> tuple[int, ...]:
 
 
 def _best_child(n: L2Node) -> L2Node:
-    return max(n.children.values(), key=lambda c: c.value)
+    """The child to commit to: the best value; among equals (all 0 before any sequence is
+    complete), the one whose subtree got furthest along the trajectory."""
+    return max(n.children.values(), key=lambda c: (c.value, c.reach))
 
 
 def _subsets(n: int, size: int) -> list[set[int]]:

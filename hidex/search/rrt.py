@@ -14,6 +14,8 @@ set only on a real node (B5); the duplicate test compares with siblings, not wit
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
+from itertools import combinations
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -32,6 +34,7 @@ RANDOM_NODE_MARGIN = 0.1
 MIN_PROJECTED_SPEED = 1e-6
 DUPLICATE_DISTANCE = 1e-2
 RELOCATION_SAMPLES = 30
+RELOCATION_PLACE = 0.8  # a relocating finger lands on a reachable point (else it stays free)
 
 
 @dataclass(eq=False)
@@ -55,16 +58,17 @@ class RRTNode:
 class ConfigGuard:
     """The integrator's robot check with one finger set chosen before the extension (§5.2)."""
 
-    def __init__(self, task: Task, fingers: FingerSet):
+    def __init__(self, task: Task, fingers: FingerSet, check_twist: Callable[[np.ndarray], np.ndarray]):
         self.task = task
         self.fingers = fingers
+        self.check_twist = check_twist
 
     def start(self, pose, cs, twist, contacts) -> bool:
         return True
 
     def check(self, pose, cs, twist, contacts, full: bool) -> bool:
         if full:
-            return self.task.robot_contact_feasible(self.fingers, pose, cs, twist, contacts)
+            return self.task.robot_contact_feasible(self.fingers, pose, cs, self.check_twist(twist), contacts)
         return self.task.robot_feasible(self.fingers, pose)
 
 
@@ -205,6 +209,10 @@ class RRT:
             return []
         return self._states(root, goal_node)
 
+    def check_twist(self, xi: np.ndarray) -> np.ndarray:
+        """The twist the force checks get (``Task.check_twist``; the reference: the whole one)."""
+        return xi if self.s.reference_check_twists else self.task.check_twist(xi)
+
     def _random_node_toward_goal(self, root: int, subset: list[int]) -> int:
         ref = self.nearest(self.goal, root, subset, True)
         if ref < 0:
@@ -236,10 +244,10 @@ class RRT:
             if np.linalg.norm(xi) < MIN_PROJECTED_SPEED or any(np.allclose(xi, s, atol=1e-9) for s in seen):
                 continue
             seen.append(xi)
-            fingers = self._robot_for_extension(near, m, xi)
+            fingers = self._robot_for_extension(near, m, self.check_twist(xi))
             if fingers is None:
                 continue
-            result = task.integrator.run(near.pose, x_t, near.contacts, mode, ConfigGuard(task, fingers))
+            result = task.integrator.run(near.pose, x_t, near.contacts, mode, ConfigGuard(task, fingers, self.check_twist))
             if len(result.path) <= 2:
                 continue
             end = result.path[-1]
@@ -288,16 +296,53 @@ class RRT:
         return self.task.relocation_feasible(holding, near.pose, near.contacts, xi)
 
     def _relocate(self, near: RRTNode, m: CsMode, xi: np.ndarray) -> FingerSet | None:
-        """A new finger set reachable from the node's one by a feasible relocation (fixes B8)."""
+        """A new finger set reachable from the node's one by a feasible relocation (fixes B8).
+
+        Only fingers that can stay while the others move are kept (``_holders``: where none can,
+        no relocation exists and nothing is sampled); the others are redrawn among the points
+        they reach here.
+        """
         task = self.task
-        candidates = list(dict.fromkeys(task.candidate_sets(near.pose, RELOCATION_SAMPLES)[1:]))
+        before = near.config
+        holders = self._holders(near, xi)
+        if not holders:
+            return None
+        reach = task.reach(near.pose)
+        rng = task.rng
+        candidates: list[FingerSet] = []
+        for _ in range(RELOCATION_SAMPLES):
+            keep = holders[int(rng.integers(len(holders)))]
+            draw = []
+            for k in range(task.n_fingers):
+                points = np.flatnonzero(reach[k])
+                if k in keep:
+                    draw.append(before[k])
+                elif len(points) and rng.random() < RELOCATION_PLACE:
+                    draw.append(int(points[rng.integers(len(points))]))
+                else:
+                    draw.append(-1)
+            used = [i for i in draw if i >= 0]
+            if tuple(draw) != before and len(used) == len(set(used)):
+                candidates.append(tuple(draw))
+        candidates = list(dict.fromkeys(candidates))
         full = with_cs(mode_from_velocity(near.contacts, xi), m)
         for after, reachable in zip(candidates, task.robot_feasible_many(candidates, near.pose)):
-            if reachable and task.mechanics(after, near.pose, near.contacts, full, xi) and self._relocatable(
-                near.config, after, near, xi
-            ):
+            if reachable and task.mechanics(after, near.pose, near.contacts, full, xi):
                 return after
         return None
+
+    def _holders(self, near: RRTNode, xi: np.ndarray) -> list[frozenset[int]]:
+        """The proper subsets of the node's active fingers that hold the object on their own (with
+        the environment sticking) while the rest relocate."""
+        before = near.config
+        active = [k for k, i in enumerate(before) if i >= 0]
+        out = []
+        for size in range(len(active) - 1, -1, -1):
+            for keep in combinations(active, size):
+                holding = tuple(i if k in keep else -1 for k, i in enumerate(before))
+                if self.task.relocation_feasible(holding, near.pose, near.contacts, xi):
+                    out.append(frozenset(keep))
+        return out
 
     def _pruning_with_transition(self, near: RRTNode, m: CsMode, xi: np.ndarray) -> FingerSet | None:
         """§6.6 pruning_check_w_transition: a set valid at the parent and here, relocatable here."""

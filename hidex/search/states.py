@@ -57,6 +57,10 @@ class SearchSettings:
     relocation_aware_rrt: str = "auto"  # "auto" | "always" | "never"
     reference_reward_wiring: bool = False  # B1/B2: score Level 2 with the Level-1 reward object
     reference_refine_distance: bool = False  # B11: the reference's refinement distance is always 1.0
+    # The RRT asks the force checks with its whole extension twist, Level 2 with the raw pose
+    # difference (drift correction included); ours: both with the mode's motion, one refinement step long.
+    reference_check_twists: bool = False
+    reference_refined_modes: bool = False  # the reference gives refined states no mode (Level 2 holds every contact)
     reference_ignore_initial_contacts: bool = False  # B14: the reference never starts on the initial contacts
     persist_until_time_limit: bool = True  # keep searching (no early give-up) until a solution or the limit
 

@@ -15,7 +15,7 @@ import numpy as np
 from scipy.optimize import nnls
 
 from hidex.contact.modes import CsMode, cs_modes, mode_from_velocity, with_cs
-from hidex.geometry.pose import PoseMetric, world_wrench_in_object
+from hidex.geometry.pose import PoseMetric, limit_step, world_wrench_in_object
 from hidex.mechanics.constraints import Generators, environment_generators, sticking_generators
 from hidex.mechanics.forces import BALANCE_TOL, H_TIME, ForceProblem, balances, force_closure, quasidynamic_with
 from hidex.mechanics.integrate import IntegrationSettings, Integrator
@@ -51,7 +51,13 @@ class Task:
         # check the refined trajectory, so the RRT does not hand Level 2 states no finger can hold.
         recheck = min(IntegrationSettings.recheck_distance, opts.refine_distance) if opts.refine_enabled else None
         integration = IntegrationSettings() if recheck is None else IntegrationSettings(recheck_distance=recheck)
+        # The quasidynamic check depends on the desired twist's length (gravity against ξ_b), and the
+        # RRT's twists (to the extension target) are far longer than Level 2's (refined steps): both
+        # ask with twists of one refinement step (check_twist), else the RRT accepts, e.g., a block
+        # carried through the air that Level 2 then rejects.
+        self.check_step = recheck
         self.integrator = Integrator(scene.contacts, self.metric, opts.characteristic_length, integration)
+        self.characteristic_length = opts.characteristic_length
         self.surface_points = scenario.object.surface.points
         self.surface_normals = scenario.object.surface.normals
         self.n_fingers = robot.finger_count
@@ -67,6 +73,15 @@ class Task:
         self._wrench_memo: dict[tuple, np.ndarray] = {}
         self._env_memo: dict[tuple, np.ndarray] = {}
         self._reach_memo: dict[bytes, np.ndarray] = {}
+
+    def check_twist(self, xi: np.ndarray) -> np.ndarray:
+        """A desired twist as the force checks take it: at most one refinement step long, whatever
+        produced it (the RRT's extension target, the integrator's adaptive step, a refined state's
+        distance to the next), so the RRT and Level 2 ask the same question."""
+        xi = np.asarray(xi, dtype=float)
+        if self.check_step is None:
+            return xi
+        return limit_step(xi, self.check_step, self.characteristic_length)
 
     def _initial_fingers(self) -> FingerSet:
         """The surface points the fingers start on (``Scenario.initial_contacts``), -1 for free fingers.
