@@ -64,3 +64,24 @@ class UniformFingerSets:
                 f[k] = p
             out.append(tuple(f))
         return out
+
+    def draw_within(self, rng: np.random.Generator, count: int, allowed: np.ndarray) -> list[FingerSet]:
+        """Up to ``count`` uniform draws among the sets whose finger k touches only points with
+        ``allowed[k]`` (n_fingers, n_points): the uniform distribution above conditioned on the
+        fingers reaching their points, without the draws that do not.
+
+        Each finger picks uniformly among "free" and its allowed points; draws that put two
+        fingers on one point are dropped (rejection keeps the conditional distribution uniform).
+        """
+        columns = []
+        for k in range(self.n_fingers):
+            options = np.concatenate(([-1], np.flatnonzero(allowed[k])))
+            columns.append(options[rng.integers(len(options), size=count)])
+        draws = np.stack(columns, axis=1)
+        out = []
+        for row in draws.tolist():
+            used = [i for i in row if i >= 0]
+            if len(used) == len(set(used)):
+                out.append(tuple(row))
+        return out
+

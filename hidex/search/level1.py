@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -109,7 +109,7 @@ class Level1:
         child = n.mode_child(best)
         if child is None:
             st = n.state
-            child = L1Node(ObjectState(st.pose, st.contacts, st.modes, best, st.path), "mode", n.rrt_index, n, best)
+            child = L1Node(replace(n.state, mode_index=best), "mode", n.rrt_index, n, best)
             n.children.append(child)
             self.node_count += 1
         return child
@@ -140,7 +140,7 @@ class Level1:
             return None
         parent = n
         for i, (idx, st) in enumerate(states):
-            pose = L1Node(ObjectState(st.pose, st.contacts, st.modes, -1, st.path), "pose", idx, parent,
+            pose = L1Node(replace(st, mode_index=-1), "pose", idx, parent,
                           len(parent.children))
             parent.children.append(pose)
             self.node_count += 1
@@ -255,7 +255,7 @@ def refine(task: Task, traj: list[ObjectState], opts, settings: SearchSettings) 
                     cs = carried_cs(prev.mode, prev.contacts, contacts)
                     out.append(ObjectState(path[j], contacts, [cs], 0, path[cut : j + 1]))
                 last, cut = path[j], j
-        out.append(ObjectState(s.pose, s.contacts, s.modes, s.mode_index, path[cut:]))
+        out.append(replace(s, path=path[cut:]))
     return out
 
 

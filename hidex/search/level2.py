@@ -169,16 +169,12 @@ class Level2:
 
     def _paths_exist(self, before: FingerSet, after: FingerSet, t: int, free) -> bool:
         """Every finger that changes has a free-space path (the robot model's, as the execution plans it)."""
-        task = self.task
-        for k, (a, b) in enumerate(zip(before, after)):
-            if a == b or (a < 0 and t == 0):
-                continue
-            start = None if a < 0 else (task.surface_points[a], task.surface_normals[a])
-            end = None if b < 0 else (task.surface_points[b], task.surface_normals[b])
-            origin = None if free is None or a >= 0 else free[k]
-            if task.robot.relocation_path(self.steps[t].pose, k, start, end, task.scene, free_position=origin) is None:
-                return False
-        return True
+        pose = self.steps[t].pose
+        return all(
+            self.task.finger_moves(pose, k, a, b, None if free is None else free[k])
+            for k, (a, b) in enumerate(zip(before, after))
+            if a != b and not (a < 0 and t == 0)
+        )
 
     def free_positions(self, history: list[tuple[int, FingerSet]]) -> tuple[np.ndarray | None, ...]:
         """Where each finger is after the actions ``history`` [(t, fingers), …]: for a free finger the
@@ -260,7 +256,13 @@ class Level2:
         count = self.s.level2_candidates
         if self.task.scenario.planner.level_2_sampler == "inhand":
             return self._inhand_candidates(n.fingers, tc, count)
-        return self.task.uniform.draw_many(self.rng, count)
+        if self.s.reference_uniform_draws:
+            return self.task.uniform.draw_many(self.rng, count)
+        # is_finger_valid asks reach at t and t + 1 first: draw only among what passes it.
+        allowed = self.task.reach(self.steps[tc].pose)
+        if self.steps[tc].next_pose is not None:
+            allowed = allowed & self.task.reach(self.steps[tc].next_pose)
+        return self.task.uniform.draw_within(self.rng, count, allowed)
 
     def _inhand_candidates(self, current: FingerSet, tc: int, count: int) -> list[FingerSet]:
         """The reference's in-hand sampler (§9.3): keep a subset that can hold, move the others."""

@@ -248,12 +248,18 @@ class RRT:
             if fingers is None:
                 continue
             result = task.integrator.run(near.pose, x_t, near.contacts, mode, ConfigGuard(task, fingers, self.check_twist))
-            if len(result.path) <= 2:
+            path, contacts = result.path, result.contacts
+            if len(path) > 2 and not task.robot_feasible(fingers, path[-1]):
+                # The guard checks each pose before stepping from it, so the last one is unchecked;
+                # Level 2 asks the fingers to reach it (is_finger_valid at t and t + 1).
+                path = path[:-1]
+                contacts = task.contacts(path[-1])
+            if len(path) <= 2:
                 continue
-            end = result.path[-1]
-            if self._duplicate(near, end, len(result.contacts)):
+            end = path[-1]
+            if self._duplicate(near, end, len(contacts)):
                 continue
-            node = self.add(end, result.contacts, near.index, mode, np.array(result.path), fingers)
+            node = self.add(end, contacts, near.index, mode, np.array(path), fingers)
             if near.index != root or tuple(m) == tuple(m_sel):
                 subset.append(node.index)
 

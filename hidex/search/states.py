@@ -49,6 +49,7 @@ class SearchSettings:
     level2_candidates: int = 300
     level2_max_depth: int = 10
     level2_reach_candidates: int = 4  # pick the furthest-reaching of this many valid new finger sets (1: the reference)
+    reference_uniform_draws: bool = False  # Level 2's "env" sampler draws over every set, reachable or not
     enumerate_sliding: bool = False  # extend with every sliding mode, not only sticking + cs-only
     check_relocation_paths: bool = True  # Level 2 asks the robot for a free-space relocation path
     # The RRT hands the object between finger sets only by relocations the staying fingers (and the

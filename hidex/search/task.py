@@ -73,6 +73,7 @@ class Task:
         self._wrench_memo: dict[tuple, np.ndarray] = {}
         self._env_memo: dict[tuple, np.ndarray] = {}
         self._reach_memo: dict[bytes, np.ndarray] = {}
+        self._move_memo: dict[tuple, bool] = {}
 
     def check_twist(self, xi: np.ndarray) -> np.ndarray:
         """A desired twist as the force checks take it: at most one refinement step long, whatever
@@ -278,6 +279,21 @@ class Task:
                 return True
             return self.mechanics(holding, pose, contacts, sticking, next_twist, RELOCATION_H_TIME)
         return self.mechanics(holding, pose, contacts, sticking, np.zeros(6))
+
+    def finger_moves(self, pose: np.ndarray, finger: int, before: int, after: int,
+                     free_position: np.ndarray | None = None) -> bool:
+        """Finger ``finger`` has a free-space path at ``pose`` from point ``before`` to ``after``
+        (-1: free; an arriving finger starts at ``free_position``, None = its park), as the robot
+        model plans it for the execution. Memoised: the RRT and Level 2 ask it again and again."""
+        start = None if before < 0 else (self.surface_points[before], self.surface_normals[before])
+        end = None if after < 0 else (self.surface_points[after], self.surface_normals[after])
+        origin = None if free_position is None or before >= 0 else np.asarray(free_position, dtype=float)
+        key = (pose.tobytes(), finger, before, after, None if origin is None else tuple(np.round(origin, 9)))
+        hit = self._move_memo.get(key)
+        if hit is None:
+            hit = self.robot.relocation_path(pose, finger, start, end, self.scene, free_position=origin) is not None
+            self._move_memo[key] = hit
+        return hit
 
     # ---- the relaxation "exists any feasible robot contact" ----
     def reach(self, pose: np.ndarray) -> np.ndarray:
