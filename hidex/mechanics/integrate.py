@@ -106,18 +106,31 @@ def _held(mode: tuple[int, ...], k: int) -> list[int]:
 
 class Integrator:
     def __init__(self, contacts: ContactSource, metric: PoseMetric, characteristic_length: float = 1.0,
-                 settings: IntegrationSettings = IntegrationSettings()):
+                 settings: IntegrationSettings = IntegrationSettings(), plane_normal: np.ndarray | None = None):
         self.contacts = contacts
         self.metric = metric
         self.length = characteristic_length
         self.s = settings
+        # Planar motion (``plane_normal`` n): twists keep v ⊥ n and ω ∥ n. For an object turned only
+        # about n its body frame sees the same n, so the body-twist projector is constant.
+        self._planar: np.ndarray | None = None
+        if plane_normal is not None:
+            n = np.asarray(plane_normal, dtype=float) / np.linalg.norm(plane_normal)
+            P = np.zeros((6, 6))
+            P[:3, :3] = np.eye(3) - np.outer(n, n)
+            P[3:, 3:] = np.outer(n, n)
+            self._planar = P
+
+    def in_plane(self, xi: np.ndarray) -> np.ndarray:
+        """``xi`` without its out-of-plane part (unchanged for 3-D motion)."""
+        return xi if self._planar is None else self._planar @ xi
 
     # ---- contact correction (§5.4) ----
     def velocity_correction(self, contacts: Contacts) -> np.ndarray:
         """Twist that moves every contact to a separation of ``target_separation``."""
         N = normal_rows(contacts.points, contacts.normals)
         delta = self.s.target_separation - contacts.distances
-        return np.linalg.solve(N.T @ N + self.s.regulariser * np.eye(6), N.T @ delta)
+        return self.in_plane(np.linalg.solve(N.T @ N + self.s.regulariser * np.eye(6), N.T @ delta))
 
     def project_to_contact(self, pose: np.ndarray) -> tuple[np.ndarray, Contacts, bool]:
         """Move ``pose`` until every contact lies within the drift band (at most 20 corrections)."""
@@ -168,7 +181,7 @@ class Integrator:
             full = len(mode) == 3 * k and k > 0
             if not full and len(mode) != k:
                 break
-            xi = project_velocity(xi_target, prev, mode)
+            xi = self.in_plane(project_velocity(xi_target, prev, mode))
             if np.linalg.norm(xi) < s.stop or float(xi_prev @ xi) < s.back_and_forth:
                 break
             if guard is not None:

@@ -103,6 +103,7 @@ class SphereFingertipRobot:
 
     contacts_depend_on_orientation = False  # patches lie in the contact's tangent plane
     contact_overlap = 0.0  # the sphere centre sits r outside the contact: tangent when driven there
+    motion_plane_normal = None  # spheres move objects in 3-D
 
     tips: SphereFingertips
 

@@ -15,7 +15,13 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from hidex.contact.modes import conservative_cs, conservative_mode_from_velocity, mode_from_velocity, with_cs
+from hidex.contact.modes import (
+    all_sticking,
+    conservative_cs,
+    conservative_mode_from_velocity,
+    mode_from_velocity,
+    with_cs,
+)
 from hidex.geometry.pose import relative_twist
 from hidex.mechanics.projection import project_velocity
 from hidex.search import rewards
@@ -28,6 +34,7 @@ from hidex.search.task import Task
 L2_TRACK = (0.25, 0.3)  # contact tracking (distance, cos) for the conservative cs reading
 GOAL_FINGER_THRESHOLD = 1.0
 MIN_STEP_TWIST = 1e-6
+STICKING_READ = 0.05  # a step this close (relative) to its sticking projection is a sticking step
 
 
 @dataclass(eq=False)
@@ -105,8 +112,14 @@ class Level2:
         correction, which reads as separating or turns sliding into sticking, so take the cone's
         motion; and both at the force checks' length (``Task.check_twist``)."""
         if len(s.contacts):
+            # A motion the RRT integrated sticking differs from its sticking projection by the drift
+            # correction only; read it as sticking, else rounding flags a "sliding" contact.
+            stick = project_velocity(twist, s.contacts, all_sticking(ref))
             along = project_velocity(twist, s.contacts, ref)
-            if float(np.linalg.norm(along)) > MIN_STEP_TWIST:
+            size = float(np.linalg.norm(twist))
+            if float(np.linalg.norm(stick - twist)) <= STICKING_READ * size and float(np.linalg.norm(stick)) > MIN_STEP_TWIST:
+                twist = stick
+            elif float(np.linalg.norm(along)) > MIN_STEP_TWIST:
                 twist = along
         if float(np.linalg.norm(twist)) > MIN_STEP_TWIST:
             twist = self.task.check_twist(twist)

@@ -113,7 +113,8 @@ def plan_scenario(
     robot = make_robot(scenario)
     clock = Clock(limit=DEFAULT_TIME_LIMIT if time_limit is None else time_limit,
                   improve_until=scenario.planner.mcts.max_time)
-    task = Task(scenario, scene, robot, rng, clock, not settings.reference_ignore_initial_contacts)
+    task = Task(scenario, scene, robot, rng, clock, not settings.reference_ignore_initial_contacts,
+                settings.reference_free_motion)
     l1 = Level1(task, settings, clock, progress)
     leaf = l1.search()
     final = _finalise(l1, leaf)

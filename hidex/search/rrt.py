@@ -146,6 +146,16 @@ class RRT:
         smp = self.rrt.sampling
         out = np.empty(7)
         out[:3] = rng.random(3) * (smp.position_upper - smp.position_lower) + smp.position_lower
+        plane = self.task.plane_normal
+        if plane is not None:
+            # The robot moves the object in its plane only: turn about the normal, stay in the
+            # start's plane.
+            n = plane / np.linalg.norm(plane)
+            out[:3] -= n * float(n @ (out[:3] - self.nodes[0].pose[:3]))
+            angle = rng.uniform(-1.0, 1.0) * math.pi
+            out[3:6] = n * math.sin(angle / 2)
+            out[6] = math.cos(angle / 2)
+            return out
         if smp.so3:
             while True:
                 q = rng.uniform(-1.0, 1.0, 4)

@@ -62,6 +62,7 @@ class SearchSettings:
     # difference (drift correction included); ours: both with the mode's motion, one refinement step long.
     reference_check_twists: bool = False
     reference_refined_modes: bool = False  # the reference gives refined states no mode (Level 2 holds every contact)
+    reference_free_motion: bool = False  # the object may move in 3-D even with a planar robot (the DDHand)
     reference_ignore_initial_contacts: bool = False  # B14: the reference never starts on the initial contacts
     persist_until_time_limit: bool = True  # keep searching (no early give-up) until a solution or the limit
 

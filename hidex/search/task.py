@@ -39,7 +39,7 @@ class Assignment:
 
 class Task:
     def __init__(self, scenario: Scenario, scene, robot: RobotModel, rng: np.random.Generator,
-                 clock: Clock | None = None, use_initial_contacts: bool = True):
+                 clock: Clock | None = None, use_initial_contacts: bool = True, free_motion: bool = False):
         self.scenario = scenario
         self.clock = clock or Clock()
         self.scene = scene
@@ -56,7 +56,9 @@ class Task:
         # ask with twists of one refinement step (check_twist), else the RRT accepts, e.g., a block
         # carried through the air that Level 2 then rejects.
         self.check_step = recheck
-        self.integrator = Integrator(scene.contacts, self.metric, opts.characteristic_length, integration)
+        self.plane_normal = None if free_motion else robot.motion_plane_normal
+        self.integrator = Integrator(scene.contacts, self.metric, opts.characteristic_length, integration,
+                                     self.plane_normal)
         self.characteristic_length = opts.characteristic_length
         self.surface_points = scenario.object.surface.points
         self.surface_normals = scenario.object.surface.normals
