@@ -82,6 +82,7 @@ class Level2:
         self._valid: dict[tuple[FingerSet, int], bool] = {}
         self._transition: dict[tuple, bool] = {}
         self._releases: dict[tuple[int, int, int], np.ndarray | None] = {}
+        self._clear: dict[tuple, bool] = {}
         # The fingers start where the scenario puts them (fixing B14: the reference ignores it).
         self.root = L2Node(t=0, fingers=task.initial_fingers)
         self.nodes = 1
@@ -217,7 +218,36 @@ class Level2:
     def t_max(self, n: L2Node) -> int:
         if n.t_max is None:
             n.t_max = self.max_forward(n.fingers, n.t)
+            if self.s.check_free_fingers and n.t_max >= n.t:
+                n.t_max = self._free_fingers_clear_until(n, n.t_max)
         return n.t_max
+
+    def _free_fingers_clear_until(self, n: L2Node, tau: int) -> int:
+        """``tau`` cut where a finger off the object — held where its release left it, or parked —
+        is in the moving object's way (the execution's pre-flight refuses such a plan)."""
+        free = self.free_positions([(0, free_fingers(self.task.n_fingers))] + [(m.t, m.fingers) for m in n.path()])
+        parks = self.task.park_positions
+        for k in range(self.task.n_fingers):
+            if n.fingers[k] >= 0:
+                continue
+            where = free[k] if free[k] is not None else (None if parks is None else parks[k])
+            if where is None:
+                continue
+            for u in range(n.t, min(tau, self.T - 2) + 1):
+                if not self._stays_clear(k, where, u):
+                    tau = u - 1
+                    break
+        return tau
+
+    def _stays_clear(self, finger: int, where: np.ndarray, u: int) -> bool:
+        """The free finger at world ``where`` misses the object along the motion u → u + 1."""
+        key = (finger, tuple(np.round(where, 9)), u)
+        hit = self._clear.get(key)
+        if hit is None:
+            robot, scene = self.task.robot, self.task.scene
+            hit = not any(robot.free_finger_collides(pose, finger, where[None], scene)[0] for pose in self.traj[u + 1].path)
+            self._clear[key] = hit
+        return hit
 
     def terminal(self, n: L2Node) -> bool:
         if n.t >= self.T - 1:

@@ -52,6 +52,7 @@ class SearchSettings:
     reference_uniform_draws: bool = False  # Level 2's "env" sampler draws over every set, reachable or not
     enumerate_sliding: bool = False  # extend with every sliding mode, not only sticking + cs-only
     check_relocation_paths: bool = True  # Level 2 asks the robot for a free-space relocation path
+    check_free_fingers: bool = True  # Level 2 keeps fingers off the object (released, parked) out of its way
     # The RRT hands the object between finger sets only by relocations the staying fingers (and the
     # environment) can hold: "auto" where the environment touches the object or there is one finger
     # (a lone finger cannot let go mid-air); in hand, regrasps are left to Level 2.

@@ -76,6 +76,8 @@ class Task:
         self._env_memo: dict[tuple, np.ndarray] = {}
         self._reach_memo: dict[bytes, np.ndarray] = {}
         self._move_memo: dict[tuple, bool] = {}
+        park = getattr(robot, "park_positions", None)  # where fingers that never touched the object wait
+        self.park_positions: np.ndarray | None = None if park is None else np.asarray(park(), dtype=float)
 
     def check_twist(self, xi: np.ndarray) -> np.ndarray:
         """A desired twist as the force checks take it: at most one refinement step long, whatever
