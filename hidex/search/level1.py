@@ -17,7 +17,7 @@ import numpy as np
 
 from hidex.search import rewards
 from hidex.scene.types import Contacts
-from hidex.search.level2 import L2_TRACK, L2Node, Level2, level1_features
+from hidex.search.level2 import L2Node, Level2, level1_features, tracked
 from hidex.search.rrt import RRT
 from hidex.search.states import Clock, ObjectState, SearchSettings
 from hidex.search.task import Task
@@ -270,7 +270,4 @@ def carried_cs(mode: tuple[int, ...], before: Contacts, now: Contacts) -> tuple[
         return ()
     if len(before) == 0:
         return (0,) * len(now)
-    close = np.linalg.norm(now.points[:, None, :] - before.points[None, :, :], axis=2) < L2_TRACK[0]
-    aligned = now.normals @ before.normals.T > L2_TRACK[1]
-    match = close & aligned
-    return tuple(int(mode[int(np.argmax(row))]) if row.any() else 0 for row in match)
+    return tuple(int(mode[int(np.argmax(row))]) if row.any() else 0 for row in tracked(now, before))

@@ -535,15 +535,19 @@ def level1_features(task: Task, traj: list[ObjectState], finger_change_ratio: fl
     return Level1Features(travel / max(direct, 1e-9), float(len(traj)), finger_change_ratio, float(env_changes))
 
 
+def tracked(a, b) -> np.ndarray:
+    """(len a, len b) bool: contact i of ``a`` continues as contact j of ``b`` (Level 2's tracking)."""
+    close = np.linalg.norm(a.points[:, None, :] - b.points[None, :, :], axis=2) < L2_TRACK[0]
+    return close & (a.normals @ b.normals.T > L2_TRACK[1])
+
+
 def _cs_from_tracking(a, b) -> tuple[int, ...]:
-    """Per contact of ``a``: 0 if it is still there in ``b`` (Level-2 tracking), else 1."""
+    """Per contact of ``a``: 0 if it is still there in ``b``, else 1."""
     if len(a) == 0:
         return ()
     if len(b) == 0:
         return (1,) * len(a)
-    close = np.linalg.norm(a.points[:, None, :] - b.points[None, :, :], axis=2) < L2_TRACK[0]
-    aligned = a.normals @ b.normals.T > L2_TRACK[1]
-    return tuple(0 if row.any() else 1 for row in close & aligned)
+    return tuple(0 if row.any() else 1 for row in tracked(a, b))
 
 
 def _best_child(n: L2Node) -> L2Node:
