@@ -16,10 +16,11 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from scipy.optimize import nnls
 
 from hidex.errors import HidexError
 from hidex.geometry.pose import rotate_vectors
-from hidex.plan import FingerContact, Plan
+from hidex.plan import FingerContact, Plan, PlanStep
 from hidex.hardware.config import Grip
 from hidex.robots.base import RobotModel, SceneQueries
 from hidex.scenario.model import METRES_PER_UNIT
@@ -59,23 +60,29 @@ def _same(a: FingerContact | None, b: FingerContact | None) -> bool:
 
 
 def squeezing(points: np.ndarray, normals: np.ndarray, friction: float,
-              env_normals: np.ndarray | None = None) -> np.ndarray:
+              env_points: np.ndarray | None = None, env_normals: np.ndarray | None = None) -> np.ndarray:
     """(F,) bool: which held fingers can squeeze the object against another held finger or the environment.
 
     Against a finger: the line between the two contacts lies in both friction cones (inward
     normals, half-angle atan μ), so pushing along it the extra forces cancel and friction holds
-    them. Against the environment: one of its contacts faces the finger (inward normals
-    opposed within the cone), so the object is pinned between them (a plate pressed on the
-    table). Fingers pushing one face of a block across the table have neither: an extra press
-    there is a net force the plan does not have (seen in physics: passage_6's block pushed
-    ahead of its two pushers until neither touched it). ``env_normals``: inward normals of
-    the environment's contacts on the object (object frame). Free fingers (NaN points): False.
+    them. Against the environment: the environment contacts facing the finger (inward normals
+    opposed within the cone) are met by the finger's line of action (``_meets_contacts``), so
+    the object is pinned between them (a plate pressed flat on the table). Pressing beside them
+    is a torque the plan does not have (seen in physics: flip_pinch's finger on the top face
+    0.4 cm from the edge the plate pivots on held it down with 0.3 N instead of the planned
+    0.05 N, so it never tipped). Fingers pushing one face of a block across the table squeeze
+    nothing either (passage_6's block pushed ahead of its two pushers until neither touched
+    it). ``env_points``, ``env_normals``: the environment's contacts on the object (object
+    frame, inward normals). Free fingers (NaN points): False.
     """
     held = np.isfinite(points).all(axis=1)
     cos_cone = float(np.cos(np.arctan(friction))) - 1e-9
     out = np.zeros(len(points), dtype=bool)
-    if env_normals is not None and len(env_normals):
-        out = held & ((np.nan_to_num(normals) @ np.asarray(env_normals, dtype=float).T) <= -cos_cone).any(axis=1)
+    if env_points is not None and len(env_points):
+        env_points, env_normals = np.asarray(env_points, dtype=float), np.asarray(env_normals, dtype=float)
+        facing = (np.nan_to_num(normals) @ env_normals.T) <= -cos_cone
+        for k in np.flatnonzero(held & facing.any(axis=1)):
+            out[k] = _meets_contacts(points[k], normals[k], env_points[facing[k]])
     for k in np.flatnonzero(held & ~out):
         line = points[held] - points[k]
         length = np.linalg.norm(line, axis=1)
@@ -83,6 +90,36 @@ def squeezing(points: np.ndarray, normals: np.ndarray, friction: float,
         line, others = line[apart] / length[apart, None], normals[held][apart]
         out[k] = bool(((line @ normals[k] >= cos_cone) & (np.einsum("ij,ij->i", line, others) <= -cos_cone)).any())
     return out
+
+
+LINE_OF_ACTION_SLACK = 0.02  # of the finger's distance to the contacts: the surface-point grid's rounding
+
+
+def _meets_contacts(point: np.ndarray, normal: np.ndarray, contacts: np.ndarray) -> bool:
+    """Does the line through ``point`` along ``normal`` pass through the convex hull of ``contacts``?
+
+    Only then can the contacts take a press along the normal without a torque (the static
+    condition for frictionless reactions; friction at contacts that all lie on one line
+    cannot add a moment about it). Projected on the plane normal to ``normal``: the distance
+    from the point to the contacts' hull, a tiny non-negative least-squares problem (weights
+    λ ≥ 0 summing to 1, the sum enforced by a heavy extra row).
+    """
+    n = normal / np.linalg.norm(normal)
+    flat = lambda x: x - np.outer(x @ n, n)  # noqa: E731
+    span = float(np.linalg.norm(contacts - point, axis=1).max())
+    heavy = 1e3 * max(span, 1e-9)
+    a = np.vstack([flat(contacts).T, np.full(len(contacts), heavy)])
+    b = np.concatenate([flat(point[None])[0], [heavy]])
+    _, distance = nnls(a, b)
+    return bool(distance <= LINE_OF_ACTION_SLACK * span)
+
+
+def _holding_env_contacts(step: PlanStep) -> tuple[np.ndarray, np.ndarray]:
+    """Object-frame points and inward normals of the environment contacts that stay on the
+    object on the way to the next step (its cs mode: 0 contacting); a separating one pins nothing."""
+    kept = [c for k, c in enumerate(step.env_contacts) if step.env_mode is None or step.env_mode[k] == 0]
+    return (np.array([c["point"] for c in kept], dtype=float).reshape(-1, 3),
+            np.array([c["normal"] for c in kept], dtype=float).reshape(-1, 3))
 
 
 def grip_depths(plan: Plan, robot: RobotModel, grip: Grip | None, friction: float | None = None) -> np.ndarray:
@@ -108,8 +145,8 @@ def grip_depths(plan: Plan, robot: RobotModel, grip: Grip | None, friction: floa
     for t, st in enumerate(plan.steps):
         points, normals = _contact_arrays(st.fingers)
         held = np.isfinite(points).all(axis=1)
-        env_normals = np.array([c["normal"] for c in st.env_contacts], dtype=float).reshape(-1, 3)
-        grasp = held if friction is None else squeezing(points, normals, friction, env_normals)
+        env_points, env_normals = _holding_env_contacts(st)
+        grasp = held if friction is None else squeezing(points, normals, friction, env_points, env_normals)
         floors = np.where(grasp & (held.sum() >= 2), grip.min_force, 0.0)
         for k, (contact, force) in enumerate(zip(st.fingers, st.forces)):
             if contact is None:

@@ -176,8 +176,33 @@ def test_squeezing_needs_the_line_between_two_fingers_inside_both_friction_cones
     top = np.array([[0.0, 0, -1.0]] * 2)  # two fingers pressing down on one face ...
     assert not squeezing(points[:2], top, 5.0).any()
     # ... pin the object on a table under it (inward normal +z), not on a wall beside it
-    assert squeezing(points[:2], top, 0.5, np.array([[0.0, 0, 1.0]])).all()
-    assert not squeezing(points[:2], top, 0.5, np.array([[1.0, 0, 0.0]])).any()
+    under = np.array([[-1.0, 0, -1.0], [1.0, 0, -1.0]])
+    assert squeezing(points[:2], top, 0.5, under, np.array([[0.0, 0, 1.0]] * 2)).all()
+    assert not squeezing(points[:2], top, 0.5, under, np.array([[1.0, 0, 0.0]] * 2)).any()
+
+
+def test_a_finger_squeezes_against_the_environment_only_along_a_line_through_its_contacts():
+    # flip_pinch: a plate 3.4 wide pivoting on its -x bottom edge (contacts along y at x = -1.7),
+    # finger 1 pressing down on the top face 0.4 from that edge: a torque, not a squeeze
+    edge = np.array([[-1.7, -1.7, -0.5], [-1.7, 1.7, -0.5]])
+    up = np.array([[0.0, 0, 1.0]] * 2)
+    near = np.array([[-1.3, 0.0, 0.5]])
+    down = np.array([[0.0, 0, -1.0]])
+    assert not squeezing(near, down, 0.8, edge, up).any()
+    # right above the edge it pins the plate; on a plate lying flat (all four corners) anywhere on top
+    assert squeezing(np.array([[-1.7, 0.0, 0.5]]), down, 0.8, edge, up).all()
+    flat = np.array([[-1.7, -1.7, -0.5], [-1.7, 1.7, -0.5], [1.7, -1.7, -0.5], [1.7, 1.7, -0.5]])
+    assert squeezing(near, down, 0.8, flat, np.array([[0.0, 0, 1.0]] * 4)).all()
+
+
+def test_separating_environment_contacts_pin_nothing():
+    robot = ReachingFingers()
+    plan = forced_plan(*PINCH_FORCES)
+    wall = {"point": [2.0, 0.0, 0.0], "normal": [-1.0, 0.0, 0.0], "distance": 0.0}
+    plan.steps[5].env_contacts, plan.steps[5].env_mode = [wall], [1]  # the wall lets go on the way on
+    assert np.allclose(grip_depths(plan, robot, GRIP, friction=0.8)[5], [0.1 - 0.1, 0.0 - 0.1])
+    plan.steps[5].env_mode = [0]
+    assert np.allclose(grip_depths(plan, robot, GRIP, friction=0.8)[5], [0.3 - 0.1, 0.3 - 0.1])
 
 
 def test_gripped_fingers_are_commanded_into_the_object_unless_that_leaves_the_reach():
