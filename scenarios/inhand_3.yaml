@@ -33,7 +33,10 @@ goal: {pose: [0, 0, 1, 0, -1, 0, 0], tolerance: 0.08}   # 180° about y, in plac
 planner:
   refine_enabled: false
   refine_distance: 0.1
-  transition_pruning: true
+  # The reference sets true for its 3-finger hand; measured here (shipped start/goal, seeds 0-2,
+  # 10 s) it solves 0/3 with it and 3/3 without (first solution 1.1-6 s): each extension searches
+  # 50 x 50 finger sets, and Level 2 already makes the regrasps feasible.
+  transition_pruning: false
   grasp_measure_length: -1
   level_1_reward: InhandLevel1Reward
   level_2_reward: InhandLevel2Reward

@@ -368,15 +368,21 @@ class RRT:
         m_p = tuple(mode_from_velocity(parent.contacts, xi_p)[: len(parent.contacts)])
         parents = task.candidate_sets(parent.pose, 50)
         children = task.candidate_sets(near.pose, 50)
+        # Reach and collision in two batched calls (memoised for the checks below); each child's
+        # own check once, not once per parent.
+        task.robot_feasible_many(parents, parent.pose)
+        reachable = task.robot_feasible_many(children, near.pose)
+        valid = [fc for fc, ok in zip(children, reachable)
+                 if ok and task.robot_contact_feasible(fc, near.pose, m, xi, near.contacts)]
         sticking = (0,) * (3 * len(near.contacts))
         for fp in parents:
+            if not valid:
+                return None
             if not task.robot_contact_feasible(fp, parent.pose, m_p, xi_p, parent.contacts):
                 continue
-            for fc in children:
+            for fc in valid:
                 holding = tuple(a if a == b else -1 for a, b in zip(fp, fc))
-                if task.robot_contact_feasible(fc, near.pose, m, xi, near.contacts) and task.mechanics(
-                    holding, near.pose, near.contacts, sticking, np.zeros(6)
-                ):
+                if task.mechanics(holding, near.pose, near.contacts, sticking, np.zeros(6)):
                     return fc
         return None
 

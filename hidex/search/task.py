@@ -414,16 +414,17 @@ class Task:
 
     def inhand_draws(self, pose: np.ndarray, count: int) -> list[FingerSet]:
         """Each finger active with probability 0.9 on a random point inside its workspace at ``pose``."""
-        reach = [self.points_in_workspace(pose, k) for k in range(self.n_fingers)]
+        columns = []
+        for k in range(self.n_fingers):
+            reach = self.points_in_workspace(pose, k)
+            if len(reach) == 0:
+                columns.append(np.full(count, -1))
+                continue
+            on = self.rng.random(count) < 0.9
+            columns.append(np.where(on, reach[self.rng.integers(len(reach), size=count)], -1))
         out = []
-        for _ in range(count):
-            chosen = []
-            for k in range(self.n_fingers):
-                if len(reach[k]) and self.rng.random() < 0.9:
-                    chosen.append(int(reach[k][self.rng.integers(len(reach[k]))]))
-                else:
-                    chosen.append(-1)
-            used = [i for i in chosen if i >= 0]
+        for row in np.stack(columns, axis=1).tolist():
+            used = [i for i in row if i >= 0]
             if len(used) == len(set(used)):
-                out.append(tuple(chosen))
+                out.append(tuple(row))
         return out
