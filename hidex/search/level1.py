@@ -108,7 +108,6 @@ class Level1:
                 best, u_max = a, u
         child = n.mode_child(best)
         if child is None:
-            st = n.state
             child = L1Node(replace(n.state, mode_index=best), "mode", n.rrt_index, n, best)
             n.children.append(child)
             self.node_count += 1
