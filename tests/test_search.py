@@ -18,6 +18,7 @@ from hidex.scenario import load
 from hidex.scene import Scene
 from hidex.search import SearchSettings, plan_scenario
 from hidex.search.fingers import UniformFingerSets
+from hidex.search.level1 import carried_cs
 from hidex.search.level2 import Level2
 from hidex.search.level3 import fingers_per_step
 from hidex.search.rewards import Level1Features, cmg_level1
@@ -43,6 +44,38 @@ def test_uniform_finger_sets_are_uniform_over_all_sets():
     assert len(counts) == 21
     assert all(800 < c < 1200 for c in counts.values())
     assert all(len({i for i in f if i >= 0}) == sum(i >= 0 for i in f) for f in counts)  # distinct points
+
+
+def test_conditioned_draws_are_uniform_over_the_allowed_sets():
+    sets = UniformFingerSets(2, 4)
+    allowed = np.array([[True, True, False, False], [False, True, True, True]])
+    counts = collections.Counter(sets.draw_within(np.random.default_rng(0), 24_000, allowed))
+    # finger 1: free, 0 or 1; finger 2: free, 1, 2 or 3; (1, 1) shares a point: 3 * 4 - 1 sets
+    assert len(counts) == 11 and (1, 1) not in counts
+    assert all(f[0] in (-1, 0, 1) and f[1] in (-1, 1, 2, 3) for f in counts)
+    assert all(1700 < c < 2300 for c in counts.values())
+
+
+def test_refined_states_carry_the_mode_of_their_edge():
+    scenario = load("block_flip")
+    scene = Scene.from_scenario(scenario)
+    on_table = scene.contacts(np.array([0.0, 0, 0.5, 0, 0, 0, 1]))
+    lifted = scene.contacts(np.array([0.0, 0, 0.502, 0, 0, 0, 1]))  # the same corners, drifting off
+    assert len(on_table) == 4 and len(lifted) == 4
+    mode = (1, 0, 1, 0)
+    order = [int(np.argmin(np.linalg.norm(on_table.points - p, axis=1))) for p in lifted.points]
+    assert carried_cs(mode, on_table, lifted) == tuple(mode[j] for j in order)
+    in_air = scene.contacts(np.array([0.0, 0, 3.0, 0, 0, 0, 1]))
+    assert carried_cs(mode, on_table, in_air) == () and carried_cs((), in_air, lifted) == (0,) * 4
+
+
+def test_ddhand_plans_keep_the_object_in_the_hand_plane():
+    scenario = load("peg_in_hole_upward")
+    result = plan_scenario(scenario, seed=1, time_limit=20)
+    assert result.solved, result.failure
+    poses = np.vstack([np.atleast_2d(step.path) for step in result.plan.steps])
+    assert np.allclose(poses[:, 1], scenario.start[1], atol=1e-9)  # no motion along the rods
+    assert np.allclose(poses[:, [3, 5]], 0.0, atol=1e-9)  # turns about the hand's y axis only
 
 
 def sliding_cube_task():
