@@ -44,6 +44,7 @@ class L2Node:
     parent: "L2Node | None" = None
     t_max: int | None = None
     reach: int = -1  # the furthest t_max in this subtree: progress where no sequence is complete yet
+    exhausted: bool = False  # a full scan of its admissible timesteps found no valid action
     value: float = 0.0
     visits: int = 0
     children: dict[tuple[int, FingerSet], "L2Node"] = field(default_factory=dict)
@@ -252,6 +253,11 @@ class Level2:
     def terminal(self, n: L2Node) -> bool:
         if n.t >= self.T - 1:
             return True
+        if n.parent is not None and self.t_max(n) < n.t:
+            # invalid: its fingers cannot carry the object from its own timestep (§9.5); relocating
+            # again at that timestep would hide a relocation nobody checked (release + arrival
+            # instead of the contact-to-contact move the execution makes)
+            return True
         if self.t_max(n) == self.T - 1:
             return self.goal_fingertips is None or self._goal_distance(n.fingers) < GOAL_FINGER_THRESHOLD
         return False
@@ -387,7 +393,11 @@ class Level2:
 
     def sample_action(self, n: L2Node) -> tuple[int, FingerSet] | None:
         """A new valid action: the timestep drawn by eq. (6), and when no finger set can relocate
-        there, the other admissible timesteps from the latest down (the reference gives up)."""
+        there, the other admissible timesteps from the latest down (the reference gives up).
+        A node where that whole scan found nothing is not scanned again (a dead end costs one
+        scan, not one per visit)."""
+        if n.exhausted:
+            return None
         first = self._sample_timestep(n)
         lowest = 0 if n.parent is None else n.t + 1
         latest = min(self.t_max(n) + 1, self.T - 1)
@@ -395,6 +405,7 @@ class Level2:
             action = self._sample_at(n, tc)
             if action is not None:
                 return action
+        n.exhausted = True
         return None
 
     def _sample_at(self, n: L2Node, tc: int) -> tuple[int, FingerSet] | None:

@@ -48,6 +48,8 @@ class RRTNode:
     config: FingerSet | None = None  # the finger set that carried the object into this node
     modes: list[CsMode] | None = None
     extended_to_goal: bool = False
+    rests: bool | None = None  # some finger set holds the object at rest here (memo of ``_rests``)
+    settled: bool = False  # ``_settle`` was tried from here
     explored: bool = False
     children: list[int] = field(default_factory=list)
 
@@ -83,6 +85,7 @@ class RRT:
         self.eps_t = self.rrt.extend_translation
         self.eps_a = self.rrt.extend_rotation_deg * (math.pi / 180.0)
         self.manipulator_config = self.rrt.search_with_manipulator_config
+        self._check_rest = settings.rest_at_goal and task.dynamics == "quasidynamic"
         self.nodes: list[RRTNode] = []
         self._poses = np.zeros((64, 7))
         initial = task.initial_fingers if any(i >= 0 for i in task.initial_fingers) else None
@@ -211,9 +214,8 @@ class RRT:
             modes = [tuple(m_sel)] if (near == root and not extend_root_first) else self.modes(near_node)
             for m in modes:
                 self.extend(near_node, m, xi_target, x_t, subset, root, m_sel)
-            g = self.nearest(self.goal, root, subset, False)
-            if g >= 0 and self.distance_to_goal(self.nodes[g]) <= self.goal_tolerance:
-                goal_node = g
+            goal_node = self._goal_reached(root, subset, m_sel)
+            if goal_node >= 0:
                 break
         if goal_node < 0:
             return []
@@ -222,6 +224,53 @@ class RRT:
     def check_twist(self, xi: np.ndarray) -> np.ndarray:
         """The twist the force checks get (``Task.check_twist``; the reference: the whole one)."""
         return xi if self.s.reference_check_twists else self.task.check_twist(xi)
+
+    def _goal_reached(self, root: int, subset: list[int], m_sel: CsMode) -> int:
+        """The usable node nearest the goal, within tolerance, where the object can rest, or -1.
+
+        Level 2 asks the fingers to hold the object at rest at the last state. Under quasistatic
+        mechanics every node is held at rest by the set that carried it there; under
+        quasidynamic ones a node can enter the goal region mid-motion (a block still on its
+        edge): it is first extended once more toward the goal itself, which usually lets it
+        come to rest (``rest_at_goal``).
+        """
+        mask = self._usable(root, subset, False)
+        if not mask.any():
+            return -1
+        idx = np.asarray(subset)[mask]
+        d = self.task.metric.to_many(self.goal, self._poses[idx])
+        for j in np.argsort(d, kind="stable"):
+            if d[j] > self.goal_tolerance:
+                break
+            g = int(idx[j])
+            if not self._check_rest or self._rests(self.nodes[g]):
+                return g
+            if not self.nodes[g].settled:
+                self.nodes[g].settled = True
+                s = self._settle(g, root, subset, m_sel)
+                if s != g and self.distance_to_goal(self.nodes[s]) <= self.goal_tolerance and self._rests(self.nodes[s]):
+                    return s
+        return -1
+
+    def _rests(self, node: RRTNode) -> bool:
+        if node.rests is None:
+            k = len(node.contacts)
+            node.rests = self.task.pruning_check(node.pose, (0,) * k, np.zeros(6), node.contacts) is not None
+        return node.rests
+
+    def _settle(self, g: int, root: int, subset: list[int], m_sel: CsMode) -> int:
+        """Extend ``g`` toward the goal pose; the new node nearest the goal (``g`` if none is nearer)."""
+        node = self.nodes[g]
+        before = len(self.nodes)
+        xi_target = relative_twist(node.pose, self.goal)
+        for m in self.modes(node):
+            self.extend(node, m, xi_target, self.goal, subset, root, m_sel)
+        best, best_d = g, self.distance_to_goal(node)
+        for j in range(before, len(self.nodes)):
+            d = self.distance_to_goal(self.nodes[j])
+            if d < best_d:
+                best, best_d = j, d
+        return best
 
     def _random_node_toward_goal(self, root: int, subset: list[int]) -> int:
         ref = self.nearest(self.goal, root, subset, True)

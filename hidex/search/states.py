@@ -57,6 +57,7 @@ class SearchSettings:
     # environment) can hold: "auto" where the environment touches the object or there is one finger
     # (a lone finger cannot let go mid-air); in hand, regrasps are left to Level 2.
     relocation_aware_rrt: str = "auto"  # "auto" | "always" | "never"
+    rest_at_goal: bool = True  # a rollout ends at a goal-region node where some finger set holds the object at rest
     reference_reward_wiring: bool = False  # B1/B2: score Level 2 with the Level-1 reward object
     reference_refine_distance: bool = False  # B11: the reference's refinement distance is always 1.0
     # The RRT asks the force checks with its whole extension twist, Level 2 with the raw pose
