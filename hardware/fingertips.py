@@ -3,7 +3,10 @@
 While the object moves from step i−1 to step i, the fingers of step i−1 stay on their
 object-frame contacts, so each finger's world reference point follows the dense poses of
 step i's path. At step i's pose, every finger whose contact changes relocates along the
-robot model's ``relocation_path`` (one finger at a time, the others holding). A finger
+robot model's ``relocation_path`` (one finger at a time, the others holding — pressed first
+with the larger of their step i−1 and step i grips: the load of a finger that leaves is
+theirs, seen in physics as occluded_grasp's plate falling back while the finger that stayed
+still pressed with its planned 0 N). A finger
 without a contact holds its last position; one that never had any sits at its park point
 (a NaN row, which the robot models' IK sends to the park point). With a ``Grip``, held
 fingers (and arriving ones, at the end of their approach) are commanded into the object so
@@ -16,11 +19,10 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.optimize import nnls
 
 from hidex.errors import HidexError
 from hidex.geometry.pose import rotate_vectors
-from hidex.plan import FingerContact, Plan, PlanStep
+from hidex.plan import FingerContact, Plan
 from hidex.hardware.config import Grip
 from hidex.robots.base import RobotModel, SceneQueries
 from hidex.scenario.model import METRES_PER_UNIT
@@ -60,29 +62,23 @@ def _same(a: FingerContact | None, b: FingerContact | None) -> bool:
 
 
 def squeezing(points: np.ndarray, normals: np.ndarray, friction: float,
-              env_points: np.ndarray | None = None, env_normals: np.ndarray | None = None) -> np.ndarray:
+              env_normals: np.ndarray | None = None) -> np.ndarray:
     """(F,) bool: which held fingers can squeeze the object against another held finger or the environment.
 
     Against a finger: the line between the two contacts lies in both friction cones (inward
     normals, half-angle atan μ), so pushing along it the extra forces cancel and friction holds
-    them. Against the environment: the environment contacts facing the finger (inward normals
-    opposed within the cone) are met by the finger's line of action (``_meets_contacts``), so
-    the object is pinned between them (a plate pressed flat on the table). Pressing beside them
-    is a torque the plan does not have (seen in physics: flip_pinch's finger on the top face
-    0.4 cm from the edge the plate pivots on held it down with 0.3 N instead of the planned
-    0.05 N, so it never tipped). Fingers pushing one face of a block across the table squeeze
-    nothing either (passage_6's block pushed ahead of its two pushers until neither touched
-    it). ``env_points``, ``env_normals``: the environment's contacts on the object (object
-    frame, inward normals). Free fingers (NaN points): False.
+    them. Against the environment: one of its contacts faces the finger (inward normals
+    opposed within the cone), so the object is pinned between them (a plate pressed on the
+    table). Fingers pushing one face of a block across the table have neither: an extra press
+    there is a net force the plan does not have (seen in physics: passage_6's block pushed
+    ahead of its two pushers until neither touched it). ``env_normals``: inward normals of
+    the environment's contacts on the object (object frame). Free fingers (NaN points): False.
     """
     held = np.isfinite(points).all(axis=1)
     cos_cone = float(np.cos(np.arctan(friction))) - 1e-9
     out = np.zeros(len(points), dtype=bool)
-    if env_points is not None and len(env_points):
-        env_points, env_normals = np.asarray(env_points, dtype=float), np.asarray(env_normals, dtype=float)
-        facing = (np.nan_to_num(normals) @ env_normals.T) <= -cos_cone
-        for k in np.flatnonzero(held & facing.any(axis=1)):
-            out[k] = _meets_contacts(points[k], normals[k], env_points[facing[k]])
+    if env_normals is not None and len(env_normals):
+        out = held & ((np.nan_to_num(normals) @ np.asarray(env_normals, dtype=float).T) <= -cos_cone).any(axis=1)
     for k in np.flatnonzero(held & ~out):
         line = points[held] - points[k]
         length = np.linalg.norm(line, axis=1)
@@ -90,36 +86,6 @@ def squeezing(points: np.ndarray, normals: np.ndarray, friction: float,
         line, others = line[apart] / length[apart, None], normals[held][apart]
         out[k] = bool(((line @ normals[k] >= cos_cone) & (np.einsum("ij,ij->i", line, others) <= -cos_cone)).any())
     return out
-
-
-LINE_OF_ACTION_SLACK = 0.02  # of the finger's distance to the contacts: the surface-point grid's rounding
-
-
-def _meets_contacts(point: np.ndarray, normal: np.ndarray, contacts: np.ndarray) -> bool:
-    """Does the line through ``point`` along ``normal`` pass through the convex hull of ``contacts``?
-
-    Only then can the contacts take a press along the normal without a torque (the static
-    condition for frictionless reactions; friction at contacts that all lie on one line
-    cannot add a moment about it). Projected on the plane normal to ``normal``: the distance
-    from the point to the contacts' hull, a tiny non-negative least-squares problem (weights
-    λ ≥ 0 summing to 1, the sum enforced by a heavy extra row).
-    """
-    n = normal / np.linalg.norm(normal)
-    flat = lambda x: x - np.outer(x @ n, n)  # noqa: E731
-    span = float(np.linalg.norm(contacts - point, axis=1).max())
-    heavy = 1e3 * max(span, 1e-9)
-    a = np.vstack([flat(contacts).T, np.full(len(contacts), heavy)])
-    b = np.concatenate([flat(point[None])[0], [heavy]])
-    _, distance = nnls(a, b)
-    return bool(distance <= LINE_OF_ACTION_SLACK * span)
-
-
-def _holding_env_contacts(step: PlanStep) -> tuple[np.ndarray, np.ndarray]:
-    """Object-frame points and inward normals of the environment contacts that stay on the
-    object on the way to the next step (its cs mode: 0 contacting); a separating one pins nothing."""
-    kept = [c for k, c in enumerate(step.env_contacts) if step.env_mode is None or step.env_mode[k] == 0]
-    return (np.array([c["point"] for c in kept], dtype=float).reshape(-1, 3),
-            np.array([c["normal"] for c in kept], dtype=float).reshape(-1, 3))
 
 
 def grip_depths(plan: Plan, robot: RobotModel, grip: Grip | None, friction: float | None = None) -> np.ndarray:
@@ -145,8 +111,8 @@ def grip_depths(plan: Plan, robot: RobotModel, grip: Grip | None, friction: floa
     for t, st in enumerate(plan.steps):
         points, normals = _contact_arrays(st.fingers)
         held = np.isfinite(points).all(axis=1)
-        env_points, env_normals = _holding_env_contacts(st)
-        grasp = held if friction is None else squeezing(points, normals, friction, env_points, env_normals)
+        env_normals = np.array([c["normal"] for c in st.env_contacts], dtype=float).reshape(-1, 3)
+        grasp = held if friction is None else squeezing(points, normals, friction, env_normals)
         floors = np.where(grasp & (held.sum() >= 2), grip.min_force, 0.0)
         for k, (contact, force) in enumerate(zip(st.fingers, st.forces)):
             if contact is None:
@@ -198,8 +164,15 @@ def fingertip_path(plan: Plan, robot: RobotModel, scene: SceneQueries | None, gr
             tips[active], shift[active] = moved[active], moved_shift[active]
             add(i, OBJECT_MOTION, pose)
         pose = plan.steps[i].pose
+        changing = [not _same(before, after) for before, after in zip(held, plan.steps[i].fingers)]
+        staying = active & ~np.array(changing)
+        tighter = staying & (depths[i] > depths[i - 1] + 1e-12)
+        if any(changing) and tighter.any():  # the fingers that stay take over the load first
+            pressed, pressed_shift = gripping(pose, points, normals, np.maximum(depths[i - 1], depths[i]))
+            tips[tighter], shift[tighter] = pressed[tighter], pressed_shift[tighter]
+            add(i, RELOCATION, pose)
         for f, (before, after) in enumerate(zip(held, plan.steps[i].fingers)):
-            if _same(before, after):
+            if not changing[f]:
                 continue
             start = None if before is None else (before.point, before.normal)
             end = None if after is None else (after.point, after.normal)

@@ -176,44 +176,19 @@ def test_squeezing_needs_the_line_between_two_fingers_inside_both_friction_cones
     top = np.array([[0.0, 0, -1.0]] * 2)  # two fingers pressing down on one face ...
     assert not squeezing(points[:2], top, 5.0).any()
     # ... pin the object on a table under it (inward normal +z), not on a wall beside it
-    under = np.array([[-1.0, 0, -1.0], [1.0, 0, -1.0]])
-    assert squeezing(points[:2], top, 0.5, under, np.array([[0.0, 0, 1.0]] * 2)).all()
-    assert not squeezing(points[:2], top, 0.5, under, np.array([[1.0, 0, 0.0]] * 2)).any()
-
-
-def test_a_finger_squeezes_against_the_environment_only_along_a_line_through_its_contacts():
-    # flip_pinch: a plate 3.4 wide pivoting on its -x bottom edge (contacts along y at x = -1.7),
-    # finger 1 pressing down on the top face 0.4 from that edge: a torque, not a squeeze
-    edge = np.array([[-1.7, -1.7, -0.5], [-1.7, 1.7, -0.5]])
-    up = np.array([[0.0, 0, 1.0]] * 2)
-    near = np.array([[-1.3, 0.0, 0.5]])
-    down = np.array([[0.0, 0, -1.0]])
-    assert not squeezing(near, down, 0.8, edge, up).any()
-    # right above the edge it pins the plate; on a plate lying flat (all four corners) anywhere on top
-    assert squeezing(np.array([[-1.7, 0.0, 0.5]]), down, 0.8, edge, up).all()
-    flat = np.array([[-1.7, -1.7, -0.5], [-1.7, 1.7, -0.5], [1.7, -1.7, -0.5], [1.7, 1.7, -0.5]])
-    assert squeezing(near, down, 0.8, flat, np.array([[0.0, 0, 1.0]] * 4)).all()
-
-
-def test_separating_environment_contacts_pin_nothing():
-    robot = ReachingFingers()
-    plan = forced_plan(*PINCH_FORCES)
-    wall = {"point": [2.0, 0.0, 0.0], "normal": [-1.0, 0.0, 0.0], "distance": 0.0}
-    plan.steps[5].env_contacts, plan.steps[5].env_mode = [wall], [1]  # the wall lets go on the way on
-    assert np.allclose(grip_depths(plan, robot, GRIP, friction=0.8)[5], [0.1 - 0.1, 0.0 - 0.1])
-    plan.steps[5].env_mode = [0]
-    assert np.allclose(grip_depths(plan, robot, GRIP, friction=0.8)[5], [0.3 - 0.1, 0.3 - 0.1])
+    assert squeezing(points[:2], top, 0.5, np.array([[0.0, 0, 1.0]])).all()
+    assert not squeezing(points[:2], top, 0.5, np.array([[1.0, 0, 0.0]])).any()
 
 
 def test_gripped_fingers_are_commanded_into_the_object_unless_that_leaves_the_reach():
     robot = ReachingFingers()
     robot.calls = []
     plan = forced_plan([[0.2, 0, 0]] * 6, [None, None] + [[0.5, 0, 0]] * 4)
-    plain = fingertip_path(plan, robot, None).points
+    plain = fingertip_path(plan, robot, None)
     robot.calls = []
-    gripped = fingertip_path(plan, robot, None, GRIP).points
-    moving = np.isfinite(plain[:, 0, 0])
-    shift = (gripped - plain)[moving & (fingertip_path(plan, robot, None).kind == OBJECT_MOTION)] / 0.01
+    gripped = fingertip_path(plan, robot, None, GRIP)
+    motion = lambda path: path.points[(path.kind == OBJECT_MOTION) & np.isfinite(path.points[:, 0, 0])]  # noqa: E731
+    shift = (motion(gripped) - motion(plain)) / 0.01
     assert np.allclose(shift[:2, 0], [0.1, 0, 0])  # finger 1 alone: 0.2 N − 0.1 overlap, along +x
     arrived = fingertip_path(plan, robot, None, GRIP)
     last_arrival = np.flatnonzero((arrived.kind == RELOCATION) & (arrived.step == 2))[-1]
@@ -221,3 +196,19 @@ def test_gripped_fingers_are_commanded_into_the_object_unless_that_leaves_the_re
     # at x = 4 (step 3) finger 2's gripped target (4 + 1 + 0.4 cm) is out of reach: it stays on the contact
     step3 = (arrived.kind == OBJECT_MOTION) & (arrived.step == 3)
     assert np.allclose(arrived.points[step3][-1, 1], [5.0 * 0.01, 0, 0])
+
+
+def test_fingers_that_stay_press_with_the_next_grip_before_another_finger_relocates():
+    from hidex.robots.base import IKResult
+
+    # finger 2 (inward normal −x) carries the object alone with 0.05 N (steps 3-4) and gets 0.3 N
+    # (the floor of a pinch) at step 5, when finger 1 arrives: it must press before finger 1 moves
+    robot = ReachingFingers()
+    robot.calls = []
+    robot.inverse_kinematics = lambda tips: IKResult(np.zeros((len(tips), 6)), np.ones(len(tips), bool), ("",) * len(tips))
+    plan = opposed(forced_plan([[0.05, 0, 0]] * 6, [None, None] + [[-0.05, 0, 0]] * 4))
+    path = fingertip_path(plan, robot, None, GRIP, friction=0.8)
+    at5 = np.flatnonzero(path.step == 5)
+    first = at5[path.kind[at5] == RELOCATION][0]
+    assert np.allclose(path.points[first, 1, 0] - path.points[first - 1, 1, 0], -(0.3 - 0.05) * 0.01)
+    assert np.allclose(path.points[first, 0], path.points[first - 1, 0], equal_nan=True)
