@@ -177,7 +177,8 @@ def default_config(kind: str) -> RobotConfig:
             link=SerialLink(),
             stream=ChunkStream(),
             log_decimation=1,
-            grip=Grip(stiffness=660.0, min_force=0.8, max_force=3.0),
+            # max 2 N: the servo error of a held grip (1 mm at 2000 N/m) stays half the 2 mm bound
+            grip=Grip(stiffness=660.0, min_force=0.8, max_force=2.0),
         )
     raise HidexError(f"robot: '{kind}' has no execution stack (choose one of {', '.join(ROBOT_KINDS)})")
 
