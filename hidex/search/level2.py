@@ -205,6 +205,10 @@ class Level2:
                     out[k] = None
         return tuple(out)
 
+    def free_positions_at(self, n: L2Node) -> tuple[np.ndarray | None, ...]:
+        """``free_positions`` after the actions that lead to ``n``."""
+        return self.free_positions([(0, free_fingers(self.task.n_fingers))] + [(m.t, m.fingers) for m in n.path()])
+
     def _release_end(self, finger: int, point: int, t: int) -> np.ndarray | None:
         key = (finger, point, t)
         if key not in self._releases:
@@ -226,7 +230,7 @@ class Level2:
     def _free_fingers_clear_until(self, n: L2Node, tau: int) -> int:
         """``tau`` cut where a finger off the object — held where its release left it, or parked —
         is in the moving object's way (the execution's pre-flight refuses such a plan)."""
-        free = self.free_positions([(0, free_fingers(self.task.n_fingers))] + [(m.t, m.fingers) for m in n.path()])
+        free = self.free_positions_at(n)
         parks = self.task.park_positions
         for k in range(self.task.n_fingers):
             if n.fingers[k] >= 0:
@@ -427,7 +431,7 @@ class Level2:
         order = self.rng.choice(len(cands), size=len(cands), p=w / w.sum())
         tried = list(dict.fromkeys(cands[int(j)] for j in order))
         self._prefetch_reach(tried, tc)
-        free = self.free_positions([(0, free_fingers(self.task.n_fingers))] + [(m.t, m.fingers) for m in n.path()])
+        free = self.free_positions_at(n)
         valid: list[FingerSet] = []
         for f in tried:
             if f != n.fingers and self.finger_valid(f, tc) and self.transition_valid(n.fingers, f, tc, free):
