@@ -372,14 +372,13 @@ class RRT:
         holders = self._holders(near, xi)
         if not holders:
             return None
-        reach = task.reach(near.pose)
+        reachable = [np.flatnonzero(row) for row in task.reach(near.pose)]
         rng = task.rng
         candidates: list[FingerSet] = []
         for _ in range(RELOCATION_SAMPLES):
             keep = holders[int(rng.integers(len(holders)))]
             draw = []
-            for k in range(task.n_fingers):
-                points = np.flatnonzero(reach[k])
+            for k, points in enumerate(reachable):
                 if k in keep:
                     draw.append(before[k])
                 elif len(points) and rng.random() < RELOCATION_PLACE:
