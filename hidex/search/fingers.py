@@ -28,6 +28,12 @@ def active(f: FingerSet) -> list[int]:
     return [k for k, i in enumerate(f) if i >= 0]
 
 
+def distinct(f: FingerSet) -> bool:
+    """No two fingers on one surface point."""
+    used = [i for i in f if i >= 0]
+    return len(used) == len(set(used))
+
+
 def changed_fingers(a: FingerSet, b: FingerSet) -> int:
     """How many fingers differ between two sets (a finger placed or released counts)."""
     return sum(1 for x, y in zip(a, b) if x != y)
@@ -77,11 +83,5 @@ class UniformFingerSets:
         for k in range(self.n_fingers):
             options = np.concatenate(([-1], np.flatnonzero(allowed[k])))
             columns.append(options[rng.integers(len(options), size=count)])
-        draws = np.stack(columns, axis=1)
-        out = []
-        for row in draws.tolist():
-            used = [i for i in row if i >= 0]
-            if len(used) == len(set(used)):
-                out.append(tuple(row))
-        return out
+        return [f for f in map(tuple, np.stack(columns, axis=1).tolist()) if distinct(f)]
 

@@ -25,7 +25,7 @@ from hidex.contact.modes import (
 from hidex.geometry.pose import relative_twist
 from hidex.mechanics.projection import project_velocity
 from hidex.search import rewards
-from hidex.search.fingers import FingerSet, changed_fingers
+from hidex.search.fingers import FingerSet, changed_fingers, distinct
 from hidex.search.fingers import free as free_fingers
 from hidex.search.rewards import Level1Features, Level2Features
 from hidex.search.states import ObjectState, SearchSettings
@@ -356,7 +356,7 @@ class Level2:
                     else:
                         draw.append(int(reach[k][rng.integers(len(reach[k]))]))
                 fs = tuple(draw)
-                if _distinct(fs):
+                if distinct(fs):
                     out.append(fs)
                 continue
             draw, holding = [], []
@@ -391,7 +391,7 @@ class Level2:
                         draw.append(-1)
                     holding.append(c)
             fs, hs = tuple(draw), tuple(holding)
-            if _distinct(fs) and _distinct(hs) and holds(fs) and holds(hs):
+            if distinct(fs) and distinct(hs) and holds(fs) and holds(hs):
                 out.append(fs)
         return out
 
@@ -573,9 +573,4 @@ def _best_child(n: L2Node) -> L2Node:
 
 def _subsets(n: int, size: int) -> list[set[int]]:
     return [set(c) for c in combinations(range(n), size)]
-
-
-def _distinct(fs: FingerSet) -> bool:
-    used = [i for i in fs if i >= 0]
-    return len(used) == len(set(used))
 

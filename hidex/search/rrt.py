@@ -25,7 +25,7 @@ from hidex.geometry.pose import relative_twist, steer
 from hidex.geometry.rotation import quat_normalize
 from hidex.mechanics.projection import project_velocity
 from hidex.scene.types import Contacts
-from hidex.search.fingers import FingerSet
+from hidex.search.fingers import FingerSet, distinct
 from hidex.search.states import ObjectState, SearchSettings
 from hidex.search.task import Task
 
@@ -385,8 +385,7 @@ class RRT:
                     draw.append(int(points[rng.integers(len(points))]))
                 else:
                     draw.append(-1)
-            used = [i for i in draw if i >= 0]
-            if tuple(draw) != before and len(used) == len(set(used)):
+            if tuple(draw) != before and distinct(tuple(draw)):
                 candidates.append(tuple(draw))
         candidates = list(dict.fromkeys(candidates))
         full = with_cs(mode_from_velocity(near.contacts, xi), m)

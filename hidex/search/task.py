@@ -22,7 +22,7 @@ from hidex.mechanics.integrate import IntegrationSettings, Integrator
 from hidex.robots.base import RobotModel
 from hidex.scenario.model import Scenario
 from hidex.scene.types import Contacts
-from hidex.search.fingers import FingerSet, UniformFingerSets, is_free
+from hidex.search.fingers import FingerSet, UniformFingerSets, distinct, is_free
 from hidex.search.states import Clock
 
 PRUNING_SAMPLES = 100  # finger sets tried by the relaxation "exists a feasible robot contact"
@@ -422,9 +422,4 @@ class Task:
                 continue
             on = self.rng.random(count) < 0.9
             columns.append(np.where(on, reach[self.rng.integers(len(reach), size=count)], -1))
-        out = []
-        for row in np.stack(columns, axis=1).tolist():
-            used = [i for i in row if i >= 0]
-            if len(used) == len(set(used)):
-                out.append(tuple(row))
-        return out
+        return [f for f in map(tuple, np.stack(columns, axis=1).tolist()) if distinct(f)]
