@@ -7,6 +7,12 @@ played (or held) cycle, not with the wall clock. Because this peer is much faste
 Python host, it waits (clock frozen) while its queue is empty, up to ``host_stall_grace_s``
 of wall time; past that it ticks on as the real drive would — holding the last target,
 counting underruns, and tripping the host-silence watchdog, then braking.
+
+With ``paced_lead`` (simulation) the drive also waits until the host has topped its queue up
+to that lead before playing a feedback block. The host's flow control sends sample k + lead
+only after it has checked the feedback up to k, so the drive is never more than one block
+ahead of the host's checks: a brake after a bad feedback lands at the same tick in every run,
+however the threads are scheduled. After ``END`` (no more set-points to wait for) it plays on.
 """
 
 from __future__ import annotations
@@ -36,6 +42,7 @@ class DriveSettings:
     home: np.ndarray = field(default_factory=lambda: np.zeros(P.JOINTS))
     time_constant_s: float = 0.002
     host_stall_grace_s: float = 0.5
+    paced_lead: int = 0  # simulation: the host's stream lead the drive waits for (0: never wait)
 
 
 class DrivePeer:
@@ -172,8 +179,16 @@ class DrivePeer:
     # ---- clock -------------------------------------------------------------------------
     @property
     def waiting(self) -> bool:
-        """Playing, nothing queued and no end of stream yet: the host owes us set-points."""
-        return self.state == P.DriveState.PLAYING and self.queue_level == 0 and not self._at_end()
+        """Playing, too little queued and no end of stream yet: the host owes us set-points."""
+        return self.state == P.DriveState.PLAYING and self._ready() == 0 and not self._at_end()
+
+    def _ready(self) -> int:
+        """Set-points the drive may play now without running ahead of the host (``paced_lead``)."""
+        level = self.queue_level
+        if not self.s.paced_lead or self.end_seq is not None:
+            return level
+        block = self.s.feedback_divisor - self.tick % self.s.feedback_divisor
+        return level if level >= block + self.s.paced_lead - self.s.feedback_divisor else 0
 
     def _at_end(self) -> bool:
         return self.end_seq is not None and self.played_seq == self.end_seq
@@ -188,7 +203,7 @@ class DrivePeer:
             self._send_feedback()
             return 0
         to_boundary = self.s.feedback_divisor - self.tick % self.s.feedback_divisor
-        available = self.queue_level
+        available = self.queue_level if hold_when_empty else self._ready()
         n = min(max_ticks, to_boundary, available) if available else (min(max_ticks, to_boundary) if hold_when_empty else 0)
         if n == 0:
             return 0

@@ -6,6 +6,13 @@ limit check, watchdog, replies — with no I/O. ``ModuleBank`` holds the modules
 line (each ignores packets for other ids, as the lab firmware does) and ``serve`` runs the
 bank behind the master side of a pty. As for the DDHand peer, the clock is simulated and
 waits while starved, up to ``host_stall_grace_s`` of wall time, before ticking on in hold.
+
+So that physics and the host's tracking checks are a function of the frames alone (not of
+thread scheduling), the simulated bank keeps one clock for all its modules (they advance in
+lockstep, so a reply's tick and the shared physics agree) and stops at every chunk boundary
+(``sync_ticks``) until each playing module has answered a host request there: the host then
+samples every boundary, and a brake it sends after a bad reply lands at a boundary too. A
+host silent for longer than the grace lets the bank run free, as a real module would.
 """
 
 from __future__ import annotations
@@ -33,6 +40,7 @@ class ModuleSettings:
     watchdog_ticks: int = 50  # 100 ms of host silence while starved -> fault, brake
     time_constant_s: float = 0.02
     host_stall_grace_s: float = 0.5
+    sync_ticks: int = 0  # simulation: stop every this many ticks until each module was asked (0: never)
 
 
 class ModulePeer:
@@ -58,6 +66,7 @@ class ModulePeer:
         self.end_tick: int | None = None
         self.underruns = 0
         self.last_host_tick = 0
+        self.asked_tick = -1  # module tick of the last request answered (the host's last sample)
         self.fault_tick = self.fault_host_tick = -1  # module tick, and its last host packet, when it faulted
         self.hold = self.dynamics.positions
 
@@ -84,6 +93,7 @@ class ModulePeer:
             result = P.ModuleError.BAD_PACKET
         if p.module == P.BROADCAST:
             return None
+        self.asked_tick = self.tick
         return self.reply(p.seq, result, crc_errors)
 
     def _chunk(self, seq: int, chunk: P.Chunk) -> P.ModuleError:
@@ -134,15 +144,15 @@ class ModulePeer:
 
     @property
     def waiting(self) -> bool:
-        return self.state == P.ModuleState.PLAYING and self.playable == 0 and not self._at_end()
+        return self.state == P.ModuleState.PLAYING and self.playable == 0 and not self.at_end()
 
-    def _at_end(self) -> bool:
+    def at_end(self) -> bool:
         return self.end_tick is not None and self.tick > self.end_tick
 
     def play(self, max_ticks: int, hold_when_empty: bool = False) -> int:
         if self.state != P.ModuleState.PLAYING:
             return 0
-        if self._at_end():
+        if self.at_end():
             self.state = P.ModuleState.DONE
             return 0
         n = min(max_ticks, self.playable)
@@ -217,20 +227,51 @@ class ModuleBank:
                         replies.append(r)
         return replies
 
+    def _running(self) -> list[ModulePeer]:
+        return [m for m in self.modules.values() if m.state == P.ModuleState.PLAYING and not m.at_end()]
+
+    def _lockstep_ticks(self, max_ticks: int) -> int:
+        """Ticks every running module can play together, up to the next sync boundary (0: wait)."""
+        running = self._running()
+        if not running:
+            return max_ticks  # lets finished modules report DONE
+        tick = running[0].tick
+        sync = running[0].s.sync_ticks
+        if sync and tick % sync == 0 and any(m.asked_tick != tick for m in running):
+            return 0  # the host has not sampled this boundary on every module yet
+        to_boundary = sync - tick % sync if sync else max_ticks
+        if self.fault.kind is not None and tick < self.fault.at_tick:
+            to_boundary = min(to_boundary, self.fault.at_tick - tick)  # a drill starts on its tick
+        ready = min(m.playable for m in running)
+        if sync and ready < to_boundary and any(m.end_tick is None for m in running):
+            return 0  # start a stretch only when it can be finished: the host then never samples mid-way
+        return min(max_ticks, to_boundary, ready)
+
     def play(self, max_ticks: int, hold_when_empty: bool) -> int:
+        """Advance the modules: in lockstep, or each on its own once the host stalled (``hold_when_empty``)."""
         if self.fault.kind == "stuck-joint" and self.tick >= self.fault.at_tick:
             first = next(iter(self.modules.values()))
             if first.stuck is None:
                 first.stuck = (self.fault.joint, float(first.dynamics.positions[self.fault.joint]))
-        return sum(m.play(max_ticks, hold_when_empty and m.waiting) for m in self.modules.values())
+        if hold_when_empty:
+            return sum(m.play(max_ticks, m.waiting) for m in self.modules.values())
+        n = self._lockstep_ticks(max_ticks)
+        return sum(m.play(n) for m in self.modules.values()) if n else 0
 
     @property
     def waiting(self) -> bool:
-        return any(m.waiting for m in self.modules.values())
+        """Some module is starved, or the bank waits at a sync boundary for the host."""
+        return any(m.waiting for m in self.modules.values()) or (
+            bool(self._running()) and self._lockstep_ticks(1) == 0)
 
 
 def serve(bank: ModuleBank, fd: int, stop: threading.Event, batch: int = 50) -> None:
-    """Run ``bank`` behind the pty master ``fd`` until ``stop`` is set (thread body)."""
+    """Run ``bank`` behind the pty master ``fd`` until ``stop`` is set (thread body).
+
+    With sync boundaries a batch runs from one boundary to the next, so the line is read (and
+    the host sampled) only at boundaries.
+    """
+    batch = max(batch, max(m.s.sync_ticks for m in bank.modules.values()))
     starved_since: float | None = None
     line_up = True
     while not stop.is_set():

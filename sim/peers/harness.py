@@ -91,6 +91,7 @@ def simulated_ddhand(
         watchdog_ticks=int(round(config.safety.device_watchdog_s * config.control_rate_hz)),
         lower=np.asarray(lower, float), upper=np.asarray(upper, float), home=np.asarray(home, float),
         host_stall_grace_s=host_stall_grace_s,
+        paced_lead=min(stream.stream_lead, stream.queue_capacity),
     )
     peer = DrivePeer(settings, dynamics, _peer_fault(injection, config.control_rate_hz, duration_s, "bus-off"))
     device_bus = can.Bus(interface="virtual", channel=link.channel, fd=True)
@@ -134,6 +135,7 @@ def simulated_delta(
         rate_hz=config.control_rate_hz, chunk_capacity=stream.chunk_capacity,
         watchdog_ticks=int(round(config.safety.device_watchdog_s * config.control_rate_hz)),
         host_stall_grace_s=host_stall_grace_s,
+        sync_ticks=stream.waypoint_interval * stream.waypoints_per_chunk,
     )
     bank = ModuleBank.for_joints(settings, stream, np.asarray(lower, float), np.asarray(upper, float),
                                  np.asarray(home, float),
