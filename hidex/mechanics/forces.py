@@ -188,11 +188,14 @@ def quasidynamic_with(
     W = gens.wrenches
     if W.shape[1] and _relaxed_balance_feasible(W, f_ext):
         return True
-    A_v, G_v = velocity_constraints(env, mode)
     xi_b = np.asarray(desired_twist, dtype=float)
-    solve = _dynamics_qp if exact_qp else _dynamics_twist
-    xi = solve(gens, f_ext, A_v, G_v, xi_b, inertia, weight_translation, weight_rotation, h_time)
-    return xi is not None and _follows(xi, xi_b)
+    if exact_qp:
+        A_v, G_v = velocity_constraints(env, mode)
+        xi = _dynamics_qp(gens, f_ext, A_v, G_v, xi_b, inertia, weight_translation, weight_rotation, h_time)
+        return xi is not None and _follows(xi, xi_b)
+    ctx = _stage2_context(env, mode, f_ext, xi_b, inertia, weight_translation, weight_rotation, h_time)
+    xi = _dynamics_twist(gens, ctx)
+    return xi is not None and _follows(xi, xi_b, ctx.xi_b_norm)
 
 
 VELOCITY_TOL = 1e-6
@@ -200,10 +203,13 @@ EQUALITY_PENALTY = 1e4  # weight of the mode's velocity equalities in the least-
 QP_TOLERANCE = 1e-3  # the reference's constraint-violation bound for its QPs
 EQUALITY_BAND = 1e-5  # |A_v ξ| allowed when the equalities are written as inequalities
 LSI_RIDGE = 1e-3  # relative ridge (unit columns): the generators of one cone are dependent, so A is rank-deficient
+FORCE_ROW_WEIGHT = float(np.sqrt(2.0 * FORCE_REGULARISER))  # the force regulariser as least-squares rows
+STAGE2_CACHE_SIZE = 4096  # contexts kept; a block_flip search asks a few hundred before its first solution
 
 
-def _follows(xi: np.ndarray, xi_b: np.ndarray) -> bool:
-    nb, ns = float(np.linalg.norm(xi_b)), float(np.linalg.norm(xi))
+def _follows(xi: np.ndarray, xi_b: np.ndarray, nb: float | None = None) -> bool:
+    nb = float(np.linalg.norm(xi_b)) if nb is None else nb
+    ns = float(np.linalg.norm(xi))
     if nb < 1e-6:
         return ns < 1e-3
     if ns < 1e-12:
@@ -211,55 +217,105 @@ def _follows(xi: np.ndarray, xi_b: np.ndarray) -> bool:
     return float(xi @ xi_b) / (nb * ns) >= QUASIDYNAMIC_COS
 
 
-def _force_rows(gens: Generators) -> np.ndarray:
-    """F (3m, n) with F λ = the stacked per-contact forces."""
-    m = int(gens.owner.max()) + 1 if len(gens.owner) else 0
-    F = np.zeros((3 * m, len(gens.owner)))
-    cols = np.arange(len(gens.owner))
-    for r in range(3):
-        F[3 * gens.owner + r, cols] = gens.forces[:, r]
-    return F
+@dataclass(frozen=True)
+class _Stage2Context:
+    """What stage 2 needs that does not depend on the finger set: the mode's velocity rows, h M⁻¹,
+    the twist under the external wrench alone and the right-hand sides built from them.
+
+    The planner asks many finger sets under one (contacts, mode, wrench, twist) — Level 2 every
+    candidate at a timestep, the pruning check up to a hundred draws — so this is built once per
+    context (``_stage2_context``) and a check only builds the rows of its own generators.
+    """
+
+    raw: tuple  # (f_ext, A_v, G_v, xi_b, inertia, wt, wa, h): the reference QP's arguments
+    A_v: np.ndarray
+    G_v: np.ndarray
+    Minv: np.ndarray  # h M⁻¹
+    base: np.ndarray  # h M⁻¹ f_ext: the twist with no contact force
+    sw: np.ndarray  # (6, 1) square roots of the twist weights
+    rhs_twist: np.ndarray  # sw (ξ_b - base)
+    rhs_equalities: np.ndarray  # -penalty A_v base
+    lsi_bounds: np.ndarray  # G_v ξ ≥ 0 and the equality band as bounds on the generator rows
+    xi_b_norm: float
+    base_feasible: bool  # base satisfies G_v ξ ≥ 0 (the answer when there are no generators)
 
 
-def _dynamics_twist(gens: Generators, f_ext, A_v, G_v, xi_b, inertia, wt, wa, h) -> np.ndarray | None:
+_STAGE2_CACHE: dict[tuple, _Stage2Context] = {}
+
+
+def _stage2_context(env: Contacts, mode, f_ext, xi_b, inertia, wt, wa, h) -> _Stage2Context:
+    """The cached ``_Stage2Context`` of these arguments (keyed by their exact bytes; cleared when full)."""
+    f_ext = np.asarray(f_ext, dtype=float)
+    inertia = np.asarray(inertia, dtype=float)
+    key = (env.key, tuple(mode), f_ext.tobytes(), xi_b.tobytes(), inertia.tobytes(), float(wt), float(wa), float(h))
+    hit = _STAGE2_CACHE.get(key)
+    if hit is not None:
+        return hit
+    if len(_STAGE2_CACHE) >= STAGE2_CACHE_SIZE:
+        _STAGE2_CACHE.clear()
+    A_v, G_v = velocity_constraints(env, mode)
+    Minv = h * np.linalg.inv(inertia)
+    base = Minv @ f_ext
+    sw = np.sqrt(np.array([wt, wt, wt, wa, wa, wa], dtype=float))
+    Av_base, Gv_base = A_v @ base, G_v @ base
+    hit = _Stage2Context(
+        raw=(f_ext, A_v, G_v, xi_b, inertia, wt, wa, h),
+        A_v=A_v,
+        G_v=G_v,
+        Minv=Minv,
+        base=base,
+        sw=sw[:, None],
+        rhs_twist=sw * (xi_b - base),
+        rhs_equalities=-EQUALITY_PENALTY * Av_base,
+        lsi_bounds=np.concatenate((-Gv_base, -Av_base - EQUALITY_BAND, Av_base - EQUALITY_BAND)),
+        xi_b_norm=float(np.linalg.norm(xi_b)),
+        base_feasible=not len(G_v) or bool(np.all(Gv_base >= -VELOCITY_TOL)),
+    )
+    _STAGE2_CACHE[key] = hit
+    return hit
+
+
+def _dynamics_twist(gens: Generators, ctx: _Stage2Context) -> np.ndarray | None:
     """Stage 2 with ξ(λ) = h M⁻¹ (Wλ + f) eliminated: a least-squares problem in λ ≥ 0.
 
     Without binding separating inequalities it is one NNLS; otherwise the inequalities
     G_v ξ(λ) ≥ 0 join λ ≥ 0 in a least-squares problem with inequality constraints, solved
-    exactly by ``_least_squares_inequalities``. None when no λ satisfies them.
+    exactly by ``_least_squares_inequalities``. None when no λ satisfies them. The rows are
+    written into preallocated arrays (the same numbers the stacked blocks would hold).
     """
-    Minv = h * np.linalg.inv(np.asarray(inertia, dtype=float))
-    base = Minv @ f_ext
     n = gens.wrenches.shape[1]
     if n == 0:
-        return base if not len(G_v) or np.all(G_v @ base >= -VELOCITY_TOL) else None
-    B = Minv @ gens.wrenches
-    sw = np.sqrt(np.array([wt, wt, wt, wa, wa, wa], dtype=float))
-    rows = [sw[:, None] * B, np.sqrt(2.0 * FORCE_REGULARISER) * _force_rows(gens)]
-    rhs = [sw * (xi_b - base), np.zeros(rows[1].shape[0])]
+        return ctx.base if ctx.base_feasible else None
+    A_v, G_v, base = ctx.A_v, ctx.G_v, ctx.base
+    B = ctx.Minv @ gens.wrenches
+    top = 6 + 3 * (int(gens.owner.max()) + 1)  # twist rows, then three force rows per contact
+    A = np.zeros((top + len(A_v), n))
+    b = np.zeros(top + len(A_v))
+    np.multiply(ctx.sw, B, out=A[:6])
+    A[6 + 3 * gens.owner[:, None] + np.arange(3), np.arange(n)[:, None]] = FORCE_ROW_WEIGHT * gens.forces
+    b[:6] = ctx.rhs_twist
     if len(A_v):
-        rows.append(EQUALITY_PENALTY * (A_v @ B))
-        rhs.append(-EQUALITY_PENALTY * (A_v @ base))
-    A, b = np.vstack(rows), np.concatenate(rhs)
+        AvB = A_v @ B
+        np.multiply(EQUALITY_PENALTY, AvB, out=A[top:])
+        b[top:] = ctx.rhs_equalities
     lam, _ = nnls(A, b)
     xi = base + B @ lam
     if len(G_v) and np.any(G_v @ xi < -VELOCITY_TOL):
         # The separating inequalities bind: solve exactly, with the mode's equalities as a thin
         # two-sided band instead of penalty rows (which would spoil the conditioning).
-        A_plain = np.vstack(rows[:2])
-        b_plain = np.concatenate(rhs[:2])
-        G = [np.eye(n), G_v @ B]
-        h_ = [np.zeros(n), -(G_v @ base)]
+        G = np.empty((n + len(G_v) + 2 * len(A_v), n))
+        G[:n] = np.eye(n)
+        G[n : n + len(G_v)] = G_v @ B
         if len(A_v):
-            G += [A_v @ B, -(A_v @ B)]
-            h_ += [-(A_v @ base) - EQUALITY_BAND, (A_v @ base) - EQUALITY_BAND]
-        G, h_ = np.vstack(G), np.concatenate(h_)
-        lam = _least_squares_inequalities(A_plain, b_plain, G, h_)
+            G[n + len(G_v) : n + len(G_v) + len(A_v)] = AvB
+            np.negative(AvB, out=G[n + len(G_v) + len(A_v) :])
+        h_ = np.concatenate((np.zeros(n), ctx.lsi_bounds))
+        lam = _least_squares_inequalities(A[:top], b[:top], G, h_)
         if lam is None:
             return None
         if np.any(G @ lam < h_ - QP_TOLERANCE):
             # too ill-conditioned to trust: the reference's QP decides
-            return _dynamics_qp(gens, f_ext, A_v, G_v, xi_b, inertia, wt, wa, h)
+            return _dynamics_qp(gens, *ctx.raw)
         xi = base + B @ lam
     # A stiff penalty that still leaves the mode's equalities violated means they cannot hold.
     if len(A_v) and np.max(np.abs(A_v @ xi)) > QP_TOLERANCE:
@@ -273,17 +329,20 @@ def _least_squares_inequalities(A: np.ndarray, b: np.ndarray, G: np.ndarray, h: 
     A gets a tiny ridge so it has full column rank; with A = QR and z = R x - Qᵀb the problem
     is the least-distance problem min ‖z‖ s.t. (G R⁻¹) z ≥ h - G R⁻¹ Qᵀ b, whose dual is one NNLS.
     """
-    n = A.shape[1]
-    scale = np.linalg.norm(A, axis=0)
+    rows, n = A.shape
+    scale = np.sqrt(np.add.reduce(A * A, axis=0))  # column norms, as np.linalg.norm computes them
     scale[scale == 0] = 1.0
-    A, G = A / scale, G / scale  # unit columns: x = y / scale
-    A = np.vstack((A, LSI_RIDGE * np.eye(n)))
-    b = np.concatenate((b, np.zeros(n)))
-    Q, R = np.linalg.qr(A)
-    c = Q.T @ b
-    E = np.linalg.solve(R.T, G.T).T  # G R⁻¹
-    f = h - E @ c
-    M = np.vstack((E.T, f[None, :]))
+    A_ridge = np.zeros((rows + n, n))
+    np.divide(A, scale, out=A_ridge[:rows])  # unit columns: x = y / scale
+    A_ridge[rows:][np.diag_indices(n)] = LSI_RIDGE
+    b_ridge = np.zeros(rows + n)
+    b_ridge[:rows] = b
+    Q, R = np.linalg.qr(A_ridge)
+    c = Q.T @ b_ridge
+    Et = np.linalg.solve(R.T, (G / scale).T)  # (G R⁻¹)ᵀ
+    M = np.empty((n + 1, len(h)))
+    M[:n] = Et
+    M[n] = h - Et.T @ c
     target = np.zeros(n + 1)
     target[-1] = 1.0
     u, _ = nnls(M, target)
