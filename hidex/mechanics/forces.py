@@ -288,11 +288,12 @@ def _dynamics_twist(gens: Generators, ctx: _Stage2Context) -> np.ndarray | None:
         return ctx.base if ctx.base_feasible else None
     A_v, G_v, base = ctx.A_v, ctx.G_v, ctx.base
     B = ctx.Minv @ gens.wrenches
-    top = 6 + 3 * (int(gens.owner.max()) + 1)  # twist rows, then three force rows per contact
+    m = int(gens.owner.max()) + 1
+    top = 6 + 3 * m  # twist rows, then three force rows per contact
     A = np.zeros((top + len(A_v), n))
     b = np.zeros(top + len(A_v))
     np.multiply(ctx.sw, B, out=A[:6])
-    A[6 + 3 * gens.owner[:, None] + np.arange(3), np.arange(n)[:, None]] = FORCE_ROW_WEIGHT * gens.forces
+    A[6:top].reshape(m, 3, n)[gens.owner, :, np.arange(n)] = FORCE_ROW_WEIGHT * gens.forces
     b[:6] = ctx.rhs_twist
     if len(A_v):
         AvB = A_v @ B
@@ -300,7 +301,7 @@ def _dynamics_twist(gens: Generators, ctx: _Stage2Context) -> np.ndarray | None:
         b[top:] = ctx.rhs_equalities
     lam, _ = nnls(A, b)
     xi = base + B @ lam
-    if len(G_v) and np.any(G_v @ xi < -VELOCITY_TOL):
+    if len(G_v) and (G_v @ xi).min() < -VELOCITY_TOL:
         # The separating inequalities bind: solve exactly, with the mode's equalities as a thin
         # two-sided band instead of penalty rows (which would spoil the conditioning).
         G = np.empty((n + len(G_v) + 2 * len(A_v), n))
@@ -318,7 +319,7 @@ def _dynamics_twist(gens: Generators, ctx: _Stage2Context) -> np.ndarray | None:
             return _dynamics_qp(gens, *ctx.raw)
         xi = base + B @ lam
     # A stiff penalty that still leaves the mode's equalities violated means they cannot hold.
-    if len(A_v) and np.max(np.abs(A_v @ xi)) > QP_TOLERANCE:
+    if len(A_v) and np.abs(A_v @ xi).max() > QP_TOLERANCE:
         return None
     return xi
 
