@@ -20,7 +20,7 @@ from scipy.spatial.transform import Rotation
 from hidex.contact.frames import normal_rows
 from hidex.contact.modes import cs_modes, cs_modes_of_rows
 from hidex.geometry.pose import PoseMetric
-from hidex.mechanics.forces import ForceProblem, quasidynamic, quasistatic
+from hidex.mechanics.forces import ForceProblem, quasidynamic, quasidynamic_with, quasistatic
 from hidex.mechanics.integrate import IntegrationSettings, Integrator
 from hidex.robots import make_robot
 from hidex.scenario import load
@@ -117,6 +117,28 @@ def _force_problems(samples: int, rng: np.random.Generator) -> tuple[list, list]
     return static, sliding
 
 
+def _pivot_problems(samples: int, rng: np.random.Generator) -> list[tuple]:
+    """The planner's pattern: one pivoting context, many one-finger candidates (as Level 2 asks them).
+
+    A box tips over its +x bottom edge (the −x corners separate, the +x ones stick) while a
+    finger pushes on a random point of the upper half of its −x face; the separating rows make
+    stage 2 solve its inequality-constrained least squares. Generators are built beforehand,
+    as the planner caches them.
+    """
+    env = as_contacts(*box_on_table(rng))
+    a, c = float(env.points[2, 0]), float(-env.points[2, 2])
+    edge = env.points[3] - env.points[2]
+    omega = 0.1 * edge / np.linalg.norm(edge)  # about the +x bottom edge, lifting the −x side
+    twist = np.concatenate((-np.cross(omega, env.points[2]), omega))
+    mode = (1, 1, 0, 0) + (0,) * 8
+    out = []
+    for _ in range(samples):
+        point = np.array([[-a, rng.uniform(-0.9, 0.9) * a, rng.uniform(0.0, 0.9) * c]])
+        gens = ForceProblem(env, mode, point, np.array([[1.0, 0, 0]]), WEIGHT, 0.8, 0.8).generators()
+        out.append((gens, env, mode, WEIGHT, twist, INERTIA, 1.0, 1.0))
+    return out
+
+
 def _integration(samples: int, rng: np.random.Generator) -> list[Measurement]:
     """One integration step (project, step, contacts, track) of the peg sliding on the floor of its hole."""
     scenario = load("peg_out_hole")
@@ -145,6 +167,8 @@ def run(samples: int = 2000, seed: int = 0) -> list[Measurement]:
     held = [(p, np.zeros(6), INERTIA, 1.0, 1.0) for (p,) in static]
     out.append(per_call("quasidynamic check, held box (relaxed balance passes)", quasidynamic, held, None))
     out.append(per_call("quasidynamic check, box sliding, no finger (QP stage)", quasidynamic, sliding, None))
+    pivots = _pivot_problems(samples, rng)
+    out.append(per_call("quasidynamic check, box pivoting, 1 finger, shared context", quasidynamic_with, pivots, None))
     out += _integration(samples, rng)
     return out
 
