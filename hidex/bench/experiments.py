@@ -118,7 +118,7 @@ FIG5_VARIANTS = ("relocation", "per_timestep")
 
 
 def table1_runs(runs: int, seed: int, time_limit: float, baseline_time_limit: float) -> list[Run]:
-    """HiDex with ``planner.mcts.max_time`` = the time limit (the paper stopped at 10 s);
+    """HiDex improving until ``planner.mcts.max_time`` = the time limit, in seconds (the paper stopped at 10 s);
     CMGMP until its first solution, capped at ``baseline_time_limit``."""
     out = []
     for i in range(runs):

@@ -21,7 +21,7 @@ from scipy.spatial.transform import Rotation
 from hidex.bench.fig5 import run_fig5, search_space_log10
 from hidex.plan import Plan
 from hidex.scenario import Scenario, load
-from hidex.search import plan_scenario
+from hidex.search import SearchSettings, plan_scenario
 from hidex.search.cmgmp import plan_cmgmp
 
 POSE_STREAM = 1  # the second random stream of a seed: start, goal, reference fingertips
@@ -109,8 +109,11 @@ def _planner_row(result) -> dict:
 def _table_run(run: Run) -> dict:
     scenario = load_cached(run.scenario, run.assets, run.overrides)
     if run.experiment == "table1":
-        planner = plan_cmgmp if run.variant == "cmgmp" else plan_scenario
-        return _planner_row(planner(scenario, seed=run.seed, time_limit=run.time_limit))
+        if run.variant == "cmgmp":
+            return _planner_row(plan_cmgmp(scenario, seed=run.seed, time_limit=run.time_limit))
+        # the paper's protocol: improve until max_time seconds (the time limit)
+        paper = SearchSettings(reference_improve_by_time=True)
+        return _planner_row(plan_scenario(scenario, seed=run.seed, time_limit=run.time_limit, settings=paper))
     rng = np.random.default_rng([run.seed, POSE_STREAM])
     scenario = randomise_start_goal(scenario, rng)
     if run.experiment == "table2":

@@ -41,13 +41,13 @@ def _positive_int(f: Field) -> None:
     f.integer(ge=1)
 
 
-def _seed(f: Field) -> None:
+def _non_negative_int(f: Field) -> None:
     f.integer(ge=0)
 
 
 # Extra range checks by dotted option name (type checks come from the dataclasses).
 LIMITS: dict[str, Callable[[Field], None]] = {
-    "seed": _seed,
+    "seed": _non_negative_int,
     "characteristic_length": _positive,
     "refine_distance": _positive,
     "level_1_reward": lambda f: f.string(LEVEL_1_REWARDS),
@@ -59,6 +59,7 @@ LIMITS: dict[str, Callable[[Field], None]] = {
     "rrt.weight_translation": _non_negative,
     "rrt.weight_rotation": _non_negative,
     "mcts.max_time": _positive,
+    "mcts.improve_rollouts": _non_negative_int,
     "mcts.l1_first_iterations": _positive_int,
     "mcts.l1_iterations": _positive_int,
     "mcts.l2_first_iterations": _positive_int,

@@ -190,6 +190,7 @@ class Level1:
         for _ in range(budget):
             if self.clock.out_of_time():
                 return
+            self.clock.start_rollout()
             n = start
             while not self.terminal(n):
                 if n.kind == "pose":

@@ -52,7 +52,7 @@ def _finalise(l1: Level1, leaf: L1Node) -> tuple[Level2, list[L2Node]] | None:
     l2 = leaf.level2
     if l2 is None:
         l2 = Level2(task, refine(task, l1.trajectory(leaf), opts, l1.s), l1.s, l1.goal_fingertips())
-    l1.clock.improve_until = float("inf")  # the final extraction belongs to the answer; only the hard cap applies
+    l1.clock.stop_improving_limits()
     l2.search(opts.mcts.final_l2_first_iterations, opts.mcts.final_l2_iterations)
     path = best_complete_path(l2)
     return None if path is None else (l2, path)
@@ -105,14 +105,19 @@ def plan_scenario(
     """Plan ``scenario`` with ``seed``.
 
     ``time_limit`` (s, default 30) caps the whole search; once a solution exists the search
-    improves it until the scenario's ``planner.mcts.max_time``, as the reference does.
+    improves it for the scenario's ``planner.mcts.improve_rollouts`` Level-1 rollouts (with
+    ``reference_improve_by_time``: until its ``max_time`` seconds, as the reference does).
     """
     settings = settings or SearchSettings()
     rng = np.random.default_rng(seed)
     scene = Scene.from_scenario(scenario)
     robot = make_robot(scenario)
-    clock = Clock(limit=DEFAULT_TIME_LIMIT if time_limit is None else time_limit,
-                  improve_until=scenario.planner.mcts.max_time)
+    mcts = scenario.planner.mcts
+    clock = Clock(limit=DEFAULT_TIME_LIMIT if time_limit is None else time_limit)
+    if settings.reference_improve_by_time:
+        clock.improve_until = mcts.max_time
+    else:
+        clock.improve_rollouts = mcts.improve_rollouts
     task = Task(scenario, scene, robot, rng, clock, not settings.reference_ignore_initial_contacts,
                 settings.reference_free_motion)
     l1 = Level1(task, settings, clock, progress)

@@ -82,6 +82,10 @@ class RRT:
         self.rrt = opts.rrt
         self.goal = task.scenario.goal.pose
         self.goal_tolerance = task.scenario.goal.tolerance
+        # Finishing applies to quasistatic tasks: a quasidynamic rollout already ends with a rest
+        # extension, and a further one measured worse (flip_pinch seed 7: first solution 1.5 → 11 s).
+        finish = settings.finish_fraction if task.dynamics == "quasistatic" else 1.0
+        self.finish_radius = finish * self.goal_tolerance
         self.eps_t = self.rrt.extend_translation
         self.eps_a = self.rrt.extend_rotation_deg * (math.pi / 180.0)
         self.manipulator_config = self.rrt.search_with_manipulator_config
@@ -232,7 +236,9 @@ class RRT:
         mechanics every node is held at rest by the set that carried it there; under
         quasidynamic ones a node can enter the goal region mid-motion (a block still on its
         edge): it is first extended once more toward the goal itself, which usually lets it
-        come to rest (``rest_at_goal``).
+        come to rest (``rest_at_goal``). Under quasistatic ones a node that only grazes the goal
+        region (farther than ``finish_fraction`` of the tolerance) gets the same extension: a
+        plan that ends on the tolerance's edge ends outside it in open-loop execution.
         """
         mask = self._usable(root, subset, False)
         if not mask.any():
@@ -243,13 +249,14 @@ class RRT:
             if d[j] > self.goal_tolerance:
                 break
             g = int(idx[j])
-            if not self._check_rest or self._rests(self.nodes[g]):
+            rests = not self._check_rest or self._rests(self.nodes[g])
+            if rests and d[j] <= self.finish_radius:
                 return g
-            if not self.nodes[g].settled:
-                self.nodes[g].settled = True
-                s = self._settle(g, root, subset, m_sel)
-                if s != g and self.distance_to_goal(self.nodes[s]) <= self.goal_tolerance and self._rests(self.nodes[s]):
-                    return s
+            s = self._settle(g, root, subset, m_sel)
+            if s != g and (not self._check_rest or self._rests(self.nodes[s])):
+                return s
+            if rests:
+                return g
         return -1
 
     def _rests(self, node: RRTNode) -> bool:
@@ -259,8 +266,11 @@ class RRT:
         return node.rests
 
     def _settle(self, g: int, root: int, subset: list[int], m_sel: CsMode) -> int:
-        """Extend ``g`` toward the goal pose; the new node nearest the goal (``g`` if none is nearer)."""
+        """Extend ``g`` toward the goal pose, once per node; the new node nearest the goal if nearer than ``g``."""
         node = self.nodes[g]
+        if node.settled:
+            return g
+        node.settled = True
         before = len(self.nodes)
         xi_target = relative_twist(node.pose, self.goal)
         for m in self.modes(node):

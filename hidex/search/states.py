@@ -58,6 +58,9 @@ class SearchSettings:
     # (a lone finger cannot let go mid-air); in hand, regrasps are left to Level 2.
     relocation_aware_rrt: str = "auto"  # "auto" | "always" | "never"
     rest_at_goal: bool = True  # a rollout ends at a goal-region node where some finger set holds the object at rest
+    # A rollout that enters the goal region farther than this fraction of the tolerance from the
+    # goal is extended once more toward the goal (open-loop execution drifts; 1.0: the reference).
+    finish_fraction: float = 0.5
     reference_reward_wiring: bool = False  # B1/B2: score Level 2 with the Level-1 reward object
     reference_refine_distance: bool = False  # B11: the reference's refinement distance is always 1.0
     # The RRT asks the force checks with its whole extension twist, Level 2 with the raw pose
@@ -66,25 +69,42 @@ class SearchSettings:
     reference_refined_modes: bool = False  # the reference gives refined states no mode (Level 2 holds every contact)
     reference_free_motion: bool = False  # the object may move in 3-D even with a planar robot (the DDHand)
     reference_ignore_initial_contacts: bool = False  # B14: the reference never starts on the initial contacts
+    reference_improve_by_time: bool = False  # improve a solution until max_time seconds, not for improve_rollouts
     persist_until_time_limit: bool = True  # keep searching (no early give-up) until a solution or the limit
 
 
 @dataclass
 class Clock:
-    """Wall-clock bookkeeping of one planner run.
+    """Budget bookkeeping of one planner run.
 
-    ``limit`` caps the whole search. ``improve_until`` is the scenario's ``max_time``: as in
-    the reference, once a solution exists the search keeps improving it only until then.
+    ``limit`` caps the whole search in wall time. Once a solution exists the search keeps
+    improving it for ``improve_rollouts`` more Level-1 rollouts — a count, not seconds, so a
+    seed reproduces its plan whatever the machine's load — or, with the reference's rule
+    (``reference_improve_by_time``), until ``improve_until`` seconds (the scenario's ``max_time``).
     """
 
     start: float = field(default_factory=time.perf_counter)
     limit: float = math.inf
     improve_until: float = math.inf
+    improve_rollouts: float = math.inf
     first_solution: float | None = None
+    rollouts_after_first: int = 0
 
     def elapsed(self) -> float:
         return time.perf_counter() - self.start
 
+    def start_rollout(self) -> None:
+        """Count a Level-1 rollout against the improvement budget (only after the first solution)."""
+        if self.first_solution is not None:
+            self.rollouts_after_first += 1
+
+    def stop_improving_limits(self) -> None:
+        """Lift the improvement budgets: the final extraction belongs to the answer; only ``limit`` applies."""
+        self.improve_until = self.improve_rollouts = math.inf
+
     def out_of_time(self) -> bool:
         e = self.elapsed()
-        return e > self.limit or (self.first_solution is not None and e > self.improve_until)
+        if e > self.limit:
+            return True
+        improved = self.rollouts_after_first >= self.improve_rollouts or e > self.improve_until
+        return self.first_solution is not None and improved

@@ -1,0 +1,57 @@
+"""How a run ends: improvement for a count of rollouts (not seconds), plans well inside the goal region."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from hidex.robots import make_robot
+from hidex.scenario import load
+from hidex.scene import Scene
+from hidex.search import SearchSettings, plan_scenario
+from hidex.search.states import Clock
+from hidex.search.task import Task
+
+
+def test_improvement_stops_after_its_rollouts_and_only_after_a_solution():
+    clock = Clock(improve_rollouts=2)
+    for _ in range(5):
+        clock.start_rollout()  # before a solution, rollouts are free
+    assert not clock.out_of_time()
+    clock.first_solution = clock.elapsed()
+    clock.start_rollout()
+    assert not clock.out_of_time()
+    clock.start_rollout()
+    assert clock.out_of_time()
+
+
+def test_the_final_extraction_lifts_the_improvement_budgets_but_not_the_hard_cap():
+    clock = Clock(improve_rollouts=0, improve_until=0.0)
+    clock.first_solution = 0.0
+    assert clock.out_of_time()
+    clock.stop_improving_limits()
+    assert not clock.out_of_time()
+    assert math.isinf(clock.improve_until) and math.isinf(clock.improve_rollouts)
+    assert Clock(limit=0.0).out_of_time()
+
+
+def test_the_reference_rule_improves_for_seconds():
+    clock = Clock(improve_until=0.0)
+    assert not clock.out_of_time()
+    clock.first_solution = 0.0
+    assert clock.out_of_time()
+
+
+def _end_distance(name: str, seed: int, settings: SearchSettings) -> float:
+    scenario = load(name)
+    result = plan_scenario(scenario, seed=seed, time_limit=30, settings=settings)
+    assert result.solved, result.failure
+    task = Task(scenario, Scene.from_scenario(scenario), make_robot(scenario), np.random.default_rng(0))
+    return task.metric(result.plan.steps[-1].pose, scenario.goal.pose) / scenario.goal.tolerance
+
+
+def test_quasistatic_plans_end_well_inside_the_goal_region():
+    # bookshelf seed 1 ends on the tolerance's edge (0.99 of it) without the finishing extension
+    assert _end_distance("bookshelf", 1, SearchSettings(finish_fraction=1.0)) > 0.5
+    assert _end_distance("bookshelf", 1, SearchSettings()) <= 0.5
