@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import math
 
 import numpy as np
@@ -55,3 +56,11 @@ def test_quasistatic_plans_end_well_inside_the_goal_region():
     # bookshelf seed 1 ends on the tolerance's edge (0.99 of it) without the finishing extension
     assert _end_distance("bookshelf", 1, SearchSettings(finish_fraction=1.0)) > 0.5
     assert _end_distance("bookshelf", 1, SearchSettings()) <= 0.5
+
+
+def test_a_seed_reproduces_its_plan_when_improvement_would_have_outlasted_max_time():
+    # peg_in_hole_side seed 0 improved for the whole 5 s max_time before: two runs, two plans
+    scenario = load("peg_in_hole_side")
+    a, b = (plan_scenario(scenario, seed=0, time_limit=30) for _ in range(2))
+    assert not a.statistics["time_limit_hit"]
+    assert json.dumps(a.plan.to_json()) == json.dumps(b.plan.to_json())
