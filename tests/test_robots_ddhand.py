@@ -324,6 +324,17 @@ def test_relocation_is_none_when_every_route_is_blocked(hand):
     assert hand.relocation_path(HELD, 0, start, bottom, scene) is None
 
 
+def test_relocation_lifts_off_less_where_the_full_distance_has_no_room(hand):
+    scene = TableAndBox(table_z=0.3, half_extents=HALF)  # 0.7 under the box: less than the 0.8 lift-off
+    start = np.array([-1.0, 0.0, -0.5]), np.array([0.0, 0.0, 1.0])  # along the bottom face
+    end = np.array([0.5, 0.0, -0.5]), np.array([0.0, 0.0, 1.0])
+    path = hand.relocation_path(HELD, 0, start, end, scene)
+    assert path is not None
+    lift = path[1] - path[0]
+    assert np.allclose(lift / np.linalg.norm(lift), [0.0, 0.0, -1.0]) and np.linalg.norm(lift) < 0.8
+    assert path[1:-1, 2].min() - hand.body_radius > 0.3  # the rod stays above the table
+
+
 def test_release_lifts_off_and_goes_to_the_park_and_arrival_reverses_it(hand):
     scene = TableAndBox(table_z=0.0, half_extents=HALF)
     contact = np.array([-1.0, 0.0, 0.5]), np.array([0.0, 0.0, -1.0])

@@ -55,6 +55,10 @@ from hidex.robots.surface_walk import surface_walk
 from hidex.scenario.model import DDHand, SurfacePoints
 
 DIRECTIONS = (1, -1)  # counter-clockwise and clockwise about the hand y axis
+# Offsets off the surface a relocation route tries, as fractions of the relocation distance,
+# down to MIN_ROUTE_OFFSET rod radii (the rod's body must stay clear of the object).
+ROUTE_OFFSETS = (1.0, 0.6, 0.4)
+MIN_ROUTE_OFFSET = 1.5
 ROD_TILT_TOLERANCE = 0.05  # |rod axis · contact normal| a rod contact tolerates (≈ 3°; calibrated yaws ≈ 0.01)
 
 
@@ -296,26 +300,41 @@ class DDHandModel:
     def _route(self, pose, finger: int, start, origin: np.ndarray | None, end, scene, arriving: bool = True):
         """Object-frame corners from contact ``start`` (or the free point ``origin``) to contact ``end``.
 
-        Candidates: straight to the target's lift-off point, and the surface walk both ways;
-        the shortest whose checked points are all valid. ``arriving`` False checks ``origin``
-        (the park the finger will stay at, with clearance) and not the contact (where it is).
+        Candidates: straight to the target's lift-off point, and the surface walk both ways,
+        at the full relocation distance off the surface; where none of them is clear (a face
+        turning toward the table leaves no room to lift off by the full distance) the same at
+        ``ROUTE_OFFSETS`` of it. The shortest whose checked points are all valid wins.
+        ``arriving`` False checks ``origin`` (the park the finger will stay at, with clearance)
+        and not the contact (where it is).
         """
-        d = self.spec.relocation_distance
         S, N = self.surface.points, self.surface.normals
         p_end, n_end = (np.asarray(v, dtype=float) for v in end)
         if start is None:
-            nearest = int(np.argmin(np.linalg.norm(S - d * N - origin, axis=1)))
-            walk_from, head = S[nearest], [origin, S[nearest] - d * N[nearest]]
+            nearest = int(np.argmin(np.linalg.norm(S - self.spec.relocation_distance * N - origin, axis=1)))
+            walk_from = S[nearest]
         else:
             p_start, n_start = (np.asarray(v, dtype=float) for v in start)
-            walk_from, head = p_start, [p_start, p_start - d * n_start]
-        tail = [p_end - d * n_end, p_end]
+            walk_from = p_start
         axis = self.rod_axis_in_object(pose)
-        candidates = [np.array(head[:1] + tail)] if start is None else [np.array(head + tail)]
-        for direction in DIRECTIONS:
-            visit = surface_walk(S, walk_from, p_end, axis, direction)
-            candidates.append(np.concatenate((np.array(head), S[visit] - d * N[visit], np.array(tail))))
-        candidates.sort(key=path_length)
+        visits = [surface_walk(S, walk_from, p_end, axis, direction) for direction in DIRECTIONS]
+        for fraction in ROUTE_OFFSETS:
+            d = fraction * self.spec.relocation_distance
+            if d < MIN_ROUTE_OFFSET * self.body_radius:
+                break
+            if start is None:
+                head = [origin, S[nearest] - d * N[nearest]]
+            else:
+                head = [p_start, p_start - d * n_start]
+            tail = [p_end - d * n_end, p_end]
+            candidates = [np.array(head[:1] + tail)] if start is None else [np.array(head + tail)]
+            candidates += [np.concatenate((np.array(head), S[v] - d * N[v], np.array(tail))) for v in visits]
+            route = self._first_clear(pose, finger, sorted(candidates, key=path_length), origin, p_end, n_end, scene, arriving)
+            if route is not None:
+                return route
+        return None
+
+    def _first_clear(self, pose, finger: int, candidates: list[np.ndarray], origin, p_end, n_end, scene, arriving: bool):
+        """The first of ``candidates`` (object-frame corner lists) whose checked points are all valid."""
         free = [polyline(list(c[:-1]), 2.0 * self.body_radius)[1:] for c in candidates]  # all but the ends
         points = np.concatenate(free + [p_end[None]])
         world = transform_points(pose, points)
