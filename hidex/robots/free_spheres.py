@@ -107,11 +107,16 @@ class FreeSpheresModel(SphereFingertipRobot):
 
         if end is None:
             return np.zeros((0, 3)) if start is None else self.tips.lift_off(pose, start, self.relocation_distance, allowed, scene)
-        for distance in self.relocation_distance * LIFT_FRACTIONS:
-            corners = self._corners(pose, start, end, distance, free_position)
-            path = polyline(corners, self.spec.radius)
-            checked = path[1:] if (start is not None or free_position is not None) else path
-            if allowed(checked).all() and not self.tips.collide(scene, pose, checked).any():
+        # every back-off distance at once: one collision query instead of one per distance
+        paths = [polyline(self._corners(pose, start, end, d, free_position), self.spec.radius)
+                 for d in self.relocation_distance * LIFT_FRACTIONS]
+        skip = 1 if (start is not None or free_position is not None) else 0
+        checked = [p[skip:] for p in paths]
+        points = np.concatenate(checked)
+        ok = allowed(points) & ~self.tips.collide(scene, pose, points)
+        bounds = np.cumsum([0] + [len(c) for c in checked])
+        for k, path in enumerate(paths):
+            if ok[bounds[k] : bounds[k + 1]].all():
                 return path
         return None
 
