@@ -261,8 +261,7 @@ class ModuleBank:
     @property
     def waiting(self) -> bool:
         """Some module is starved, or the bank waits at a sync boundary for the host."""
-        return any(m.waiting for m in self.modules.values()) or (
-            bool(self._running()) and self._lockstep_ticks(1) == 0)
+        return any(m.waiting for m in self.modules.values()) or self._lockstep_ticks(1) == 0
 
 
 def serve(bank: ModuleBank, fd: int, stop: threading.Event, batch: int = 50) -> None:
