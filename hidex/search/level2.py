@@ -94,8 +94,14 @@ class Level2:
         k = len(s.contacts)
         if t < self.T - 1:
             nxt = self.traj[t + 1]
+            # The state's mode is the one its edge was integrated and checked in; the reference
+            # reads a contact as separating only where contact tracking also sees it leave, which
+            # asks a sliding contact the RRT never had (block_flip: a third of its paths failed so).
             ref = s.mode
-            ref = (0,) * k if ref is None else conservative_cs(ref, _cs_from_tracking(s.contacts, nxt.contacts))
+            if ref is None:
+                ref = (0,) * k
+            elif self.s.reference_refined_modes:
+                ref = conservative_cs(ref, _cs_from_tracking(s.contacts, nxt.contacts))
             target = nxt.path[1] if len(nxt.path) > 1 else nxt.pose
             twist = relative_twist(s.pose, target)
             next_pose, next_twist = nxt.pose, relative_twist(s.pose, nxt.pose)
