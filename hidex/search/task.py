@@ -27,6 +27,7 @@ from hidex.search.states import Clock
 
 PRUNING_SAMPLES = 100  # finger sets tried by the relaxation "exists a feasible robot contact"
 RELOCATION_H_TIME = 1.0
+MIN_CHECK_TWIST = 1e-6  # weighted norm below which a desired twist is "at rest" and left as it is
 
 
 @dataclass(frozen=True)
@@ -82,10 +83,19 @@ class Task:
     def check_twist(self, xi: np.ndarray) -> np.ndarray:
         """A desired twist as the force checks take it: at most one refinement step long, whatever
         produced it (the RRT's extension target, the integrator's adaptive step, a refined state's
-        distance to the next), so the RRT and Level 2 ask the same question."""
+        distance to the next), so the RRT and Level 2 ask the same question. The quasidynamic
+        check depends on the length, so there every twist is exactly one step long: an
+        extension's truncated last step, or a refined state just short of an RRT node, would
+        otherwise ask a slower motion than the one checked (block_flip: Level 2 accepts 29 of 30
+        paths instead of 31 of 37)."""
         xi = np.asarray(xi, dtype=float)
         if self.check_step is None:
             return xi
+        if self.dynamics == "quasidynamic":
+            L = self.characteristic_length
+            norm = float(np.linalg.norm(np.concatenate((L * xi[:3], xi[3:]))))
+            if norm > MIN_CHECK_TWIST:
+                return xi * (self.check_step / norm)
         return limit_step(xi, self.check_step, self.characteristic_length)
 
     def _initial_fingers(self) -> FingerSet:
