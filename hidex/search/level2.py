@@ -294,12 +294,27 @@ class Level2:
             total += float(np.linalg.norm(p - g))
         return total / self.task.n_fingers
 
-    def weight(self, fingers: FingerSet, t: int) -> float:
+    def weights(self, sets: list[FingerSet], t: int) -> np.ndarray:
+        """The eq. (6)/(7) weight of each candidate set at t: the finger terms of ``_goal_distance``
+        with reference fingertips, else the grasp term of ``grasp_measure`` — vectorised, since
+        Level 2 weighs hundreds of candidates per draw."""
+        idx = np.asarray(sets, dtype=int).reshape(len(sets), self.task.n_fingers)
+        on = idx >= 0
+        pts = np.where(on[..., None], self.task.surface_points[np.maximum(idx, 0)], 0.0)
         if self.goal_fingertips is not None:
-            return rewards.sigma(4.48413179 * self._goal_distance(fingers) - 2.2420659)
-        if self.task.scenario.planner.grasp_measure_length <= 0 or t < 0:
-            return 1.0
-        return rewards.grasp_term(self.grasp_measure(fingers, t))
+            total = np.zeros(len(sets))
+            for k, g in enumerate(self.goal_fingertips):
+                if g is not None:
+                    total += np.linalg.norm(pts[:, k] - g, axis=1)
+            return rewards.sigma_many(4.48413179 * total / self.task.n_fingers - 2.2420659)
+        length = self.task.scenario.planner.grasp_measure_length
+        if length <= 0 or t < 0:
+            return np.ones(len(sets))
+        env = self.traj[t].contacts.points
+        count = on.sum(axis=1) + len(env)
+        centroid = (pts.sum(axis=1) + env.sum(axis=0)) / np.maximum(count, 1)[:, None]
+        measure = np.where(count > 0, np.linalg.norm(centroid, axis=1) / length, 0.0)
+        return rewards.sigma_many(6.90675 * measure - 6.90675)
 
     # ---- action sampling (§9.4) ----
     def _sample_timestep(self, n: L2Node) -> int:
@@ -431,7 +446,7 @@ class Level2:
         cands = self._candidates(n, tc)
         if not cands:
             return []
-        w = np.array([self.weight(f, tc) for f in cands])
+        w = self.weights(cands, tc)
         if not np.all(np.isfinite(w)) or w.sum() <= 0:
             w = np.ones(len(cands))
         order = self.rng.choice(len(cands), size=len(cands), p=w / w.sum())

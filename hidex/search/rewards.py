@@ -11,6 +11,8 @@ import math
 from collections.abc import Callable
 from dataclasses import dataclass
 
+import numpy as np
+
 
 def sigma(y: float) -> float:
     if y > 700.0:
@@ -28,6 +30,12 @@ def _dist_term(d: float) -> float:
 
 def _size_term(s: float) -> float:
     return sigma(0.64872688 * s - 4.52948518)
+
+
+def sigma_many(y: np.ndarray) -> np.ndarray:
+    """``sigma`` elementwise."""
+    y = np.asarray(y, dtype=float)
+    return np.where(y > 700.0, 0.0, 1.0 / (1.0 + np.exp(np.minimum(y, 700.0))))
 
 
 def grasp_term(g: float) -> float:
