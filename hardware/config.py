@@ -61,9 +61,10 @@ class Grip:
     A position-controlled finger placed exactly on the surface presses with no force, so each
     held fingertip is commanded ``min(max(planned normal force, min_force), max_force) /
     stiffness`` into the object along the contact's inward normal, after taking out the robot
-    model's ``contact_overlap`` (``hidex.hardware.fingertips.grip_depths``; the floor only while
-    two or more fingers hold the object). The plan's forces are read as newtons (the
-    simulation's convention: the scenario's weight is in newtons).
+    model's ``contact_overlap`` (``hidex.hardware.fingertips.grip_depths``; the floor only for
+    a finger that squeezes the object against another finger or a staying environment
+    contact). The plan's forces are read as newtons (the simulation's convention: the
+    scenario's weight is in newtons).
     """
 
     stiffness: float  # N/m: the fingertip along the contact normal, its servo in series with its cover

@@ -88,6 +88,13 @@ def squeezing(points: np.ndarray, normals: np.ndarray, friction: float,
     return out
 
 
+def _staying(env_mode: list[int] | None, count: int) -> np.ndarray:
+    """(count,) bool: the step's environment contacts the object keeps (cs mode 0; all without a mode)."""
+    if env_mode is None or len(env_mode) != count:
+        return np.ones(count, dtype=bool)
+    return np.asarray(env_mode) == 0
+
+
 def grip_depths(plan: Plan, robot: RobotModel, grip: Grip | None, friction: float | None = None) -> np.ndarray:
     """(T, F) plan units: how far each finger held from step t on is commanded into the object
     along its contact's inward normal (negative: held off it), so that it presses with the plan's force.
@@ -97,10 +104,13 @@ def grip_depths(plan: Plan, robot: RobotModel, grip: Grip | None, friction: floa
     the friction-cone boundary (minimum-norm), so a grasp needs a margin: while two or more
     fingers hold the object, each that can squeeze it (``squeezing`` with the fingertip
     friction ``friction``: against another finger or the environment) presses with at least
-    ``grip.min_force``; a lone finger, or one pushing beside another, presses with its planned
+    ``grip.min_force``; so does a lone finger that pins the object against an environment
+    contact the step keeps (cs mode 0; occluded_grasp's plate lifted by one finger's friction
+    against the block, both cones at their boundary, slid out under the planned force). A lone
+    finger with no such contact, or one pushing beside another, presses with its planned
     force only, since pressing harder pushes the object off its plan (seen in physics: a plate
-    pivoting on its edge, a block pushed ahead). ``friction=None``: every finger of a grasp
-    squeezes. Only the normal part is commanded: a tangential offset would drag the object
+    pivoting on its edge, a block pushed ahead). ``friction=None``: every finger of a grasp of
+    two or more squeezes. Only the normal part is commanded: a tangential offset would drag the object
     along with a sticking finger. Without a grip: 0, the plan's own reference points.
     """
     depths = np.zeros((len(plan.steps), plan.finger_count))
@@ -112,8 +122,13 @@ def grip_depths(plan: Plan, robot: RobotModel, grip: Grip | None, friction: floa
         points, normals = _contact_arrays(st.fingers)
         held = np.isfinite(points).all(axis=1)
         env_normals = np.array([c["normal"] for c in st.env_contacts], dtype=float).reshape(-1, 3)
-        grasp = held if friction is None else squeezing(points, normals, friction, env_normals)
-        floors = np.where(grasp & (held.sum() >= 2), grip.min_force, 0.0)
+        if friction is None:
+            grasp = held & (held.sum() >= 2)
+        elif held.sum() >= 2:
+            grasp = squeezing(points, normals, friction, env_normals)
+        else:  # a lone finger pins the object only against environment contacts that stay
+            grasp = squeezing(points, normals, friction, env_normals[_staying(st.env_mode, len(env_normals))])
+        floors = np.where(grasp, grip.min_force, 0.0)
         for k, (contact, force) in enumerate(zip(st.fingers, st.forces)):
             if contact is None:
                 continue

@@ -167,6 +167,21 @@ def test_with_friction_the_floor_is_only_for_fingers_that_squeeze():
     assert np.allclose(grip_depths(plan, robot, GRIP, friction=0.8)[5], [0.3 - 0.1, 0.3 - 0.1])
 
 
+def test_a_lone_finger_pinning_the_object_on_an_environment_contact_that_stays_gets_the_floor():
+    robot = ReachingFingers()
+    wall = {"point": [2.0, 0.0, 0.0], "normal": [-1.0, 0.0, 0.0], "distance": 0.0}  # faces finger 1 (+x)
+    plan = forced_plan(*PINCH_FORCES)
+    plan.steps[0].env_contacts, plan.steps[0].env_mode = [wall], [0]
+    plan.steps[1].env_contacts, plan.steps[1].env_mode = [wall], [1]  # the object leaves the wall
+    depths = grip_depths(plan, robot, GRIP, friction=0.8)
+    # step 0: pinned between finger 1 and the wall (occluded_grasp's plate lifted against the block)
+    assert np.isclose(depths[0, 0], 0.3 - 0.1)
+    # step 1: the wall separates, so pressing harder would push the object off: the planned force
+    assert np.isclose(depths[1, 0], 0.2 - 0.1)
+    # without friction (every finger of a grasp gets the floor) a lone finger never does
+    assert np.isclose(grip_depths(plan, robot, GRIP)[0, 0], 0.2 - 0.1)
+
+
 def test_squeezing_needs_the_line_between_two_fingers_inside_both_friction_cones():
     points = np.array([[-1.0, 0, 0], [1.0, 0, 2.0], [np.nan] * 3])
     normals = np.array([[1.0, 0, 0], [-1.0, 0, 0], [0.0, 0, 0]])
