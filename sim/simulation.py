@@ -37,6 +37,7 @@ from hidex.sim.world import PhysicsSettings, World
 RECORD_HZ = 50.0  # object and fingertip samples per simulated second (outcome, video)
 COLLISION_FORCE_N = 0.05  # a robot body pressing on the environment harder than this has hit it
 PHYSICS_HZ_MIN = 1000.0  # sub-step slower control rates up to at least this physics rate
+SIM_FEEDBACK_TIMEOUT_S = 2.0  # s, wall clock: the host's feedback watchdog in a physics simulation, at least
 
 
 @dataclass(frozen=True)
@@ -133,6 +134,7 @@ def simulate(
 
     traj = prepared.trajectory
     home = traj.positions[0]
+    config = simulated_host_config(config)
     lower, upper = prepared.limits.lower, prepared.limits.upper
     with Simulation(scenario, true_robot or robot, config.control_rate_hz, settings) as sim:
 
@@ -156,6 +158,19 @@ def simulate(
                 report = execute(DeltaSerialDriver(dataclasses.replace(config, link=peer.link), len(home)))
         return SimRun(report, sim.recording, sim.dynamics.real_time_factor,
                       config.control_rate_hz * sim.substeps)
+
+
+def simulated_host_config(config: RobotConfig) -> RobotConfig:
+    """``config`` with the host's wall-clock feedback watchdog at least ``SIM_FEEDBACK_TIMEOUT_S``.
+
+    The watchdog is meant for a device with its own real-time clock; the simulated device
+    shares this machine's cores and runs physics at 0.4–1.5× real time, so on a busy machine
+    its feedback stalled past 0.25 s now and then and a run ended "device-silent" that the
+    same plan did not in the next sweep (3 of 50 DDHand runs, with a slower rod contact
+    model tried). A hung device is still caught, that much later.
+    """
+    timeout = max(config.safety.feedback_timeout_s, SIM_FEEDBACK_TIMEOUT_S)
+    return dataclasses.replace(config, safety=dataclasses.replace(config.safety, feedback_timeout_s=timeout))
 
 
 def _encoders(dynamics: JointDynamics, joint_map: JointMap | None, joints: np.ndarray, width: int) -> JointDynamics:

@@ -105,3 +105,18 @@ def test_rods_roll_freely_on_a_face_and_resist_its_spin():
             info = pb.getDynamicsInfo(body.body, link, physicsClientId=world.client)
             assert info[6] == 0.0 and info[7] == pytest.approx(robot.geometry.tip_radius * s.friction.robot)
         assert body.normal_forces(world.object).tolist() == [0.0, 0.0]  # parked: off the cube
+
+
+
+def test_the_host_watchdog_of_a_simulation_allows_for_physics_slower_than_real_time():
+    import dataclasses
+
+    from hidex.hardware.config import default_config
+    from hidex.sim.simulation import SIM_FEEDBACK_TIMEOUT_S, simulated_host_config
+
+    config = default_config("ddhand")  # 0.25 s: a real drive's feedback never pauses that long
+    simulated = simulated_host_config(config)
+    assert simulated.safety.feedback_timeout_s == SIM_FEEDBACK_TIMEOUT_S > config.safety.feedback_timeout_s
+    assert dataclasses.replace(simulated, safety=config.safety) == config  # nothing else changes
+    patient = dataclasses.replace(config, safety=dataclasses.replace(config.safety, feedback_timeout_s=5.0))
+    assert simulated_host_config(patient).safety.feedback_timeout_s == 5.0  # a rig's longer watchdog stays
