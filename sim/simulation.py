@@ -17,7 +17,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from hidex.calibration.rig_model import JointMap
-from hidex.hardware.config import RobotConfig
+from hidex.hardware.config import ChunkStream, RobotConfig
 from hidex.hardware.executor import Executor, RunReport
 from hidex.hardware.faults import Injection
 from hidex.hardware.prepare import PreparedRun, approach
@@ -38,6 +38,11 @@ RECORD_HZ = 50.0  # object and fingertip samples per simulated second (outcome, 
 COLLISION_FORCE_N = 0.05  # a robot body pressing on the environment harder than this has hit it
 PHYSICS_HZ_MIN = 1000.0  # sub-step slower control rates up to at least this physics rate
 SIM_FEEDBACK_TIMEOUT_S = 2.0  # s, wall clock: the host's feedback watchdog in a physics simulation, at least
+SIM_REPLY_TIMEOUT_S = 0.5  # s, wall clock: how long the host waits for a delta module's reply there, at least
+# s, wall clock: how long a simulated device waits for a stalled host before it runs free (as a
+# real one would: hold, underruns, watchdog); 0.5 s let a loaded machine end planar_reorient_5
+# seed 5 "host-silent" in one sweep and "slip" in the one before
+SIM_HOST_STALL_GRACE_S = 2.0
 
 
 @dataclass(frozen=True)
@@ -145,7 +150,8 @@ def simulate(
         if config.kind == "ddhand":
             dynamics = _encoders(sim.dynamics, true_joints, np.arange(len(home)), len(home))
             dynamics.reset(home)
-            with simulated_ddhand(config, lower, upper, home, injection, traj.duration, dynamics=dynamics) as peer:
+            with simulated_ddhand(config, lower, upper, home, injection, traj.duration, dynamics=dynamics,
+                                  host_stall_grace_s=SIM_HOST_STALL_GRACE_S) as peer:
                 report = execute(DDHandCanDriver(dataclasses.replace(config, link=peer.link), peer.bus_factory))
         else:
             layout = [j for _, j in module_layout(len(home), config.stream)]
@@ -154,23 +160,29 @@ def simulate(
                        for i, joints in enumerate(layout)]
             sim.dynamics.reset(home if true_joints is None else true_joints.to_model(home))
             with simulated_delta(config, lower, upper, home, injection, traj.duration,
-                                 dynamics=lambda index: modules[index]) as peer:
+                                 dynamics=lambda index: modules[index], host_stall_grace_s=SIM_HOST_STALL_GRACE_S) as peer:
                 report = execute(DeltaSerialDriver(dataclasses.replace(config, link=peer.link), len(home)))
         return SimRun(report, sim.recording, sim.dynamics.real_time_factor,
                       config.control_rate_hz * sim.substeps)
 
 
 def simulated_host_config(config: RobotConfig) -> RobotConfig:
-    """``config`` with the host's wall-clock feedback watchdog at least ``SIM_FEEDBACK_TIMEOUT_S``.
+    """``config`` with the host's wall-clock watchdogs at least ``SIM_FEEDBACK_TIMEOUT_S`` (feedback)
+    and ``SIM_REPLY_TIMEOUT_S`` (a delta module's reply).
 
-    The watchdog is meant for a device with its own real-time clock; the simulated device
-    shares this machine's cores and runs physics at 0.4–1.5× real time, so on a busy machine
-    its feedback stalled past 0.25 s now and then and a run ended "device-silent" that the
-    same plan did not in the next sweep (3 of 50 DDHand runs, with a slower rod contact
-    model tried). A hung device is still caught, that much later.
+    They are meant for a device with its own real-time clock; the simulated device shares
+    this machine's cores and runs physics at 0.4–1.5× real time (DDHand), so on a busy
+    machine its answers stalled past the bounds now and then and a run ended "device-silent"
+    where the same plan did not in the next run (3 of 50 DDHand runs with a slower rod
+    contact model tried; a planar_reorient_6 run beside another simulation: "module 1 did not
+    answer 3 times within 0.1 s"). A hung device is still caught, that much later.
     """
     timeout = max(config.safety.feedback_timeout_s, SIM_FEEDBACK_TIMEOUT_S)
-    return dataclasses.replace(config, safety=dataclasses.replace(config.safety, feedback_timeout_s=timeout))
+    out = dataclasses.replace(config, safety=dataclasses.replace(config.safety, feedback_timeout_s=timeout))
+    if isinstance(config.stream, ChunkStream):
+        reply = max(config.stream.reply_timeout_s, SIM_REPLY_TIMEOUT_S)
+        out = dataclasses.replace(out, stream=dataclasses.replace(config.stream, reply_timeout_s=reply))
+    return out
 
 
 def _encoders(dynamics: JointDynamics, joint_map: JointMap | None, joints: np.ndarray, width: int) -> JointDynamics:

@@ -112,7 +112,7 @@ def test_the_host_watchdog_of_a_simulation_allows_for_physics_slower_than_real_t
     import dataclasses
 
     from hidex.hardware.config import default_config
-    from hidex.sim.simulation import SIM_FEEDBACK_TIMEOUT_S, simulated_host_config
+    from hidex.sim.simulation import SIM_FEEDBACK_TIMEOUT_S, SIM_REPLY_TIMEOUT_S, simulated_host_config
 
     config = default_config("ddhand")  # 0.25 s: a real drive's feedback never pauses that long
     simulated = simulated_host_config(config)
@@ -120,3 +120,5 @@ def test_the_host_watchdog_of_a_simulation_allows_for_physics_slower_than_real_t
     assert dataclasses.replace(simulated, safety=config.safety) == config  # nothing else changes
     patient = dataclasses.replace(config, safety=dataclasses.replace(config.safety, feedback_timeout_s=5.0))
     assert simulated_host_config(patient).safety.feedback_timeout_s == 5.0  # a rig's longer watchdog stays
+    delta = default_config("delta_array")
+    assert simulated_host_config(delta).stream.reply_timeout_s == SIM_REPLY_TIMEOUT_S > delta.stream.reply_timeout_s
