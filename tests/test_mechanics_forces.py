@@ -7,7 +7,14 @@ import pytest
 from scipy.optimize import linprog, minimize
 
 from hidex.contact.frames import contact_jacobians
-from hidex.mechanics.forces import ForceProblem, force_closure, optimal_forces, quasidynamic, quasistatic
+from hidex.mechanics.forces import (
+    ForceProblem,
+    balances_within,
+    force_closure,
+    optimal_forces,
+    quasidynamic,
+    quasistatic,
+)
 from hidex.mechanics.projection import project_velocity
 from hidex.scene.types import Contacts
 
@@ -213,3 +220,39 @@ def test_quasidynamic_least_squares_agrees_with_the_reference_qp():
         total += 1
     assert agree >= total - 2  # borderline cosines (≈ 0.3) may fall either side of the band
     assert 10 < accepted < total - 10
+
+
+def test_bounded_balance_agrees_with_an_lp_on_random_cases():
+    rng = np.random.default_rng(11)
+    agree = feasible = 0
+    for trial in range(300):
+        n = int(rng.integers(6, 24))
+        W = rng.normal(size=(6, n))
+        f_ext = rng.normal(size=6) * rng.uniform(0.1, 3.0)
+        groups = [slice(0, n // 3), slice(n // 3, 2 * n // 3)]
+        bound = float(rng.uniform(0.2, 5.0))
+        S = np.zeros((2, n))
+        for i, g in enumerate(groups):
+            S[i, g] = 1.0
+        lp = linprog(np.zeros(n), A_ub=S, b_ub=[bound, bound], A_eq=W, b_eq=-f_ext, bounds=(0, None), method="highs")
+        theirs = lp.status == 0
+        agree += balances_within(W, f_ext, groups, bound) == theirs
+        feasible += theirs
+    assert agree == 300
+    assert 20 < feasible < 280
+
+
+def test_a_pinch_that_needs_more_than_the_finger_bound_is_refused_and_forces_stay_within_it():
+    # a cube in the air pinched from both sides: friction carries the weight, μ f_n ≥ 0.5 per finger
+    left, right = patch([-0.5, 0, 0], [1, 0, 0]), patch([0.5, 0, 0], [-1, 0, 0])
+    pinch = (np.vstack((left[0], right[0])), np.vstack((left[1], right[1])))
+    held = problem(Contacts.empty(), (), pinch, mu_robot=0.8)
+    gens = held.generators()
+    per_finger = [slice(0, 12), slice(12, 24)]  # three points × four pyramid edges each
+    assert balances_within(gens.wrenches, held.external_wrench, per_finger, 1.0)
+    assert not balances_within(gens.wrenches, held.external_wrench, per_finger, 0.5)
+    fingers = np.repeat([0, 1], 3)
+    forces = optimal_forces(held, fingers, 1.0)
+    normal = [forces.robot[:3, 0].sum(), -forces.robot[3:, 0].sum()]
+    assert all(0.0 < f <= 1.0 + 1e-6 for f in normal)
+    assert optimal_forces(held, fingers, 0.5) is None

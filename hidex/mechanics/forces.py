@@ -88,6 +88,27 @@ def balances(wrenches: np.ndarray, external_wrench: np.ndarray) -> bool:
     return res <= BALANCE_TOL * (1.0 + float(np.linalg.norm(external_wrench)))
 
 
+def balances_within(wrenches: np.ndarray, external_wrench: np.ndarray, groups: list[slice], bound: float) -> bool:
+    """``balances`` with each group of columns summing to at most ``bound``: a robot finger's
+    normal force, since its pyramid edges have unit normal components.
+
+    One NNLS on the system augmented with a slack per group ([W 0; S I] [λ; s] = [-f; bound]):
+    it has a non-negative solution exactly when the bounded balance does.
+    """
+    n = wrenches.shape[1]
+    if n == 0:
+        return False
+    if not groups:
+        return balances(wrenches, external_wrench)
+    S = np.zeros((len(groups), n))
+    for i, g in enumerate(groups):
+        S[i, g] = 1.0
+    A = np.block([[wrenches, np.zeros((wrenches.shape[0], len(groups)))], [S, np.eye(len(groups))]])
+    b = np.concatenate((-external_wrench, np.full(len(groups), bound)))
+    _, res = nnls(A, b)
+    return res <= BALANCE_TOL * (1.0 + float(np.linalg.norm(b)))
+
+
 def quasistatic(problem: ForceProblem) -> bool:
     """Can the contacts balance the external wrench with the object at rest in this mode?"""
     if problem.contact_count == 0:
@@ -389,11 +410,14 @@ class ContactForces:
     residual: float  # |Σ wrench + f_ext| at the solution
 
 
-def optimal_forces(problem: ForceProblem) -> ContactForces | None:
+def optimal_forces(problem: ForceProblem, fingers_of_points: np.ndarray | None = None,
+                   finger_bound: float = 0.0) -> ContactForces | None:
     """Minimum-norm contact forces balancing the external wrench (quasistatic), or None if none exist.
 
     Minimum norm (min Σ‖f_i‖²) rather than maximum margin: it is the force the robot must
-    at least apply; the execution stack adds its own grip margin.
+    at least apply; the execution stack adds its own grip margin. With ``finger_bound`` > 0
+    each robot finger (``fingers_of_points``: the finger of each robot point contact) presses
+    with at most that normal force, as the planner's bounded check asked.
     """
     gens = problem.generators()
     W = gens.wrenches
@@ -401,15 +425,24 @@ def optimal_forces(problem: ForceProblem) -> ContactForces | None:
     if n == 0:
         return None
     f_ext = problem.external_wrench
+    k = len(problem.env)
     P = _force_gram(gens) + 1e-9 * np.eye(n)
-    z, ok = _solve_clarabel(P, np.zeros(n), W, -f_ext, -np.eye(n), np.zeros(n), n)
+    G, h = -np.eye(n), np.zeros(n)
+    if finger_bound > 0 and fingers_of_points is not None and len(problem.robot_points):
+        robot = gens.owner >= k
+        finger = np.full(n, -1)
+        finger[robot] = np.asarray(fingers_of_points)[gens.owner[robot] - k]
+        normals = np.asarray(problem.robot_normals)[np.maximum(gens.owner - k, 0)]
+        fingers = np.unique(finger[robot])
+        S = np.where(finger[None, :] == fingers[:, None], np.einsum("ij,ij->i", gens.forces, normals)[None, :], 0.0)
+        G, h = np.vstack((G, S)), np.concatenate((h, np.full(len(fingers), finger_bound)))
+    z, ok = _solve_clarabel(P, np.zeros(n), W, -f_ext, G, h, n)
     if not ok:
         return None
     lam = np.maximum(z, 0.0)
     residual = float(np.linalg.norm(W @ lam + f_ext))
     if residual > 1e-5 * (1.0 + float(np.linalg.norm(f_ext))):
         return None
-    k = len(problem.env)
     forces = gens.contact_forces(lam, k + len(problem.robot_points))
     return ContactForces(forces[:k], forces[k:], residual)
 

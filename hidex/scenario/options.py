@@ -49,6 +49,7 @@ def _non_negative_int(f: Field) -> None:
 LIMITS: dict[str, Callable[[Field], None]] = {
     "seed": _non_negative_int,
     "characteristic_length": _positive,
+    "max_finger_force": _non_negative,
     "refine_distance": _positive,
     "level_1_reward": lambda f: f.string(LEVEL_1_REWARDS),
     "level_2_reward": lambda f: f.string(LEVEL_2_REWARDS),

@@ -3,11 +3,14 @@
 The paper's Level 3 outputs, per step, the robot positions and optimal contact forces as
 the control u(t); the reference only checks feasibility. Here each step gets the
 fingertip reference points from the robot model and the minimum-norm contact forces
-(``mechanics.forces.optimal_forces``) of the fingers on the object, in the world frame.
+(``mechanics.forces.optimal_forces``) of the fingers on the object, in the world frame —
+inside ``CONTROL_CONE`` of every friction cone and within the scenario's
+``max_finger_force`` where the step allows it.
 """
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 
 import numpy as np
@@ -19,6 +22,11 @@ from hidex.search.fingers import FingerSet, is_free
 from hidex.search.level2 import L2Node, Level2
 from hidex.search.states import ObjectState
 from hidex.search.task import Task
+
+
+# The controls' contact forces stay inside this fraction of every friction cone where they can: a
+# force on the cone's boundary slips at the first disturbance in open-loop execution.
+CONTROL_CONE = 0.8
 
 
 @dataclass(frozen=True)
@@ -75,7 +83,9 @@ def _finger_forces(task: Task, fingers: FingerSet, state: ObjectState, mode: tup
     pts, nrm, owner = task.robot.point_contacts(state.pose, a.points, a.normals)
     problem = ForceProblem(state.contacts, mode, pts, nrm, task.external_wrench(state.pose), task.mu_env,
                            task.mu_robot)
-    forces = optimal_forces(problem)
+    inner = dataclasses.replace(problem, mu_env=CONTROL_CONE * task.mu_env, mu_robot=CONTROL_CONE * task.mu_robot)
+    bounded = (np.asarray(owner), task.max_finger_force)
+    forces = optimal_forces(inner, *bounded) or optimal_forces(problem, *bounded) or optimal_forces(problem)
     if forces is None:
         return out
     world = rotate_vectors(state.pose, forces.robot)

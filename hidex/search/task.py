@@ -17,7 +17,15 @@ from scipy.optimize import nnls
 from hidex.contact.modes import CsMode, cs_modes, mode_from_velocity, with_cs
 from hidex.geometry.pose import PoseMetric, limit_step, world_wrench_in_object
 from hidex.mechanics.constraints import Generators, environment_generators, sticking_generators
-from hidex.mechanics.forces import BALANCE_TOL, H_TIME, ForceProblem, balances, force_closure, quasidynamic_with
+from hidex.mechanics.forces import (
+    BALANCE_TOL,
+    H_TIME,
+    ForceProblem,
+    balances,
+    balances_within,
+    force_closure,
+    quasidynamic_with,
+)
 from hidex.mechanics.integrate import IntegrationSettings, Integrator
 from hidex.robots.base import RobotModel
 from hidex.scenario.model import Scenario
@@ -70,6 +78,7 @@ class Task:
         self.dynamics = scenario.dynamics
         self.mu_env = scenario.friction.environment
         self.mu_robot = scenario.friction.robot
+        self.max_finger_force = scenario.planner.max_finger_force  # ≤ 0: unbounded (the reference)
         self._robot_memo: dict[tuple, bool] = {}
         self._mechanics_memo: dict[tuple, bool] = {}
         self._contact_memo: dict[tuple, tuple[np.ndarray, np.ndarray]] = {}
@@ -253,7 +262,13 @@ class Task:
         if self.dynamics == "quasistatic":
             blocks = [self._env_wrenches(contacts, full_mode)]
             blocks += [self._finger_wrenches(k, i, pose) for k, i in enumerate(fingers) if i >= 0]
-            ok = balances(np.hstack(blocks), self.external_wrench(pose))
+            W, f_ext = np.hstack(blocks), self.external_wrench(pose)
+            if self.max_finger_force > 0 and len(blocks) > 1:
+                ends = np.cumsum([b.shape[1] for b in blocks])
+                groups = [slice(int(a), int(b)) for a, b in zip(ends[:-1], ends[1:])]
+                ok = balances_within(W, f_ext, groups, self.max_finger_force)
+            else:
+                ok = balances(W, f_ext)
             self._mechanics_memo[key] = ok
             return ok
         if self.dynamics == "quasidynamic":
