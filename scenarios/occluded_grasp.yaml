@@ -39,6 +39,7 @@ planner:
   refine_distance: 0.1
   transition_pruning: false
   grasp_measure_length: -1
+  max_finger_force: 1.0   # N: the DDHand execution presses with at most 1 N (hardware grip limit)
   level_1_reward: CMGLevel1Reward
   level_2_reward: CMGLevel2Reward
   level_2_sampler: env

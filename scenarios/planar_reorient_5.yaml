@@ -33,3 +33,4 @@ goal: {pose: [6.06214, -7.616, 1.25, 0, 0, 0, 1], tolerance: 0.2}  # long axis a
 
 planner:
   grasp_measure_length: -1
+  max_finger_force: 2.0   # N: a delta presses with at most 2 N (hardware grip limit); passage_6 stays unbounded, the bound measured 4x slower there
