@@ -277,44 +277,44 @@ class Level2:
 
     # ---- weights (§9.3) ----
     def grasp_measure(self, fingers: FingerSet, t: int) -> float:
-        length = self.task.scenario.planner.grasp_measure_length
-        pts = [self.task.surface_points[i] for i in fingers if i >= 0]
-        env = self.traj[t].contacts.points
-        allp = np.vstack([np.array(pts).reshape(-1, 3), env]) if len(env) or pts else np.zeros((0, 3))
-        if len(allp) == 0:
-            return 0.0
-        return float(np.linalg.norm(allp.mean(axis=0))) / length
+        return float(self._grasp_measures([fingers], t)[0])
 
     def _goal_distance(self, fingers: FingerSet) -> float:
-        total = 0.0
-        for k, g in enumerate(self.goal_fingertips or []):
-            if g is None:
-                continue
-            p = self.task.surface_points[fingers[k]] if fingers[k] >= 0 else np.zeros(3)
-            total += float(np.linalg.norm(p - g))
-        return total / self.task.n_fingers
+        return float(self._goal_distances([fingers])[0])
 
-    def weights(self, sets: list[FingerSet], t: int) -> np.ndarray:
-        """The eq. (6)/(7) weight of each candidate set at t: the finger terms of ``_goal_distance``
-        with reference fingertips, else the grasp term of ``grasp_measure`` — vectorised, since
-        Level 2 weighs hundreds of candidates per draw."""
+    def _points_of(self, sets: list[FingerSet]) -> tuple[np.ndarray, np.ndarray]:
+        """(S, n, 3) surface points of each set's fingers (0 for free ones) and the (S, n) active mask."""
         idx = np.asarray(sets, dtype=int).reshape(len(sets), self.task.n_fingers)
         on = idx >= 0
-        pts = np.where(on[..., None], self.task.surface_points[np.maximum(idx, 0)], 0.0)
-        if self.goal_fingertips is not None:
-            total = np.zeros(len(sets))
-            for k, g in enumerate(self.goal_fingertips):
-                if g is not None:
-                    total += np.linalg.norm(pts[:, k] - g, axis=1)
-            return rewards.sigma_many(4.48413179 * total / self.task.n_fingers - 2.2420659)
-        length = self.task.scenario.planner.grasp_measure_length
-        if length <= 0 or t < 0:
-            return np.ones(len(sets))
+        return np.where(on[..., None], self.task.surface_points[np.maximum(idx, 0)], 0.0), on
+
+    def _grasp_measures(self, sets: list[FingerSet], t: int) -> np.ndarray:
+        """Distance of the centroid of each set's finger points and the env contacts at t from the
+        object origin, over the grasp measure length (0 with no point at all)."""
+        pts, on = self._points_of(sets)
         env = self.traj[t].contacts.points
         count = on.sum(axis=1) + len(env)
         centroid = (pts.sum(axis=1) + env.sum(axis=0)) / np.maximum(count, 1)[:, None]
-        measure = np.where(count > 0, np.linalg.norm(centroid, axis=1) / length, 0.0)
-        return rewards.sigma_many(6.90675 * measure - 6.90675)
+        length = self.task.scenario.planner.grasp_measure_length
+        return np.where(count > 0, np.linalg.norm(centroid, axis=1) / length, 0.0)
+
+    def _goal_distances(self, sets: list[FingerSet]) -> np.ndarray:
+        """Mean distance of each set's finger points (a free finger: the origin) from the reference fingertips."""
+        pts, _ = self._points_of(sets)
+        total = np.zeros(len(sets))
+        for k, g in enumerate(self.goal_fingertips or []):
+            if g is not None:
+                total += np.linalg.norm(pts[:, k] - g, axis=1)
+        return total / self.task.n_fingers
+
+    def weights(self, sets: list[FingerSet], t: int) -> np.ndarray:
+        """The eq. (6)/(7) weight of each candidate set at t, vectorised: Level 2 weighs hundreds
+        of candidates per draw."""
+        if self.goal_fingertips is not None:
+            return rewards.sigma_many(4.48413179 * self._goal_distances(sets) - 2.2420659)
+        if self.task.scenario.planner.grasp_measure_length <= 0 or t < 0:
+            return np.ones(len(sets))
+        return rewards.sigma_many(6.90675 * self._grasp_measures(sets, t) - 6.90675)
 
     # ---- action sampling (§9.4) ----
     def _sample_timestep(self, n: L2Node) -> int:
