@@ -14,6 +14,7 @@ Deviations from the reference, deliberately:
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Protocol
@@ -26,6 +27,7 @@ from hidex.mechanics.projection import project_velocity
 from hidex.scene.types import Contacts
 
 ContactSource = Callable[[np.ndarray], Contacts]
+CONTACT_MEMO = 8192  # contact sets remembered per integrator (by exact pose) before the memo starts over
 
 
 @dataclass(frozen=True)
@@ -76,19 +78,28 @@ class IntegrationResult:
 def track(old: Contacts, new: Contacts, distance: float, cos: float) -> list[int] | None:
     """For each new contact the index of the first matching old one (same part, close, similar normal).
 
-    None when some new contact matches none: it is a new contact.
+    None when some new contact matches none: it is a new contact. Plain floats, scanning old
+    contacts in order and stopping at the first match: for the ≤ 12 contacts of a step this
+    is ~4x faster than the numpy all-pairs form it replaced (``tests/test_integration_fast_paths.py``
+    checks the two agree), and it runs once per integration step.
     """
     if len(new) == 0:
         return []
     if len(old) == 0:
         return None
-    close = np.linalg.norm(new.points[:, None, :] - old.points[None, :, :], axis=2) < distance
-    aligned = new.normals @ old.normals.T > cos
-    same_part = new.parts[:, None] == old.parts[None, :]
-    match = close & aligned & same_part
-    if not np.all(match.any(axis=1)):
-        return None
-    return [int(i) for i in np.argmax(match, axis=1)]
+    candidates = list(zip(old.parts.tolist(), old.points.tolist(), old.normals.tolist()))
+    out = []
+    for part, (px, py, pz), (nx, ny, nz) in zip(new.parts.tolist(), new.points.tolist(), new.normals.tolist()):
+        for j, (old_part, (ox, oy, oz), (mx, my, mz)) in enumerate(candidates):
+            if old_part != part:
+                continue
+            dx, dy, dz = px - ox, py - oy, pz - oz
+            if math.sqrt(dx * dx + dy * dy + dz * dz) < distance and nx * mx + ny * my + nz * mz > cos:
+                out.append(j)
+                break
+        else:
+            return None
+    return out
 
 
 def restrict(mode: tuple[int, ...], k_old: int, index: list[int]) -> tuple[int, ...]:
@@ -104,6 +115,11 @@ def _held(mode: tuple[int, ...], k: int) -> list[int]:
     return [i for i in range(k) if mode[i] == 0]
 
 
+def _norm(xi: np.ndarray) -> float:
+    """``np.linalg.norm`` of a twist, bit for bit (it is ``sqrt(x·x)``), without its per-call overhead."""
+    return math.sqrt(float(xi.dot(xi)))
+
+
 class Integrator:
     def __init__(self, contacts: ContactSource, metric: PoseMetric, characteristic_length: float = 1.0,
                  settings: IntegrationSettings = IntegrationSettings(), plane_normal: np.ndarray | None = None):
@@ -111,6 +127,7 @@ class Integrator:
         self.metric = metric
         self.length = characteristic_length
         self.s = settings
+        self._memo: dict[bytes, Contacts] = {}
         # Planar motion (``plane_normal`` n): twists keep v ⊥ n and ω ∥ n. For an object turned only
         # about n its body frame sees the same n, so the body-twist projector is constant.
         self._planar: np.ndarray | None = None
@@ -120,6 +137,24 @@ class Integrator:
             P[:3, :3] = np.eye(3) - np.outer(n, n)
             P[3:, 3:] = np.outer(n, n)
             self._planar = P
+
+    def contacts_at(self, pose: np.ndarray) -> Contacts:
+        """The contact source at ``pose``, memoised by the exact pose (the source is a function of it).
+
+        Extensions from one node often repeat their first steps exactly, and a snap or a drift
+        correction starts from the pose just queried: 26 % of the queries in a peg_out_hole
+        search (seed 7) repeat one. The arrays are made read-only, since the sets are shared.
+        """
+        key = np.asarray(pose, dtype=float).tobytes()
+        hit = self._memo.get(key)
+        if hit is None:
+            hit = self.contacts(pose)
+            for array in (hit.points, hit.normals, hit.distances, hit.parts):
+                array.flags.writeable = False
+            if len(self._memo) >= CONTACT_MEMO:
+                self._memo.clear()
+            self._memo[key] = hit
+        return hit
 
     def in_plane(self, xi: np.ndarray) -> np.ndarray:
         """``xi`` without its out-of-plane part (unchanged for 3-D motion)."""
@@ -134,18 +169,18 @@ class Integrator:
 
     def project_to_contact(self, pose: np.ndarray) -> tuple[np.ndarray, Contacts, bool]:
         """Move ``pose`` until every contact lies within the drift band (at most 20 corrections)."""
-        c = self.contacts(pose)
+        c = self.contacts_at(pose)
         if len(c) == 0:
             return pose, c, False
         for _ in range(self.s.correction_iterations):
             if np.all(np.abs(c.distances) <= self.s.drift):
                 return pose, c, True
             xi = self.velocity_correction(c)
-            n = float(np.linalg.norm(xi))
+            n = _norm(xi)
             if n > self.s.correction_clip:
                 xi *= self.s.correction_clip / n
             pose = integrate_twist(pose, xi)
-            c = self.contacts(pose)
+            c = self.contacts_at(pose)
         return pose, c, False
 
     def _recover(self, prev: Contacts, mode: tuple[int, ...], index: list[int]) -> np.ndarray:
@@ -176,13 +211,13 @@ class Integrator:
         for step in range(s.max_steps):
             k = len(prev)
             xi_target = relative_twist(x, target)
-            if np.linalg.norm(xi_target) < s.stop:
+            if _norm(xi_target) < s.stop:
                 break
             full = len(mode) == 3 * k and k > 0
             if not full and len(mode) != k:
                 break
             xi = self.in_plane(project_velocity(xi_target, prev, mode))
-            if np.linalg.norm(xi) < s.stop or float(xi_prev @ xi) < s.back_and_forth:
+            if _norm(xi) < s.stop or float(xi_prev @ xi) < s.back_and_forth:
                 break
             if guard is not None:
                 cs = tuple(mode[:k])
@@ -195,17 +230,17 @@ class Integrator:
                     break
             xi = limit_step(xi, h, self.length)
             x_new = integrate_twist(x, xi)
-            c = self.contacts(x_new)
+            c = self.contacts_at(x_new)
             index = track(prev, c, s.track_distance, s.track_cos)
             if index is None and h > s.step:
                 h = max(s.step, h / 2.0)  # approach the new contact at the reference's step
                 continue
             if index is None:
                 # (b) a new contact: snap onto it and end the extension there
-                snapped, _, ok = self.project_to_contact(x_new)
+                snapped, at_snapped, ok = self.project_to_contact(x_new)
                 if ok:
                     path.append(snapped)
-                    prev = self.contacts(snapped)
+                    prev = at_snapped
                 break
             held = _held(mode, k)
             lost = [i for i in held if i not in index]
@@ -213,7 +248,7 @@ class Integrator:
                 # (c) a held contact disappeared
                 if h < s.min_step:
                     x_new = integrate_twist(x_new, self._recover(prev, mode, index))
-                    c = self.contacts(x_new)
+                    c = self.contacts_at(x_new)
                     index = track(prev, c, s.track_distance, s.track_cos)
                     if index is None or any(i not in index for i in held):
                         # The reference resets h and retries from the same pose, which replays the

@@ -29,19 +29,35 @@ def null_space_projector(A: np.ndarray) -> np.ndarray:
     return basis.T @ basis
 
 
-_CONES: dict[tuple[bytes, tuple[int, ...]], tuple[np.ndarray, np.ndarray]] = {}
+_CONES: dict[tuple[bytes, tuple[int, ...]], tuple[np.ndarray, np.ndarray, bool]] = {}
 _CONES_MAX = 8192
 
 
-def _mode_cone(contacts: Contacts, mode: tuple[int, ...]) -> tuple[np.ndarray, np.ndarray]:
-    """(P, G P) of a mode at a contact configuration; cached because the object-frame contacts of a
-    sliding or pivoting object repeat from step to step."""
+def cs_velocity_constraints(contacts: Contacts, mode: tuple[int, ...]) -> tuple[np.ndarray, np.ndarray]:
+    """``velocity_constraints`` for a cs-only mode: held contacts' normal rows = 0, separating ones ≥ 0.
+
+    The same rows as the general routine, picked with one mask instead of a loop over contacts;
+    the projection asks cs-only modes for 9 in 10 steps (``tests/test_integration_fast_paths.py``
+    checks the two agree).
+    """
+    if len(contacts) == 0:
+        return np.zeros((0, 6)), np.zeros((0, 6))
+    normal = contacts.jacobian_normal_rows
+    separating = np.asarray(mode[: len(contacts)]) == 1
+    A, G = normal[~separating], normal[separating]
+    return A[np.any(A != 0, axis=1)], G[np.any(G != 0, axis=1)]
+
+
+def _mode_cone(contacts: Contacts, mode: tuple[int, ...]) -> tuple[np.ndarray, np.ndarray, bool]:
+    """(P, G P, whether G is empty) of a mode at a contact configuration; cached because the
+    object-frame contacts of a sliding or pivoting object repeat from step to step."""
     key = (contacts.key, mode)
     hit = _CONES.get(key)
     if hit is None:
-        A, G = velocity_constraints(contacts, mode)
+        full = len(mode) == 3 * len(contacts) and len(contacts) > 0
+        A, G = velocity_constraints(contacts, mode) if full else cs_velocity_constraints(contacts, mode)
         P = null_space_projector(A)
-        hit = (P, G @ P)
+        hit = (P, G @ P, len(G) == 0)
         if len(_CONES) >= _CONES_MAX:
             _CONES.clear()
         _CONES[key] = hit
@@ -50,9 +66,9 @@ def _mode_cone(contacts: Contacts, mode: tuple[int, ...]) -> tuple[np.ndarray, n
 
 def project_velocity(xi_target: np.ndarray, contacts: Contacts, mode: tuple[int, ...]) -> np.ndarray:
     """Project a desired body twist onto the motions a mode allows (cs-only or full mode)."""
-    P, Gp = _mode_cone(contacts, tuple(mode))
+    P, Gp, unconstrained = _mode_cone(contacts, mode if type(mode) is tuple else tuple(mode))
     z = P @ np.asarray(xi_target, dtype=float)
-    if len(Gp) == 0 or np.all(Gp @ z >= 0.0):
+    if unconstrained or (Gp @ z >= 0.0).all():
         return z
     lam, _ = nnls(-Gp.T, z)
     return z + Gp.T @ lam

@@ -7,7 +7,7 @@ from functools import cached_property
 
 import numpy as np
 
-from hidex.contact.frames import contact_jacobians
+from hidex.contact.frames import contact_jacobians, jacobian_normal_rows
 from hidex.geometry.pose import rotate_vectors, transform_points
 
 
@@ -35,6 +35,13 @@ class Contacts:
     def jacobians(self) -> np.ndarray:
         """Contact Jacobians (k, 3, 6) (tangent x, tangent y, normal rows), computed once per contact set."""
         return contact_jacobians(self.points, self.normals)
+
+    @cached_property
+    def jacobian_normal_rows(self) -> np.ndarray:
+        """The normal rows (k, 6) of ``jacobians`` (the same numbers), computed alone when those are not needed."""
+        if "jacobians" in self.__dict__:
+            return self.jacobians[:, 2]
+        return jacobian_normal_rows(self.points, self.normals)
 
     @cached_property
     def frames(self) -> np.ndarray:
