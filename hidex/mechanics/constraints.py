@@ -113,11 +113,15 @@ def _sliding_forces(frame: np.ndarray, s: tuple[int, int], mu: float) -> np.ndar
     return np.array([frame[:, 2] - b * mu * d for d in dirs for b in SLIDING_BAND])
 
 
-def environment_generators(contacts: Contacts, full_mode: tuple[int, ...], mu: float) -> Generators:
+def environment_generators(contacts: Contacts, full_mode: tuple[int, ...], mu: float,
+                           sticking_mu: float | None = None) -> Generators:
     """Force-cone generators of the loaded environment contacts in a full (3k) or cs-only (k) mode.
 
     A cs-only mode loads every contacting contact as sticking; separating contacts carry nothing.
+    ``sticking_mu`` (default ``mu``) is the cone sticking contacts may use: a planner keeping a
+    margin from slipping asks for less than μ there, while sliding friction is μ itself.
     """
+    stick_mu = mu if sticking_mu is None else sticking_mu
     k = len(contacts)
     if k == 0:
         return Generators.empty()
@@ -126,10 +130,10 @@ def environment_generators(contacts: Contacts, full_mode: tuple[int, ...], mu: f
     sticking = np.flatnonzero((cs == 0) & ~np.any(ss != 0, axis=1))
     sliding = np.flatnonzero((cs == 0) & np.any(ss != 0, axis=1))
     if len(sliding) == 0:
-        g = sticking_generators(contacts.points[sticking], contacts.normals[sticking], mu)
+        g = sticking_generators(contacts.points[sticking], contacts.normals[sticking], stick_mu)
         return Generators(g.wrenches, g.forces, sticking[g.owner])
     frames = contacts.frames
-    mu_edges = sticking_generators(contacts.points[sticking], contacts.normals[sticking], mu)
+    mu_edges = sticking_generators(contacts.points[sticking], contacts.normals[sticking], stick_mu)
     forces = [mu_edges.forces] + [_sliding_forces(frames[i], tuple(ss[i]), mu) for i in sliding]
     owner = [sticking[mu_edges.owner]] + [np.full(len(f), i) for i, f in zip(sliding, forces[1:])]
     return _from_forces(contacts.points, np.vstack(forces), np.concatenate(owner))

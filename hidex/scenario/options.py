@@ -37,6 +37,10 @@ def _probability(f: Field) -> None:
     f.number(ge=0, le=1)
 
 
+def _fraction(f: Field) -> None:
+    f.number(gt=0, le=1)
+
+
 def _positive_int(f: Field) -> None:
     f.integer(ge=1)
 
@@ -50,6 +54,7 @@ LIMITS: dict[str, Callable[[Field], None]] = {
     "seed": _non_negative_int,
     "characteristic_length": _positive,
     "max_finger_force": _non_negative,
+    "friction_margin": _fraction,
     "refine_distance": _positive,
     "level_1_reward": lambda f: f.string(LEVEL_1_REWARDS),
     "level_2_reward": lambda f: f.string(LEVEL_2_REWARDS),

@@ -79,6 +79,11 @@ class Task:
         self.mu_env = scenario.friction.environment
         self.mu_robot = scenario.friction.robot
         self.max_finger_force = scenario.planner.max_finger_force  # ≤ 0: unbounded (the reference)
+        # The checks let sticking contacts use only this fraction of μ, so a plan keeps a margin
+        # from slipping that the execution's real friction and errors can eat (1: the reference).
+        margin = scenario.planner.friction_margin
+        self.check_mu_robot = margin * self.mu_robot
+        self.check_mu_env_sticking = margin * self.mu_env
         self._robot_memo: dict[tuple, bool] = {}
         self._mechanics_memo: dict[tuple, bool] = {}
         self._contact_memo: dict[tuple, tuple[np.ndarray, np.ndarray]] = {}
@@ -212,7 +217,7 @@ class Task:
         hit = self._wrench_memo.get(key)
         if hit is None:
             p, n = self._finger_contacts(finger, point, pose)
-            hit = sticking_generators(p, n, self.mu_robot)
+            hit = sticking_generators(p, n, self.check_mu_robot)
             self._wrench_memo[key] = hit
         return hit
 
@@ -223,7 +228,7 @@ class Task:
         key = (contacts.key, mode)
         hit = self._env_memo.get(key)
         if hit is None:
-            hit = environment_generators(contacts, mode, self.mu_env)
+            hit = environment_generators(contacts, mode, self.mu_env, self.check_mu_env_sticking)
             self._env_memo[key] = hit
         return hit
 
@@ -279,7 +284,7 @@ class Task:
         else:
             pts, nrm = self.robot_point_contacts(fingers, pose)
             ok = force_closure(
-                ForceProblem(contacts, full_mode, pts, nrm, self.external_wrench(pose), self.mu_env, self.mu_robot)
+                ForceProblem(contacts, full_mode, pts, nrm, self.external_wrench(pose), self.mu_env, self.check_mu_robot)
             )
         self._mechanics_memo[key] = ok
         return ok
