@@ -17,12 +17,12 @@ import numpy as np
 from hidex.errors import HidexError
 from hidex.hardware.config import ChunkStream, RobotConfig
 from hidex.hardware.fingertips import OBJECT_MOTION, FingertipPath
-from hidex.hardware.retiming import Kinematics, KinematicLimits, RetimingReport, Trajectory
+from hidex.hardware.retiming import POSITION_TOLERANCE, Kinematics, KinematicLimits, RetimingReport, Trajectory
 from hidex.plan import Plan
 from hidex.robots.base import RobotModel, SceneQueries
 from hidex.scenario.model import METRES_PER_UNIT, DDHand, Scenario
 
-LIMIT_TOLERANCE = 1e-9  # absolute, joint units
+LIMIT_TOLERANCE = POSITION_TOLERANCE  # absolute, joint units: what retiming keeps to
 RATE_TOLERANCE = 1e-6  # relative, on velocity and acceleration limits
 
 

@@ -9,7 +9,9 @@ reverses there passes it at rest. Because contacts depend on the path, the finge
 deviation from the planned (piecewise-linear) fingertip path is measured on every
 control sample; a segment that exceeds the bound is first made rest-to-rest, then
 subdivided at the fingertip midpoint, until the bound holds or the round limit is hit.
-Position limits are checked by the caller (preflight) on the samples.
+A segment whose samples leave the position limits is made rest-to-rest as well: a joint
+passing a waypoint near its limit with velocity can overshoot it, while a rest-to-rest segment
+between two waypoints inside the limits stays between them. Preflight checks the samples again.
 
 Samples are evaluated from ruckig's phase profiles with numpy (piecewise cubic
 polynomials) instead of per-sample ``at_time`` calls (1.9 µs each): this hand-written
@@ -29,6 +31,7 @@ from hidex.hardware.config import MotionLimits
 from hidex.robots.base import IKResult
 
 DUPLICATE_TOLERANCE = 1e-12  # joint units; consecutive waypoints closer than this are merged
+POSITION_TOLERANCE = 1e-9  # joint units a sample may pass a position limit by (rounding)
 COARSE_CHECK_HZ = 2_000.0  # deviation-repair rounds sample at most this fast
 
 
@@ -119,26 +122,31 @@ def retime(
     deviation = None
     # Repair rounds check the deviation at a coarser rate; the final answer is checked at full rate.
     check_rate = min(rate_hz, COARSE_CHECK_HZ)
+    check_deviation = tips is not None and deviation_bound_m is not None
+
+    def bad_segments(segments: list[ruckig.Trajectory], starts: np.ndarray, rate: float) -> np.ndarray:
+        times = _sample_times(starts[-1], rate)
+        pos, _, _ = _evaluate(segments, starts, q[-1], times, positions_only=True)
+        bad = _segments_outside_limits(pos, times, starts, limits)
+        if check_deviation:
+            bad |= _segment_deviation(kinematics, pos, times, starts, tips) > deviation_bound_m
+        return np.flatnonzero(bad)
+
     while True:
         rounds += 1
         segments = _segments(q, _through_velocities(q, rest, limits), limits)
         starts = np.concatenate(([0.0], np.cumsum([s.duration for s in segments])))
-        if tips is None or deviation_bound_m is None:
-            break
-        times = _sample_times(starts[-1], check_rate)
-        pos, _, _ = _evaluate(segments, starts, q[-1], times, positions_only=True)
-        per_segment = _segment_deviation(kinematics, pos, times, starts, tips)
-        bad = np.flatnonzero(per_segment > deviation_bound_m)
+        bad = bad_segments(segments, starts, check_rate)
         if bad.size == 0 and check_rate != rate_hz:
-            times = _sample_times(starts[-1], rate_hz)
-            pos, _, _ = _evaluate(segments, starts, q[-1], times, positions_only=True)
-            per_segment = _segment_deviation(kinematics, pos, times, starts, tips)
-            bad = np.flatnonzero(per_segment > deviation_bound_m)
             check_rate = rate_hz
+            bad = bad_segments(segments, starts, check_rate)
         if bad.size == 0 or rounds >= max_rounds:
             break
-        q, rest, tips, original, added = _repair(q, rest, tips, original, bad, kinematics)
-        inserted += added
+        if check_deviation:
+            q, rest, tips, original, added = _repair(q, rest, tips, original, bad, kinematics)
+            inserted += added
+        else:
+            rest[bad] = rest[bad + 1] = True
     times = _sample_times(starts[-1], rate_hz)
     pos, vel, acc = _evaluate(segments, starts, q[-1], times)
     if tips is not None:
@@ -256,6 +264,16 @@ def _evaluate(
             vel[:, d] = v0 + tau * (a0 + tau * j / 2)
             acc[:, d] = a0 + tau * j
     return pos, vel, acc
+
+
+def _segments_outside_limits(pos: np.ndarray, times: np.ndarray, starts: np.ndarray,
+                             limits: KinematicLimits) -> np.ndarray:
+    """(segments,) bool: some sample of the segment passes a joint's position limit."""
+    outside = ((pos < limits.lower - POSITION_TOLERANCE) | (pos > limits.upper + POSITION_TOLERANCE)).any(axis=1)
+    seg = np.clip(np.searchsorted(starts, times, side="right") - 1, 0, len(starts) - 2)
+    out = np.zeros(len(starts) - 1, dtype=bool)
+    out[seg[outside]] = True
+    return out
 
 
 def _segment_deviation(

@@ -117,3 +117,26 @@ def test_stop_samples_come_to_rest_within_limits():
     v = np.diff(stop, axis=0) * 12_000
     assert np.abs(v).max() <= 2.0 * (1 + TOL)
     assert np.abs(v[-1]).max() < 1e-3
+
+
+UNIT_BOX = R.KinematicLimits(np.array([-1.0, -1.0]), np.array([1.0, 1.0]), np.array([2.0, 2.0]),
+                             np.array([20.0, 20.0]), np.array([500.0, 500.0]))
+
+
+def test_a_waypoint_on_a_limit_is_not_overshot():
+    # joint 0 arrives at its upper limit and turns back; passing waypoint 1 with the velocity
+    # estimated from its neighbours, the jerk-limited segment overshot the limit by 0.024
+    q = np.array([[0.01, 0.659], [1.0, -0.062], [0.946, 0.524], [-0.536, 0.696]])
+    traj, report = R.retime(q, UNIT_BOX, 500.0)
+    assert traj.positions.max() <= 1.0 + R.POSITION_TOLERANCE
+    assert traj.positions.min() >= -1.0 - R.POSITION_TOLERANCE
+    assert report.rest_waypoints >= 1
+    np.testing.assert_allclose(traj.positions[-1], q[-1], atol=1e-9)
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.lists(st.tuples(st.floats(-1.3, 1.3), st.floats(-1.3, 1.3)), min_size=2, max_size=6))
+def test_samples_stay_within_the_limits_of_waypoints_inside_them(points):
+    q = np.clip(np.array(points), -1.0, 1.0)
+    traj, _ = R.retime(q, UNIT_BOX, 500.0)
+    assert np.abs(traj.positions).max() <= 1.0 + R.POSITION_TOLERANCE
