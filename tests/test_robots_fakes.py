@@ -24,6 +24,7 @@ class TableAndBox:
     def __init__(self, table_z: float = 0.0, half_extents=(1.0, 1.0, 1.0)):
         self.table_z = float(table_z)
         self.half = np.asarray(half_extents, dtype=float)
+        self.object_radius = float(np.linalg.norm(self.half))
         self.calls: list[tuple[str, int, bool]] = []
 
     def _box_distance(self, object_pose: np.ndarray, centres: np.ndarray) -> np.ndarray:

@@ -141,11 +141,36 @@ def test_relocation_backs_off_goes_straight_and_approaches(free):
     assert not scene.spheres_collide(ON_TABLE, path, 0.147).any()
 
 
-def test_relocation_through_the_object_is_none(free):
+class UnderACeiling(TableAndBox):
+    """TableAndBox with everything above ``ceiling_z`` solid too."""
+
+    def __init__(self, ceiling_z: float, **kwargs):
+        super().__init__(**kwargs)
+        self.ceiling_z = ceiling_z
+
+    def spheres_collide(self, object_pose, centres, radius, check_object=True):
+        hit = super().spheres_collide(object_pose, centres, radius, check_object)
+        return hit | (np.asarray(centres, dtype=float).reshape(-1, 3)[:, 2] + radius > self.ceiling_z)
+
+
+LEFT = np.array([-1.0, 0.0, 0.0]), np.array([1.0, 0.0, 0.0])
+RIGHT = np.array([1.0, 0.0, 0.0]), np.array([-1.0, 0.0, 0.0])
+
+
+def test_relocation_to_the_opposite_face_goes_over_the_top(free):
+    # the straight line between the backed-off points cuts through the box
     scene = TableAndBox(table_z=0.0, half_extents=(1.0, 1.0, 1.0))
-    left = np.array([-1.0, 0.0, 0.0]), np.array([1.0, 0.0, 0.0])
-    right = np.array([1.0, 0.0, 0.0]), np.array([-1.0, 0.0, 0.0])
-    assert free.relocation_path(ON_TABLE, 0, left, right, scene) is None
+    path = free.relocation_path(ON_TABLE, 0, LEFT, RIGHT, scene)
+    centres = [free.fingertip_positions(ON_TABLE, *one(2, 0, *c))[0] for c in (LEFT, RIGHT)]
+    assert np.allclose(path[0], centres[0]) and np.allclose(path[-1], centres[1])
+    assert path[:, 2].max() >= ON_TABLE[2] + math.sqrt(3.0) + 0.3 - 1e-9  # the bounding radius + 2·r above the centre
+    assert (np.linalg.norm(np.diff(path, axis=0), axis=1) <= 0.15 + 1e-9).all()
+    assert not scene.spheres_collide(ON_TABLE, path[1:], 0.147).any()
+
+
+def test_relocation_with_no_clear_route_is_none(free):
+    scene = UnderACeiling(ceiling_z=2.5, table_z=0.0, half_extents=(1.0, 1.0, 1.0))
+    assert free.relocation_path(ON_TABLE, 0, LEFT, RIGHT, scene) is None
 
 
 def test_release_and_arrival(free):

@@ -53,9 +53,9 @@ def _end_distance(name: str, seed: int, settings: SearchSettings) -> float:
 
 
 def test_quasistatic_plans_end_well_inside_the_goal_region():
-    # bookshelf seed 1 ends on the tolerance's edge (0.99 of it) without the finishing extension
-    assert _end_distance("bookshelf", 1, SearchSettings(finish_fraction=1.0)) > 0.5
-    assert _end_distance("bookshelf", 1, SearchSettings()) <= 0.5
+    # bookshelf seed 3 ends on the tolerance's edge (0.99 of it) without the finishing extension
+    assert _end_distance("bookshelf", 3, SearchSettings(finish_fraction=1.0)) > 0.5
+    assert _end_distance("bookshelf", 3, SearchSettings()) <= 0.5
 
 
 def test_a_seed_reproduces_its_plan_when_improvement_would_have_outlasted_max_time():

@@ -53,6 +53,8 @@ class SceneQueries(Protocol):
     ``check_object=False`` to test against the environment only.
     """
 
+    object_radius: float  # the object's bounding radius about its frame origin
+
     def spheres_collide(
         self, object_pose: np.ndarray, centres: np.ndarray, radius: float, check_object: bool = True
     ) -> np.ndarray:  # (N,) bool

@@ -23,6 +23,16 @@ from hidex.scenario.model import FreeSpheres
 AXES = "xyz"
 
 
+def over_the_top(corners: list[np.ndarray], pose: np.ndarray, clearance: float) -> list[np.ndarray]:
+    """A straight route's corners [first, …, approach, contact] with the middle leg lifted: up
+    from the point before the approach to ``clearance`` above the object's origin (world +z,
+    against gravity, the side the environment leaves open), across, down to the approach."""
+    height = max(float(pose[2]) + clearance, float(corners[-3][2]), float(corners[-2][2]))
+    up, down = corners[-3].copy(), corners[-2].copy()
+    up[2] = down[2] = height
+    return [*corners[:-2], up, down, *corners[-2:]]
+
+
 class FreeSpheresModel(SphereFingertipRobot):
     kind = "free_spheres"
 
@@ -95,9 +105,12 @@ class FreeSpheresModel(SphereFingertipRobot):
 
         Straight segments are sampled every radius and every waypoint but the first must be
         collision-free and inside the finger's joint limits; the longest back-off (up to
-        ``relocation_distance``) that gives such a path is used, else None. Release (``end``
-        None) backs off and holds there. Arrival (``start`` None) comes straight from
-        ``free_position``, or — free fingertips have no park point — starts at the approach point.
+        ``relocation_distance``) that gives such a path is used. Where no straight route is
+        clear — the line between two faces cuts through the object, or past a wall — the
+        sphere rises from the backed-off point above the object (``over_the_top``) and comes
+        down to the approach point; else None. Release (``end`` None) backs off and holds
+        there. Arrival (``start`` None) comes from ``free_position``, or — free fingertips have
+        no park point — starts at the approach point.
         """
         lower = self.lower[finger] - self.spec.radius
         upper = self.upper[finger] + self.spec.radius
@@ -108,9 +121,19 @@ class FreeSpheresModel(SphereFingertipRobot):
         if end is None:
             return np.zeros((0, 3)) if start is None else self.tips.lift_off(pose, start, self.relocation_distance, allowed, scene)
         # every back-off distance at once: one collision query instead of one per distance
-        paths = [polyline(self._corners(pose, start, end, d, free_position), self.spec.radius)
-                 for d in self.relocation_distance * LIFT_FRACTIONS]
-        skip = 1 if (start is not None or free_position is not None) else 0
+        routes = [self._corners(pose, start, end, d, free_position) for d in self.relocation_distance * LIFT_FRACTIONS]
+        path = self._first_clear(routes, pose, scene, allowed, start is not None or free_position is not None)
+        if path is None and len(routes[0]) > 2:
+            path = self._first_clear([over_the_top(c, pose, scene.object_radius + 2.0 * self.spec.radius)
+                                      for c in routes], pose, scene, allowed, True)
+        return path
+
+    def _first_clear(self, routes: list[list[np.ndarray]], pose: np.ndarray, scene: SceneQueries, allowed,
+                     skip_first: bool) -> np.ndarray | None:
+        """The first route whose sampled waypoints (but the first, where the sphere already is)
+        are collision-free and allowed, as a polyline; None if none is."""
+        paths = [polyline(corners, self.spec.radius) for corners in routes]
+        skip = 1 if skip_first else 0
         checked = [p[skip:] for p in paths]
         points = np.concatenate(checked)
         ok = allowed(points) & ~self.tips.collide(scene, pose, points)
@@ -121,6 +144,7 @@ class FreeSpheresModel(SphereFingertipRobot):
         return None
 
     def _corners(self, pose, start, end, distance: float, free_position) -> list[np.ndarray]:
+        """[where the sphere is, the backed-off point (a start only), the approach point, the contact]."""
         R, t = pose_frame(pose)
         r = self.spec.radius
 

@@ -84,6 +84,7 @@ class Scene:
         self.object_shape = object_shape
         self.object_body = make_body(object_shape)
         self.scale = float(self.object_body.radius)
+        self.object_radius = self.scale  # bounding radius about the object's origin (SceneQueries)
         self.tolerance = RELATIVE_TOLERANCE * self.scale
         self._half = tuple(float(v) for v in self.object_body.half) if isinstance(object_shape, Box) else None
         self._object_box = (tuple(self.object_body.local_center.tolist()), tuple(self.object_body.local_half.tolist()))
