@@ -37,6 +37,7 @@ planner:
   transition_pruning: false
   grasp_measure_length: -1
   max_finger_force: 1.0   # N: the DDHand execution presses with at most 1 N (hardware grip limit)
+  edge_clearance: 1       # contacts a rod radius inside the faces' edges (the plate is 1 cm thick): in physics 1/10 instead of 0/10
   level_1_reward: CMGLevel1Reward
   level_2_reward: CMGLevel2Reward
   level_2_sampler: env

@@ -18,3 +18,9 @@ robot:
     locations:
       - [0, -9.665, 0]
       - [8.6602, -9.665, 0]
+
+planner:
+  # Contacts a fingertip radius inside the faces' edges: a fingertip centred 0.09 cm from the
+  # block's edge rolled off it in physics (seed 4). 9/10 seeds reach the goal instead of 8/10;
+  # passage_6 keeps every point (with the clearance its hand-overs failed in physics, 2/10).
+  edge_clearance: 1

@@ -42,6 +42,16 @@ class Box:
     def mesh(self) -> trimesh.Trimesh:
         return trimesh.creation.box(extents=self.size)
 
+    def face_edge_distance(self, points: np.ndarray, normals: np.ndarray) -> np.ndarray:
+        """(k,) how far each surface point lies inside the edges of its face (the face whose
+        normal its normal is closest to): the smaller margin along the face's two axes."""
+        h = self.half_extents
+        p = np.abs(np.asarray(points, dtype=float).reshape(-1, 3))
+        face = np.argmax(np.abs(np.asarray(normals, dtype=float).reshape(-1, 3)), axis=1)
+        margin = h - p
+        margin[np.arange(len(p)), face] = np.inf
+        return margin.min(axis=1)
+
     def sample_surface(self, count: int, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
         h = self.half_extents
         areas = np.array([h[1] * h[2], h[1] * h[2], h[0] * h[2], h[0] * h[2], h[0] * h[1], h[0] * h[1]])
@@ -151,3 +161,11 @@ class Mesh:
 
 
 Shape = Box | Cylinder | Ellipsoid | Mesh
+
+
+def face_edge_distance(shape: Shape, points: np.ndarray, normals: np.ndarray) -> np.ndarray:
+    """(k,) how far each surface point lies inside its face's edges: a box's exact margin;
+    infinite on the other shapes (a cylinder's rims, a mesh's creases are not modelled)."""
+    if isinstance(shape, Box):
+        return shape.face_edge_distance(points, normals)
+    return np.full(len(np.asarray(points).reshape(-1, 3)), np.inf)

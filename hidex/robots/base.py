@@ -82,6 +82,9 @@ class RobotModel(Protocol):
     # onto a contact: 0 for spheres (the centre sits r outside), r_tip for the DDHand (the reference
     # IK drives the rod's axis onto the contact point). Execution backs a held finger off by it.
     contact_overlap: float
+    # The fingertip's radius (scenario units): the DDHand's rod, the spheres. A contact nearer a
+    # face's edge than this has the fingertip hanging over the edge.
+    fingertip_radius: float
     # World normal of the plane the robot can move an object in (the DDHand's fingers move in its
     # x–z plane and cannot hold a motion out of it), None when it can move it in 3-D. The planner
     # keeps object motions in that plane.

@@ -86,6 +86,7 @@ class DDHandModel:
         self._hand_up = self._hand_rotation[:, 2]
         self.body_radius = s * g.tip_radius
         self.contact_overlap = self.body_radius  # the rod's axis is on the driven point
+        self.fingertip_radius = self.body_radius
         self.motion_plane_normal = self._rod_axis  # the fingers move in the hand's x–z plane
         self.rod_length = s * g.rod_length
         self.min_separation = s * g.min_separation

@@ -107,6 +107,10 @@ class SphereFingertipRobot:
 
     tips: SphereFingertips
 
+    @property
+    def fingertip_radius(self) -> float:
+        return self.tips.radius
+
     def fingertip_positions(self, pose: np.ndarray, points: np.ndarray, normals: np.ndarray) -> np.ndarray:
         return self.tips.centres(pose, points, normals)
 

@@ -55,6 +55,7 @@ LIMITS: dict[str, Callable[[Field], None]] = {
     "characteristic_length": _positive,
     "max_finger_force": _non_negative,
     "friction_margin": _fraction,
+    "edge_clearance": _non_negative,
     "refine_distance": _positive,
     "level_1_reward": lambda f: f.string(LEVEL_1_REWARDS),
     "level_2_reward": lambda f: f.string(LEVEL_2_REWARDS),

@@ -16,6 +16,7 @@ from scipy.optimize import nnls
 
 from hidex.contact.modes import CsMode, cs_modes, mode_from_velocity, with_cs
 from hidex.geometry.pose import PoseMetric, limit_step, world_wrench_in_object
+from hidex.geometry.shapes import face_edge_distance
 from hidex.mechanics.constraints import Generators, environment_generators, sticking_generators
 from hidex.mechanics.forces import (
     BALANCE_TOL,
@@ -69,8 +70,7 @@ class Task:
         self.integrator = Integrator(scene.contacts, self.metric, opts.characteristic_length, integration,
                                      self.plane_normal)
         self.characteristic_length = opts.characteristic_length
-        self.surface_points = scenario.object.surface.points
-        self.surface_normals = scenario.object.surface.normals
+        self.surface_points, self.surface_normals = self._candidate_points()
         self.n_fingers = robot.finger_count
         self.n_points = len(self.surface_points)
         self.uniform = UniformFingerSets(self.n_fingers, self.n_points)
@@ -111,6 +111,21 @@ class Task:
             if norm > MIN_CHECK_TWIST:
                 return xi * (self.check_step / norm)
         return limit_step(xi, self.check_step, self.characteristic_length)
+
+    def _candidate_points(self) -> tuple[np.ndarray, np.ndarray]:
+        """The object's surface points a finger may use: with ``planner.edge_clearance``, those
+        at least that many fingertip radii inside their face's edges (a fingertip centred nearer
+        rolls over the edge in execution); the initial contacts always stay."""
+        surface = self.scenario.object.surface
+        points, normals = surface.points, surface.normals
+        clearance = self.scenario.planner.edge_clearance * self.robot.fingertip_radius
+        if clearance <= 0:
+            return points, normals
+        keep = face_edge_distance(self.scenario.object.shape, points, normals) >= clearance
+        for c in self.scenario.initial_contacts or ():
+            if c is not None:
+                keep |= np.all(np.isclose(points, c.point), axis=1) & np.all(np.isclose(normals, c.normal), axis=1)
+        return points[keep], normals[keep]
 
     def _initial_fingers(self) -> FingerSet:
         """The surface points the fingers start on (``Scenario.initial_contacts``), -1 for free fingers.
@@ -440,7 +455,7 @@ class Task:
         return out
 
     def points_in_workspace(self, pose: np.ndarray, finger: int) -> np.ndarray:
-        return self.robot.points_in_workspace(pose, self.surface_points, finger)
+        return self.robot.points_in_workspace(pose, self.surface_points, finger, self.surface_normals)
 
     def inhand_draws(self, pose: np.ndarray, count: int) -> list[FingerSet]:
         """Each finger active with probability 0.9 on a random point inside its workspace at ``pose``."""
