@@ -55,8 +55,12 @@ class ServoGains:
     link_mass: float = 0.002  # kg per link: light, the servo carries the rest
     linkage_torque_limit: float = 2.0  # N·m the fingertip orientation linkage (joint C) can hold
     rod_radius: float | None = None  # m, the rod's radius in the physics (default: the model's r_tip)
-    contact_stiffness: float = 300.0  # N/m of the rod's compliant cover
-    contact_damping: float = 1.0  # N·s/m
+    # The rod's collision body: 0, pybullet's cylinder (1–4 contact points by pose, so the cover
+    # presses 1–4× stiffness × depth); n > 0, a chain of n spheres (stiffness × depth × the
+    # fraction of the rod on the face: the grip's force model; docs/simulation.md, Grip accuracy)
+    rod_spheres: int = 0
+    contact_stiffness: float = 300.0  # N/m of the rod's compliant cover: per contact point (cylinder), the whole rod (spheres)
+    contact_damping: float = 1.0  # N·s/m, likewise
 
 
 class DDHandBody:
@@ -72,9 +76,12 @@ class DDHandBody:
         hand = np.asarray(model.spec.hand_pose, dtype=float)
         origin = (hand[:3] / model.scale).tolist()
         self.rod_radius = g.tip_radius if gains.rod_radius is None else gains.rod_radius
-        rod = pb.createCollisionShape(pb.GEOM_CYLINDER, radius=self.rod_radius, height=g.rod_length,
-                                      collisionFramePosition=[g.end_offset_x, 0.0, -g.end_offset_z],
-                                      collisionFrameOrientation=Y_TO_Z, physicsClientId=c)
+        if gains.rod_spheres > 0:
+            rod = self._sphere_chain(gains.rod_spheres)
+        else:
+            rod = pb.createCollisionShape(pb.GEOM_CYLINDER, radius=self.rod_radius, height=g.rod_length,
+                                          collisionFramePosition=[g.end_offset_x, 0.0, -g.end_offset_z],
+                                          collisionFrameOrientation=Y_TO_Z, physicsClientId=c)
         links = dict(masses=[], collisions=[], visuals=[], positions=[], orientations=[], parents=[])
         for finger in range(2):
             base_x = (-1.0 if finger == 0 else 1.0) * g.half_spacing
@@ -115,10 +122,12 @@ class DDHandBody:
         # (pybullet's isotropic rolling friction, r_tip·μ·N, held a tipping cube back by a torque
         # of the order of its weight's); the line's contact points resist the other rotations.
         patch = g.tip_radius * friction
+        per_sphere = 1.0 / max(gains.rod_spheres, 1)  # pybullet's stiffness is per contact point: one per sphere
         for link in self.rods:
             pb.changeDynamics(self.body, link, lateralFriction=friction, spinningFriction=patch,
-                              rollingFriction=0.0, restitution=0.0, contactStiffness=gains.contact_stiffness,
-                              contactDamping=gains.contact_damping, physicsClientId=c)
+                              rollingFriction=0.0, restitution=0.0,
+                              contactStiffness=gains.contact_stiffness * per_sphere,
+                              contactDamping=gains.contact_damping * per_sphere, physicsClientId=c)
         k = gains.stiffness
         self._kp = np.full(4, k)
         self._kd = np.full(4, 2.0 * gains.damping_ratio * math.sqrt(k * gains.rotor_inertia))
@@ -127,6 +136,24 @@ class DDHandBody:
         self._target = np.zeros(4)
         self._target_velocity = np.zeros(4)
         self._state: tuple[np.ndarray, np.ndarray] | None = None
+
+    def _sphere_chain(self, spheres: int) -> int:
+        """The rod as ``spheres`` spheres of its radius along its axis, spanning its length.
+
+        pybullet applies a contact's stiffness per manifold point, and its cylinder–box manifold has
+        1 to 4 points by the pose alone, so a cylinder rod pressed the same depth into a face gave
+        1–4× the force (measured on the saved DDHand plans: 0.86–3.15× the commanded grip). A
+        sphere gives exactly one point, so a chain gives a cover whose force is its stiffness ×
+        depth × the fraction of its length on the face. In the finger plane each sphere's section
+        is the rod's circle; along the axis the surface dips between spheres by
+        r − √(r² − (s/2)²) (0.27 mm at 9 spheres of 2 mm on 20 mm).
+        """
+        g, r = self.model.geometry, self.rod_radius
+        along = np.linspace(-0.5 * g.rod_length + r, 0.5 * g.rod_length - r, spheres) if spheres > 1 else [0.0]
+        return pb.createCollisionShapeArray(
+            shapeTypes=[pb.GEOM_SPHERE] * spheres, radii=[r] * spheres,
+            collisionFramePositions=[[g.end_offset_x, float(y), -g.end_offset_z] for y in along],
+            physicsClientId=self.client)
 
     def _bar(self, length: float) -> int:
         return pb.createVisualShape(pb.GEOM_BOX, halfExtents=[0.5 * length, 0.5 * LINK_THICKNESS, 0.5 * LINK_WIDTH],

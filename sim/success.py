@@ -2,6 +2,7 @@
 
     python -m hidex.sim.success [--tasks occluded_grasp passage_2 ...] [--seeds 10] [--first-seed 0]
                                 [--time-limit 30] [--plan-dir DIR] [--saved-only] [--jobs 2] [--json table.json]
+                                [--rod-spheres N]
 
 Each run is the whole stack of ``hidex-run --sim``: plan → fingertips → IK → retiming →
 protocol (virtual CAN FD / pty serial) → pybullet. A run that does not reach the goal is
@@ -27,11 +28,15 @@ DDHAND_TASKS = ("occluded_grasp", "cube_reorient", "flip_pinch", "peg_in_hole_si
 DELTA_TASKS = ("passage_2", "passage_6", "planar_reorient_5", "planar_reorient_6")
 
 
-def run_one(task: str, seed: int, time_limit: float, plan_dir: Path | None, saved_only: bool = False) -> dict:
+def run_one(task: str, seed: int, time_limit: float, plan_dir: Path | None, saved_only: bool = False,
+            rod_spheres: int = 0) -> dict:
     """One seed of one task, end to end; a dict row of the table (never raises for a failed run).
 
-    ``saved_only``: execute the plan saved in ``plan_dir`` only, never plan.
+    ``saved_only``: execute the plan saved in ``plan_dir`` only, never plan. ``rod_spheres``: the
+    DDHand's rods as that many spheres (``ServoGains.rod_spheres``; 0: cylinders).
     """
+    import dataclasses
+
     from hidex.hardware.config import default_config
     from hidex.hardware.prepare import prepare_plan
     from hidex.plan import Plan
@@ -39,7 +44,7 @@ def run_one(task: str, seed: int, time_limit: float, plan_dir: Path | None, save
     from hidex.scenario import load
     from hidex.scene.scene import Scene
     from hidex.sim.outcome import judge
-    from hidex.sim.simulation import simulate
+    from hidex.sim.simulation import SimSettings, simulate
 
     scenario = load(task)
     row = {"task": task, "seed": seed, "reached_goal": False}
@@ -63,7 +68,9 @@ def run_one(task: str, seed: int, time_limit: float, plan_dir: Path | None, save
         prepared = prepare_plan(plan, scenario, robot, config, Scene.from_scenario(scenario), config.grip)
     except HidexError as exc:
         return {**row, "cause": "not executable", "detail": str(exc)}
-    run = simulate(prepared, scenario, config, robot)
+    settings = SimSettings()
+    settings = dataclasses.replace(settings, hand=dataclasses.replace(settings.hand, rod_spheres=rod_spheres))
+    run = simulate(prepared, scenario, config, robot, settings=settings)
     outcome = judge(run.report, run.recording, prepared, plan, scenario)
     return {**row, **outcome.to_json(), "cause": outcome.failure or "reached", "detail": run.report.message,
             "real_time_factor": run.real_time_factor, "duration_s": run.report.duration_s,
@@ -92,12 +99,16 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--saved-only", action="store_true", help="execute the plans saved in --plan-dir only, never plan")
     p.add_argument("--jobs", type=int, default=1, help="runs in parallel (processes)")
     p.add_argument("--json", type=Path, help="also write every run's row here")
+    p.add_argument("--rod-spheres", type=int, default=0, metavar="N",
+                   help="DDHand rods as N spheres, the linear cover (default 0: cylinders; docs/simulation.md)")
     args = p.parse_args(argv)
     if args.saved_only and args.plan_dir is None:
         p.error("--saved-only needs --plan-dir")
     if args.plan_dir is not None:
         args.plan_dir.mkdir(parents=True, exist_ok=True)
-    work = [(t, s, args.time_limit, args.plan_dir, args.saved_only)
+    if args.rod_spheres < 0:
+        p.error("--rod-spheres must be 0 (cylinders) or a positive count")
+    work = [(t, s, args.time_limit, args.plan_dir, args.saved_only, args.rod_spheres)
             for t in args.tasks for s in range(args.first_seed, args.first_seed + args.seeds)]
     with ProcessPoolExecutor(max_workers=args.jobs) as pool:
         rows = []

@@ -122,3 +122,31 @@ def test_the_host_watchdog_of_a_simulation_allows_for_physics_slower_than_real_t
     assert simulated_host_config(patient).safety.feedback_timeout_s == 5.0  # a rig's longer watchdog stays
     delta = default_config("delta_array")
     assert simulated_host_config(delta).stream.reply_timeout_s == SIM_REPLY_TIMEOUT_S > delta.stream.reply_timeout_s
+
+
+@pytest.mark.parametrize("pressing", [(0.7, 0.36), (0.3, 0.3)])
+def test_a_rod_pressed_into_a_face_presses_with_the_grip_models_force_whatever_its_contact_manifold(pressing):
+    # flip_pinch seed 8's grasp: finger 1 on the plate's top face, finger 2 on its +x face. With a
+    # cylinder rod (the default) pybullet's manifold has 4 points on the top face and 1 on the side,
+    # so the same cover presses 3.1x and 0.9x the commanded force (2.2 N for 0.71 N); the chain is linear
+    from hidex.hardware.config import default_config
+    from hidex.sim.ddhand_body import ServoGains
+
+    s = load("flip_pinch")
+    robot = make_robot(s)
+    grip = default_config("ddhand").grip
+    points = np.array([[-0.93, 0.0, 0.5], [1.7, 0.0, -0.16]])
+    normals = np.array([[0.0, 0.0, -1.0], [-1.0, 0.0, 0.0]])
+    depth = np.array(pressing) / grip.stiffness / s.metres_per_unit - robot.contact_overlap
+    tips = (robot.fingertip_positions(s.start, points, normals) + depth[:, None] * normals) * s.metres_per_unit
+    ik = robot.inverse_kinematics(tips[None])
+    assert ik.ok[0]
+    chain = SimSettings(hand=ServoGains(rod_spheres=9))
+    with Simulation(s, robot, 12_000.0, chain) as sim:
+        sim.dynamics.reset(ik.joints[0])
+        sim.dynamics.step(np.repeat(ik.joints[0][None], 1800, axis=0))  # 0.15 s
+        forces = sim.body.normal_forces(sim.world.object)
+        counts = [len(pb.getContactPoints(sim.body.body, sim.world.object, linkIndexA=link,
+                                          physicsClientId=sim.world.client)) for link in sim.body.rods]
+    assert counts == [9, 9]  # the whole rod on each face
+    assert np.allclose(forces, pressing, rtol=0.15)
