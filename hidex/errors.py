@@ -17,3 +17,7 @@ class ScenarioError(HidexError):
         self.field = field
         self.message = message
         super().__init__(f"{self.file}: {field}: {message}" if field else f"{self.file}: {message}")
+
+    def __reduce__(self):
+        """Rebuilt from its parts, so it crosses process boundaries (worker pools) intact."""
+        return type(self), (self.file, self.field, self.message)

@@ -23,6 +23,7 @@ from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
 from hidex.errors import HidexError
+from hidex.scenario import load
 
 DDHAND_TASKS = ("occluded_grasp", "cube_reorient", "flip_pinch", "peg_in_hole_side", "peg_in_hole_upward")
 DELTA_TASKS = ("passage_2", "passage_6", "planar_reorient_5", "planar_reorient_6")
@@ -41,7 +42,6 @@ def run_one(task: str, seed: int, time_limit: float, plan_dir: Path | None, save
     from hidex.hardware.prepare import prepare_plan
     from hidex.plan import Plan
     from hidex.robots import make_robot
-    from hidex.scenario import load
     from hidex.scene.scene import Scene
     from hidex.sim.outcome import judge
     from hidex.sim.simulation import SimSettings, simulate
@@ -104,19 +104,27 @@ def main(argv: list[str] | None = None) -> int:
     args = p.parse_args(argv)
     if args.saved_only and args.plan_dir is None:
         p.error("--saved-only needs --plan-dir")
-    if args.plan_dir is not None:
-        args.plan_dir.mkdir(parents=True, exist_ok=True)
+    if args.plan_dir is not None and args.plan_dir.exists() and not args.plan_dir.is_dir():
+        p.error(f"--plan-dir {args.plan_dir} is a file, not a folder")
     if args.rod_spheres < 0:
         p.error("--rod-spheres must be 0 (cylinders) or a positive count")
+    try:
+        for task in args.tasks:  # every name is checked before the first run, not in a worker
+            load(task)
+    except HidexError as error:
+        print(f"error: {error}", file=sys.stderr)
+        return error.exit_code
+    if args.plan_dir is not None:
+        args.plan_dir.mkdir(parents=True, exist_ok=True)
     work = [(t, s, args.time_limit, args.plan_dir, args.saved_only, args.rod_spheres)
             for t in args.tasks for s in range(args.first_seed, args.first_seed + args.seeds)]
+    rows = []
     with ProcessPoolExecutor(max_workers=args.jobs) as pool:
-        rows = []
         for row in pool.map(run_one, *zip(*work)):
             rows.append(row)
             print(f"{row['task']} seed {row['seed']}: {row['cause']}", file=sys.stderr, flush=True)
-    if args.json is not None:
-        args.json.write_text(json.dumps(rows, indent=1, default=str) + "\n")
+            if args.json is not None:  # after every run, so an interrupted sweep keeps what it did
+                args.json.write_text(json.dumps(rows, indent=1, default=str) + "\n")
     print(table(rows))
     return 0
 

@@ -114,6 +114,24 @@ def test_the_sweep_re_executes_saved_plans_only_when_asked(tmp_path, capsys):
     assert "| passage_2 | 2 | 0/2 (0%) | no plan: 2 |" in capsys.readouterr().out
 
 
+def test_the_sweep_names_a_bad_task_before_running_anything(tmp_path, capsys):
+    from hidex.sim.success import main
+
+    assert main(["--tasks", "occluded_grasp,passage_2", "--seeds", "1", "--jobs", "2",
+                 "--json", str(tmp_path / "rows.json")]) == 2
+    assert "occluded_grasp,passage_2: no such file, folder or shipped scenario" in capsys.readouterr().err
+    assert not (tmp_path / "rows.json").exists()
+
+
+def test_scenario_errors_cross_process_boundaries():
+    import pickle
+
+    from hidex.errors import ScenarioError
+
+    error = pickle.loads(pickle.dumps(ScenarioError("task.yaml", "goal.tolerance", "must be > 0")))
+    assert (error.file, error.field, str(error)) == ("task.yaml", "goal.tolerance", "task.yaml: goal.tolerance: must be > 0")
+
+
 def test_an_mp4_video_with_the_video_extra(tmp_path, capsys):
     pytest.importorskip("imageio_ffmpeg")
     passage_push(0.3).write(tmp_path / "delta.json")
