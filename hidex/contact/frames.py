@@ -20,6 +20,13 @@ _SKEW_ROWS, _SKEW_COLS = [0, 0, 1, 1, 2, 2], [1, 2, 0, 2, 0, 1]
 _SKEW_SOURCE, _SKEW_SIGN = [2, 1, 2, 0, 1, 0], np.array([-1.0, 1.0, 1.0, -1.0, -1.0, 1.0])
 
 
+def _skew(p: np.ndarray) -> np.ndarray:
+    """[p]× (k, 3, 3) for points (k, 3)."""
+    px = np.zeros((len(p), 3, 3))
+    px[:, _SKEW_ROWS, _SKEW_COLS] = p[:, _SKEW_SOURCE] * _SKEW_SIGN
+    return px
+
+
 def contact_frames(normals: np.ndarray) -> np.ndarray:
     """Rotations (k, 3, 3) taking +z onto each normal: the minimal rotation (axis e3 × n).
 
@@ -56,8 +63,7 @@ def contact_jacobians(points: np.ndarray, normals: np.ndarray) -> np.ndarray:
     p = np.asarray(points, dtype=float).reshape(-1, 3)
     Rt = np.transpose(contact_frames(normals), (0, 2, 1))
     # ω × p = -[p]× ω, so J = [R_cᵀ, -R_cᵀ [p]×].
-    px = np.zeros((len(p), 3, 3))
-    px[:, _SKEW_ROWS, _SKEW_COLS] = p[:, _SKEW_SOURCE] * _SKEW_SIGN
+    px = _skew(p)
     J = np.empty((len(p), 3, 6))
     J[:, :, :3] = Rt
     J[:, :, 3:] = -Rt @ px
@@ -77,8 +83,7 @@ def jacobian_normal_rows(points: np.ndarray, normals: np.ndarray) -> np.ndarray:
     aligned = n[:, 0] * n[:, 0] + n[:, 1] * n[:, 1] < ALIGNED * ALIGNED
     if aligned.any():  # the frame's third column is then exactly ±z
         n[aligned] = np.where((n[aligned, 2] > 0)[:, None], _UP[2], -_UP[2])
-    px = np.zeros((len(p), 3, 3))
-    px[:, _SKEW_ROWS, _SKEW_COLS] = p[:, _SKEW_SOURCE] * _SKEW_SIGN
+    px = _skew(p)
     out = np.empty((len(p), 6))
     out[:, :3] = n
     out[:, 3:] = (-n[:, None, :] @ px)[:, 0]

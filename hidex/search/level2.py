@@ -314,7 +314,7 @@ class Level2:
             return rewards.sigma_many(4.48413179 * self._goal_distances(sets) - 2.2420659)
         if self.task.scenario.planner.grasp_measure_length <= 0 or t < 0:
             return np.ones(len(sets))
-        return rewards.sigma_many(6.90675 * self._grasp_measures(sets, t) - 6.90675)
+        return rewards.grasp_terms(self._grasp_measures(sets, t))
 
     # ---- action sampling (§9.4) ----
     def _sample_timestep(self, n: L2Node) -> int:

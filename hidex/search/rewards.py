@@ -38,8 +38,16 @@ def sigma_many(y: np.ndarray) -> np.ndarray:
     return np.where(y > 700.0, 0.0, 1.0 / (1.0 + np.exp(np.minimum(y, 700.0))))
 
 
+GRASP_SLOPE = 6.90675  # the grasp-measure term sigma(a·(g − 1)) of the reference
+
+
 def grasp_term(g: float) -> float:
-    return sigma(6.90675 * g - 6.90675)
+    return sigma(GRASP_SLOPE * g - GRASP_SLOPE)
+
+
+def grasp_terms(g: np.ndarray) -> np.ndarray:
+    """``grasp_term`` elementwise (Level 2 weighs many candidate sets at once)."""
+    return sigma_many(GRASP_SLOPE * np.asarray(g, dtype=float) - GRASP_SLOPE)
 
 
 def level2_finger_term(f: float) -> float:
