@@ -102,24 +102,34 @@ def sticking_generators(points: np.ndarray, normals: np.ndarray, mu: float | np.
     return Generators(np.vstack((edges.T, cross_rows(points[owner], edges).T)), edges, owner)
 
 
-def _sliding_forces(frame: np.ndarray, s: tuple[int, int], mu: float) -> np.ndarray:
+def _sliding_forces(frame: np.ndarray, s: tuple[int, int], mu: float, velocity: np.ndarray | None = None) -> np.ndarray:
     """Object-frame force generators (g, 3) of a contact sliding with tangential velocity signs ``s``.
 
     Friction opposes the sliding direction: f = f_n n - f1 g1 - f2 g2 with the unit
     generators g of the sliding direction and 0.99 μ f_n ≤ f1 + f2 ≤ 1.01 μ f_n; the
-    cone is spanned by f_n = 1 with (f1, f2) at the corners of that band.
+    cone is spanned by f_n = 1 with (f1, f2) at the corners of that band. That is the
+    reference's quadrant: friction anywhere between the two axes the signs name. With the
+    contact's tangential ``velocity`` (2,) Coulomb's law is exact instead: friction lies
+    along -velocity, so a contact sliding mostly along one axis cannot push along the other.
     """
+    if velocity is not None:
+        speed = float(np.hypot(velocity[0], velocity[1]))
+        if speed > 0.0:
+            d = (velocity[0] * frame[:, 0] + velocity[1] * frame[:, 1]) / speed
+            return np.array([frame[:, 2] - b * mu * d for b in SLIDING_BAND])
     dirs = [s[axis] * frame[:, axis] for axis in range(2) if s[axis]]
     return np.array([frame[:, 2] - b * mu * d for d in dirs for b in SLIDING_BAND])
 
 
 def environment_generators(contacts: Contacts, full_mode: tuple[int, ...], mu: float,
-                           sticking_mu: float | None = None) -> Generators:
+                           sticking_mu: float | None = None, twist: np.ndarray | None = None) -> Generators:
     """Force-cone generators of the loaded environment contacts in a full (3k) or cs-only (k) mode.
 
     A cs-only mode loads every contacting contact as sticking; separating contacts carry nothing.
     ``sticking_mu`` (default ``mu``) is the cone sticking contacts may use: a planner keeping a
     margin from slipping asks for less than μ there, while sliding friction is μ itself.
+    With the body ``twist``, sliding friction opposes each contact's own velocity (Coulomb)
+    rather than filling the quadrant of its signs (the reference).
     """
     stick_mu = mu if sticking_mu is None else sticking_mu
     k = len(contacts)
@@ -134,6 +144,10 @@ def environment_generators(contacts: Contacts, full_mode: tuple[int, ...], mu: f
         return Generators(g.wrenches, g.forces, sticking[g.owner])
     frames = contacts.frames
     mu_edges = sticking_generators(contacts.points[sticking], contacts.normals[sticking], stick_mu)
-    forces = [mu_edges.forces] + [_sliding_forces(frames[i], tuple(ss[i]), mu) for i in sliding]
+    velocity = None if twist is None else contacts.jacobians[sliding, :2] @ np.asarray(twist, dtype=float)
+    forces = [mu_edges.forces] + [
+        _sliding_forces(frames[i], tuple(ss[i]), mu, None if velocity is None else velocity[j])
+        for j, i in enumerate(sliding)
+    ]
     owner = [sticking[mu_edges.owner]] + [np.full(len(f), i) for i, f in zip(sliding, forces[1:])]
     return _from_forces(contacts.points, np.vstack(forces), np.concatenate(owner))

@@ -48,6 +48,7 @@ class ForceProblem:
     external_wrench: np.ndarray  # (6,) object frame
     mu_env: float
     mu_robot: float
+    twist: np.ndarray | None = None  # the body twist: sliding friction opposes each contact's velocity (Coulomb)
 
     def generators(self) -> Generators:
         """Force-cone generators of all contacts; owners index env contacts first, then robot points.
@@ -58,7 +59,7 @@ class ForceProblem:
         k = len(self.env)
         sliding = len(self.mode) == 3 * k and any(self.mode[k:])
         if sliding:
-            env = environment_generators(self.env, self.mode, self.mu_env)
+            env = environment_generators(self.env, self.mode, self.mu_env, twist=self.twist)
             robot = sticking_generators(self.robot_points, self.robot_normals, self.mu_robot)
             return Generators(
                 np.hstack((env.wrenches, robot.wrenches)),

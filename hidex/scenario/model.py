@@ -171,6 +171,7 @@ class PlannerOptions:
     max_finger_force: float = 0.0  # the most normal force one robot finger may apply (quasistatic); ≤ 0: unbounded
     friction_margin: float = 1.0  # fraction of μ a sticking contact may use in the planner's checks; 1: the reference
     edge_clearance: float = 0.0  # fingertip radii a contact keeps inside its face's edges (box objects); 0: the reference
+    sliding_friction: Literal["quadrant", "coulomb"] = "quadrant"  # sliding friction in the checks; quadrant: the reference
     level_1_reward: str = "CMGLevel1Reward"
     level_2_reward: str = "CMGLevel2Reward"
     level_2_sampler: Literal["env", "inhand"] = "env"

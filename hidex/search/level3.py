@@ -74,7 +74,8 @@ def check_steps(l2: Level2, path: list[L2Node]) -> list[StepCheck]:
     return out
 
 
-def _finger_forces(task: Task, fingers: FingerSet, state: ObjectState, mode: tuple[int, ...]) -> list[np.ndarray | None]:
+def _finger_forces(task: Task, fingers: FingerSet, state: ObjectState, mode: tuple[int, ...],
+                   twist: np.ndarray) -> list[np.ndarray | None]:
     """World-frame net force of each finger on the object (None for free fingers or when none balances)."""
     out: list[np.ndarray | None] = [None] * task.n_fingers
     if is_free(fingers):
@@ -82,7 +83,7 @@ def _finger_forces(task: Task, fingers: FingerSet, state: ObjectState, mode: tup
     a = task.assignment(fingers)
     pts, nrm, owner = task.robot.point_contacts(state.pose, a.points, a.normals)
     problem = ForceProblem(state.contacts, mode, pts, nrm, task.external_wrench(state.pose), task.mu_env,
-                           task.mu_robot)
+                           task.mu_robot, task.sliding_twist(mode, twist, len(state.contacts)))
     inner = dataclasses.replace(problem, mu_env=CONTROL_CONE * task.mu_env, mu_robot=CONTROL_CONE * task.mu_robot)
     bounded = (np.asarray(owner), task.max_finger_force)
     forces = optimal_forces(inner, *bounded) or optimal_forces(problem, *bounded) or optimal_forces(problem)
@@ -103,7 +104,7 @@ def build_steps(task: Task, l2: Level2, path: list[L2Node]) -> list[PlanStep]:
         f = fingers[t]
         a = task.assignment(f)
         tips = task.robot.fingertip_positions(state.pose, a.points, a.normals)
-        mode = l2.steps[t].qs_mode
+        check = l2.steps[t]
         steps.append(
             PlanStep(
                 pose=state.pose,
@@ -113,7 +114,7 @@ def build_steps(task: Task, l2: Level2, path: list[L2Node]) -> list[PlanStep]:
                     None if i < 0 else FingerContact(task.surface_points[i], task.surface_normals[i]) for i in f
                 ],
                 fingertips=[None if i < 0 else tips[k] for k, i in enumerate(f)],
-                forces=_finger_forces(task, f, state, mode),
+                forces=_finger_forces(task, f, state, check.qs_mode, check.twist),
                 path=np.asarray(state.path).reshape(-1, 7),
             )
         )

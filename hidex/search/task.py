@@ -84,6 +84,8 @@ class Task:
         margin = scenario.planner.friction_margin
         self.check_mu_robot = margin * self.mu_robot
         self.check_mu_env_sticking = margin * self.mu_env
+        # Coulomb: a sliding contact's friction opposes its own velocity, not the quadrant of its signs.
+        self.coulomb_sliding = scenario.planner.sliding_friction == "coulomb"
         self._robot_memo: dict[tuple, bool] = {}
         self._mechanics_memo: dict[tuple, bool] = {}
         self._contact_memo: dict[tuple, tuple[np.ndarray, np.ndarray]] = {}
@@ -239,21 +241,29 @@ class Task:
     def _finger_wrenches(self, finger: int, point: int, pose: np.ndarray) -> np.ndarray:
         return self._finger_generators(finger, point, pose).wrenches
 
-    def _env_generators(self, contacts: Contacts, mode: tuple[int, ...]) -> Generators:
-        key = (contacts.key, mode)
+    def sliding_twist(self, mode: tuple[int, ...], twist: np.ndarray, k: int) -> np.ndarray | None:
+        """The twist the sliding friction depends on: with Coulomb sliding and a sliding contact in
+        ``mode``, ``twist``; else None (the quadrant cones do not depend on it)."""
+        if self.coulomb_sliding and len(mode) == 3 * k and any(mode[k:]):
+            return twist
+        return None
+
+    def _env_generators(self, contacts: Contacts, mode: tuple[int, ...], twist: np.ndarray) -> Generators:
+        along = self.sliding_twist(mode, twist, len(contacts))
+        key = (contacts.key, mode, None if along is None else along.tobytes())
         hit = self._env_memo.get(key)
         if hit is None:
-            hit = environment_generators(contacts, mode, self.mu_env, self.check_mu_env_sticking)
+            hit = environment_generators(contacts, mode, self.mu_env, self.check_mu_env_sticking, along)
             self._env_memo[key] = hit
         return hit
 
-    def _env_wrenches(self, contacts: Contacts, mode: tuple[int, ...]) -> np.ndarray:
-        return self._env_generators(contacts, mode).wrenches
+    def _env_wrenches(self, contacts: Contacts, mode: tuple[int, ...], twist: np.ndarray) -> np.ndarray:
+        return self._env_generators(contacts, mode, twist).wrenches
 
     def _all_generators(self, fingers: FingerSet, pose: np.ndarray, contacts: Contacts,
-                        mode: tuple[int, ...]) -> Generators:
+                        mode: tuple[int, ...], twist: np.ndarray) -> Generators:
         """Env generators then each finger's, with contact owners numbered across all of them."""
-        parts = [self._env_generators(contacts, mode)]
+        parts = [self._env_generators(contacts, mode, twist)]
         parts += [self._finger_generators(k, i, pose) for k, i in enumerate(fingers) if i >= 0]
         offset, owners = len(contacts), [parts[0].owner]
         for g in parts[1:]:
@@ -280,7 +290,7 @@ class Task:
         if hit is not None:
             return hit
         if self.dynamics == "quasistatic":
-            blocks = [self._env_wrenches(contacts, full_mode)]
+            blocks = [self._env_wrenches(contacts, full_mode, twist)]
             blocks += [self._finger_wrenches(k, i, pose) for k, i in enumerate(fingers) if i >= 0]
             W, f_ext = np.hstack(blocks), self.external_wrench(pose)
             if self.max_finger_force > 0 and len(blocks) > 1:
@@ -293,13 +303,14 @@ class Task:
             return ok
         if self.dynamics == "quasidynamic":
             opts = self.scenario.planner.rrt
-            gens = self._all_generators(fingers, pose, contacts, full_mode)
+            gens = self._all_generators(fingers, pose, contacts, full_mode, twist)
             ok = quasidynamic_with(gens, contacts, full_mode, self.external_wrench(pose), twist,
                                    self.scenario.object.inertia, opts.weight_translation, opts.weight_rotation, h_time)
         else:
             pts, nrm = self.robot_point_contacts(fingers, pose)
             ok = force_closure(
-                ForceProblem(contacts, full_mode, pts, nrm, self.external_wrench(pose), self.mu_env, self.check_mu_robot)
+                ForceProblem(contacts, full_mode, pts, nrm, self.external_wrench(pose), self.mu_env, self.check_mu_robot,
+                             self.sliding_twist(full_mode, twist, len(contacts)))
             )
         self._mechanics_memo[key] = ok
         return ok
@@ -365,7 +376,8 @@ class Task:
         self._reach_memo[key] = hit
         return hit
 
-    def _union_support(self, pose: np.ndarray, contacts: Contacts, full: tuple[int, ...], reach: np.ndarray):
+    def _union_support(self, pose: np.ndarray, contacts: Contacts, full: tuple[int, ...], twist: np.ndarray,
+                       reach: np.ndarray):
         """Quasistatic balance with *every* reachable point at once.
 
         None when even that union cannot balance the object: then no finger set can, since
@@ -374,7 +386,7 @@ class Task:
         """
         points = np.flatnonzero(reach.any(axis=0))
         first = reach.argmax(axis=0)
-        blocks = [self._env_wrenches(contacts, full)]
+        blocks = [self._env_wrenches(contacts, full, twist)]
         owner = [np.full(blocks[0].shape[1], -1)]
         for i in points:
             w = self._finger_wrenches(int(first[i]), int(i), pose)
@@ -427,7 +439,7 @@ class Task:
             return empty
         reach = self.reach(pose)
         if self.dynamics == "quasistatic":
-            support = self._union_support(pose, contacts, full, reach)
+            support = self._union_support(pose, contacts, full, twist, reach)
             if support is None:
                 return None
             fingers = self._assign(support, reach)
