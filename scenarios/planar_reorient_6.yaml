@@ -21,9 +21,3 @@ robot:
       - [8.6602, -5.915, 0]
       - [8.6602, -9.665, 0]
       - [8.6602, -13.415, 0]
-
-planner:
-  # Sticking contacts keep 20 % of μ in hand in the force checks: in physics 6 of seeds 0–9 reach
-  # the goal instead of 3 (planar_reorient_5 with the margin: 7/10 either way, so it stays at 1).
-  friction_margin: 0.8
-  sliding_friction: coulomb   # friction opposite each sliding corner's velocity: in physics 15/20 seeds reach the goal instead of 13/20

@@ -122,9 +122,10 @@ def reference_robot_in_our_convention(name, robot):
 @pytest.mark.parametrize("name", sorted(PAIRS))
 def test_shipped_scenario_has_the_reference_numbers(shipped, name):
     ours, theirs = shipped[name], load(REFERENCE_DATA / PAIRS[name])
-    # the robot's force bound, the friction margin and the edge clearance have no counterpart in the reference's setups
+    # the robot's force bound, the friction margin, the edge clearance and Coulomb sliding have no counterpart
+    # in the reference's setups
     ours = dataclasses.replace(ours, planner=dataclasses.replace(ours.planner, max_finger_force=0.0, friction_margin=1.0,
-                                                                 edge_clearance=0.0))
+                                                                 edge_clearance=0.0, sliding_friction="quadrant"))
     for field in ("friction", "dynamics", "start", "goal", "planner", "initial_contacts"):
         assert_same(getattr(ours, field), getattr(theirs, field), field)
     assert_same(ours.robot, reference_robot_in_our_convention(name, theirs.robot), "robot")

@@ -73,7 +73,8 @@ def test_sticking_contacts_ignore_the_twist():
 
 
 def test_the_option_is_checked():
-    assert load("planar_reorient_5").planner.sliding_friction == "quadrant"
-    assert load("planar_reorient_5", overrides={"planner.sliding_friction": "coulomb"}).planner.sliding_friction == "coulomb"
+    assert load("occluded_grasp").planner.sliding_friction == "quadrant"
+    assert load("occluded_grasp", overrides={"planner.sliding_friction": "coulomb"}).planner.sliding_friction == "coulomb"
+    assert load("planar_reorient_6").planner.sliding_friction == "coulomb"  # inherited from planar_reorient_5
     with pytest.raises(ScenarioError, match="planner.sliding_friction"):
         load("planar_reorient_5", overrides={"planner.sliding_friction": "exact"})
