@@ -122,6 +122,11 @@ def is_full(mode: tuple[int, ...], k: int) -> bool:
     return len(mode) == 3 * k and k > 0
 
 
+def has_sliding(mode: tuple[int, ...], k: int) -> bool:
+    """Does a mode of k contacts have a sliding contact? (Only a full mode can: cs-only ones stick.)"""
+    return len(mode) == 3 * k and any(mode[k:])
+
+
 def mode_from_velocity(contacts: Contacts, xi: np.ndarray, tol: float = VELOCITY_SIGN_TOL) -> FullMode:
     """The full mode a body twist realises at ``contacts`` (reference threshold 1e-3)."""
     k = len(contacts)

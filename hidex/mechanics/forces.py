@@ -22,6 +22,7 @@ import numpy as np
 from scipy import sparse
 from scipy.optimize import nnls
 
+from hidex.contact.modes import has_sliding
 from hidex.mechanics.constraints import (
     Generators,
     environment_generators,
@@ -57,8 +58,7 @@ class ForceProblem:
         only sliding env contacts, which are rare, take their own.
         """
         k = len(self.env)
-        sliding = len(self.mode) == 3 * k and any(self.mode[k:])
-        if sliding:
+        if has_sliding(self.mode, k):
             env = environment_generators(self.env, self.mode, self.mu_env, twist=self.twist)
             robot = sticking_generators(self.robot_points, self.robot_normals, self.mu_robot)
             return Generators(

@@ -14,7 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import nnls
 
-from hidex.contact.modes import CsMode, cs_modes, mode_from_velocity, with_cs
+from hidex.contact.modes import CsMode, cs_modes, has_sliding, mode_from_velocity, with_cs
 from hidex.geometry.pose import PoseMetric, limit_step, world_wrench_in_object
 from hidex.geometry.shapes import face_edge_distance
 from hidex.mechanics.constraints import Generators, environment_generators, sticking_generators
@@ -244,7 +244,7 @@ class Task:
     def sliding_twist(self, mode: tuple[int, ...], twist: np.ndarray, k: int) -> np.ndarray | None:
         """The twist the sliding friction depends on: with Coulomb sliding and a sliding contact in
         ``mode``, ``twist``; else None (the quadrant cones do not depend on it)."""
-        if self.coulomb_sliding and len(mode) == 3 * k and any(mode[k:]):
+        if self.coulomb_sliding and has_sliding(mode, k):
             return twist
         return None
 
@@ -309,8 +309,7 @@ class Task:
         else:
             pts, nrm = self.robot_point_contacts(fingers, pose)
             ok = force_closure(
-                ForceProblem(contacts, full_mode, pts, nrm, self.external_wrench(pose), self.mu_env, self.check_mu_robot,
-                             self.sliding_twist(full_mode, twist, len(contacts)))
+                ForceProblem(contacts, full_mode, pts, nrm, self.external_wrench(pose), self.mu_env, self.check_mu_robot)
             )
         self._mechanics_memo[key] = ok
         return ok
