@@ -22,6 +22,7 @@ from typing import Protocol
 import numpy as np
 
 from hidex.contact.frames import normal_rows
+from hidex.contact.modes import is_full
 from hidex.geometry.pose import PoseMetric, integrate_twist, limit_step, relative_twist
 from hidex.mechanics.projection import project_velocity
 from hidex.scene.types import Contacts
@@ -213,7 +214,7 @@ class Integrator:
             xi_target = relative_twist(x, target)
             if _norm(xi_target) < s.stop:
                 break
-            full = len(mode) == 3 * k and k > 0
+            full = is_full(mode, k)
             if not full and len(mode) != k:
                 break
             xi = self.in_plane(project_velocity(xi_target, prev, mode))

@@ -15,6 +15,7 @@ import numpy as np
 from scipy.optimize import nnls
 
 from hidex.contact.covectors import RANK_TOL
+from hidex.contact.modes import is_full
 from hidex.mechanics.constraints import velocity_constraints
 from hidex.scene.types import Contacts
 
@@ -54,7 +55,7 @@ def _mode_cone(contacts: Contacts, mode: tuple[int, ...]) -> tuple[np.ndarray, n
     key = (contacts.key, mode)
     hit = _CONES.get(key)
     if hit is None:
-        full = len(mode) == 3 * len(contacts) and len(contacts) > 0
+        full = is_full(mode, len(contacts))
         A, G = velocity_constraints(contacts, mode) if full else cs_velocity_constraints(contacts, mode)
         P = null_space_projector(A)
         hit = (P, G @ P, len(G) == 0)
