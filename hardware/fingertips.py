@@ -4,9 +4,9 @@ While the object moves from step i−1 to step i, the fingers of step i−1 stay
 object-frame contacts, so each finger's world reference point follows the dense poses of
 step i's path. At step i's pose, every finger whose contact changes relocates along the
 robot model's ``relocation_path`` (one finger at a time, the others holding — pressed first
-with the larger of their step i−1 and step i grips: the load of a finger that leaves is
-theirs, seen in physics as occluded_grasp's plate falling back while the finger that stayed
-still pressed with its planned 0 N). A finger
+with the largest of their step i−1 and step i grips and the plan's holding force: the load
+of a finger that leaves is theirs, seen in physics as occluded_grasp's plate falling back
+while the finger that stayed still pressed with its planned 0 N). A finger
 without a contact holds its last position; one that never had any sits at its park point
 (a NaN row, which the robot models' IK sends to the park point). With a ``Grip``, held
 fingers (and arriving ones, at the end of their approach) are commanded into the object so
@@ -132,10 +132,33 @@ def grip_depths(plan: Plan, robot: RobotModel, grip: Grip | None, friction: floa
         for k, (contact, force) in enumerate(zip(st.fingers, st.forces)):
             if contact is None:
                 continue
-            normal_force = 0.0 if force is None else float(np.dot(force, rotate_vectors(st.pose, contact.normal)))
-            pressing = min(max(normal_force, floors[k]), grip.max_force)
+            pressing = min(max(_normal_force(st.pose, contact, force), floors[k]), grip.max_force)
             depths[t, k] = pressing / grip.stiffness / metres - overlap
     return depths
+
+
+def holding_depths(plan: Plan, robot: RobotModel, grip: Grip | None) -> np.ndarray:
+    """(T, F) plan units: how far each finger that stays while others relocate into step t is
+    commanded into the object so that it presses with the plan's holding force (``holding_forces``;
+    at most ``grip.max_force``); −inf where the plan has none (the step grips apply alone)."""
+    depths = np.full((len(plan.steps), plan.finger_count), -np.inf)
+    if grip is None:
+        return depths
+    metres = METRES_PER_UNIT[plan.units]
+    overlap = float(getattr(robot, "contact_overlap", 0.0))
+    for t, st in enumerate(plan.steps):
+        if st.holding_forces is None or t == 0:
+            continue
+        for k, (contact, force) in enumerate(zip(plan.steps[t - 1].fingers, st.holding_forces)):
+            if contact is not None and force is not None:
+                pressing = min(_normal_force(st.pose, contact, force), grip.max_force)
+                depths[t, k] = pressing / grip.stiffness / metres - overlap
+    return depths
+
+
+def _normal_force(pose: np.ndarray, contact: FingerContact, force: np.ndarray | None) -> float:
+    """The part of a world-frame finger force along the contact's inward normal at ``pose``."""
+    return 0.0 if force is None else float(np.dot(force, rotate_vectors(pose, contact.normal)))
 
 
 def fingertip_path(plan: Plan, robot: RobotModel, scene: SceneQueries | None, grip: Grip | None = None,
@@ -158,6 +181,7 @@ def fingertip_path(plan: Plan, robot: RobotModel, scene: SceneQueries | None, gr
     if robot.finger_count != plan.finger_count:
         raise PlanExecutionError(f"plan has {plan.finger_count} fingers, the {robot.kind} has {robot.finger_count}")
     depths = grip_depths(plan, robot, grip, friction)
+    holds = holding_depths(plan, robot, grip)
     first = plan.steps[0]
     tips, shift = gripping(first.pose, *_contact_arrays(first.fingers), depths[0])
     rows, shifts, steps, kinds, poses = [], [], [], [], []
@@ -181,9 +205,10 @@ def fingertip_path(plan: Plan, robot: RobotModel, scene: SceneQueries | None, gr
         pose = plan.steps[i].pose
         changing = [not _same(before, after) for before, after in zip(held, plan.steps[i].fingers)]
         staying = active & ~np.array(changing)
-        tighter = staying & (depths[i] > depths[i - 1] + 1e-12)
+        holding = np.maximum.reduce([depths[i - 1], depths[i], holds[i]])
+        tighter = staying & (holding > depths[i - 1] + 1e-12)
         if any(changing) and tighter.any():  # the fingers that stay take over the load first
-            pressed, pressed_shift = gripping(pose, points, normals, np.maximum(depths[i - 1], depths[i]))
+            pressed, pressed_shift = gripping(pose, points, normals, holding)
             tips[tighter], shift[tighter] = pressed[tighter], pressed_shift[tighter]
             add(i, RELOCATION, pose)
         for f, (before, after) in enumerate(zip(held, plan.steps[i].fingers)):

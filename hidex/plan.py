@@ -43,6 +43,9 @@ class PlanStep:
     fingertips: list[np.ndarray | None]  # controls: fingertip reference point, world frame
     forces: list[np.ndarray | None]  # controls: net contact force of each finger on the object, world frame
     path: np.ndarray  # (M, 7) dense object poses from the previous step to this one (first step: [pose])
+    # controls while fingers relocate into this step: the force of each finger that stays (None: it
+    # moves or is free), world frame; None when no finger relocates here
+    holding_forces: list[np.ndarray | None] | None = None
 
 
 @dataclass
@@ -97,12 +100,15 @@ def _finite(x: float) -> float:
 
 
 def _step_to_json(s: PlanStep) -> dict[str, Any]:
+    controls: dict[str, Any] = {"fingertips": [_vec(p) for p in s.fingertips], "forces": [_vec(f) for f in s.forces]}
+    if s.holding_forces is not None:
+        controls["holding_forces"] = [_vec(f) for f in s.holding_forces]
     return {
         "pose": _vec(s.pose),
         "env_contacts": s.env_contacts,
         "env_mode": s.env_mode,
         "fingers": [None if f is None else {"point": _vec(f.point), "normal": _vec(f.normal)} for f in s.fingers],
-        "controls": {"fingertips": [_vec(p) for p in s.fingertips], "forces": [_vec(f) for f in s.forces]},
+        "controls": controls,
         "path": [_vec(p) for p in s.path],
     }
 
@@ -152,7 +158,13 @@ def _plan_from_json(doc: Any, where: str) -> Plan:
         controls = _need(sd, "controls", dict, w)
         tips = _need(controls, "fingertips", list, f"{w}.controls")
         forces = _need(controls, "forces", list, f"{w}.controls")
-        for name, lst in (("fingers", fingers_doc), ("controls.fingertips", tips), ("controls.forces", forces)):
+        holding = controls.get("holding_forces")
+        if holding is not None and not isinstance(holding, list):
+            raise PlanFormatError(f"{w}.controls.holding_forces: expected list, got {type(holding).__name__}")
+        lists = [("fingers", fingers_doc), ("controls.fingertips", tips), ("controls.forces", forces)]
+        if holding is not None:
+            lists.append(("controls.holding_forces", holding))
+        for name, lst in lists:
             if len(lst) != n:
                 raise PlanFormatError(f"{w}.{name}: expected {n} entries (one per finger), got {len(lst)}")
         fingers = []
@@ -181,6 +193,8 @@ def _plan_from_json(doc: Any, where: str) -> Plan:
                 fingertips=[_optional_array(t, (3,), f"{w}.controls.fingertips[{k}]") for k, t in enumerate(tips)],
                 forces=[_optional_array(f, (3,), f"{w}.controls.forces[{k}]") for k, f in enumerate(forces)],
                 path=path,
+                holding_forces=None if holding is None else [
+                    _optional_array(f, (3,), f"{w}.controls.holding_forces[{k}]") for k, f in enumerate(holding)],
             )
         )
     return Plan(

@@ -227,3 +227,29 @@ def test_fingers_that_stay_press_with_the_next_grip_before_another_finger_reloca
     first = at5[path.kind[at5] == RELOCATION][0]
     assert np.allclose(path.points[first, 1, 0] - path.points[first - 1, 1, 0], -(0.3 - 0.05) * 0.01)
     assert np.allclose(path.points[first, 0], path.points[first - 1, 0], equal_nan=True)
+
+
+def test_fingers_that_stay_press_with_the_plans_holding_force_while_another_relocates():
+    from hidex.robots.base import IKResult
+
+    # finger 1 moves from x = −1 to x = 0.5 while finger 2 holds the object alone: the plan says
+    # finger 2 must then press 0.6 N, though it presses the pinch's 0.3 N floor before and after
+    robot = ReachingFingers()
+    robot.calls = []
+    robot.inverse_kinematics = lambda tips: IKResult(np.zeros((len(tips), 6)), np.ones(len(tips), bool), ("",) * len(tips))
+    a, b, c = contact(-1.0), contact(1.0), contact(0.5)
+    light = [np.array([0.05, 0, 0]), np.array([0.05, 0, 0])]
+    steps = [PlanStep(pose(0), [], None, [a, b], [None, None], light, np.array([pose(0)])),
+             PlanStep(pose(0), [], None, [c, b], [None, None], light, np.array([pose(0)]),
+                      holding_forces=[None, np.array([0.6, 0, 0])])]
+    plan = Plan("s", "h", "free_spheres", "cm", 2, 0, steps)
+    path = fingertip_path(plan, robot, None, GRIP)
+    relocation = np.flatnonzero(path.kind == RELOCATION)
+    first = relocation[0]
+    assert np.allclose(path.points[first, 1, 0] - path.points[first - 1, 1, 0], (0.6 - 0.3) * 0.01)
+    assert np.allclose(path.points[first, 0], path.points[first - 1, 0])  # the mover has not left yet
+    assert np.allclose(path.points[relocation, 1, 0], path.points[first, 1, 0])  # it holds throughout
+    # without holding forces the relocation starts at once, finger 2 pressing as before
+    steps[1].holding_forces = None
+    plain = fingertip_path(plan, robot, None, GRIP)
+    assert np.allclose(plain.points[np.flatnonzero(plain.kind == RELOCATION), 1, 0], plain.points[0, 1, 0])

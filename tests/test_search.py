@@ -11,6 +11,7 @@ import sys
 import numpy as np
 import pytest
 
+from hidex.geometry.pose import rotate_vectors
 from hidex.mechanics.forces import ForceProblem, quasistatic
 from hidex.plan import Plan
 from hidex.robots import make_robot
@@ -149,6 +150,23 @@ def test_robot_tasks_solve_and_verify(name):
     result = plan_scenario(scenario, seed=1, time_limit=20)
     assert result.solved, result.failure
     assert verify_plan(result.plan, scenario) == []
+    # Level 3 gives the force of each finger that stays while others relocate, exactly there
+    steps = result.plan.steps
+    relocations = 0
+    for before, st in zip(steps, steps[1:]):
+        moving = [a is not None and not (b is not None and np.array_equal(a.point, b.point))
+                  for a, b in zip(before.fingers, st.fingers)]
+        if not any(moving):
+            assert st.holding_forces is None
+            continue
+        relocations += 1
+        for k, (a, force) in enumerate(zip(before.fingers, st.holding_forces)):
+            if moving[k] or a is None:
+                assert force is None
+            else:  # it presses into the object, within the finger's bound
+                normal = float(force @ rotate_vectors(st.pose, a.normal))
+                assert -1e-9 <= normal <= scenario.planner.max_finger_force + 1e-6
+    assert relocations >= 1
 
 
 def test_plans_start_on_the_initial_contacts():

@@ -5,7 +5,8 @@ the control u(t); the reference only checks feasibility. Here each step gets the
 fingertip reference points from the robot model and the minimum-norm contact forces
 (``mechanics.forces.optimal_forces``) of the fingers on the object, in the world frame —
 inside ``CONTROL_CONE`` of every friction cone and within the scenario's
-``max_finger_force`` where the step allows it.
+``max_finger_force`` where the step allows it; and where fingers relocate, the forces the
+fingers that stay must press with meanwhile (the relocation check's balance).
 """
 
 from __future__ import annotations
@@ -96,6 +97,18 @@ def _finger_forces(task: Task, fingers: FingerSet, state: ObjectState, mode: tup
     return out
 
 
+def _holding_forces(task: Task, before: FingerSet, after: FingerSet,
+                    state: ObjectState) -> list[np.ndarray | None] | None:
+    """While fingers relocate from ``before`` to ``after`` at ``state``: the force each finger that
+    stays presses to hold the object still with the environment sticking (None for the others);
+    None when no finger relocates. The execution presses with them while the others move."""
+    if not any(a >= 0 and a != b for a, b in zip(before, after)):
+        return None
+    holding = tuple(a if a == b else -1 for a, b in zip(before, after))
+    sticking = (0,) * (3 * len(state.contacts))
+    return _finger_forces(task, holding, state, sticking, np.zeros(6))
+
+
 def build_steps(task: Task, l2: Level2, path: list[L2Node]) -> list[PlanStep]:
     traj = l2.traj
     fingers = fingers_per_step(path, len(traj))
@@ -116,6 +129,7 @@ def build_steps(task: Task, l2: Level2, path: list[L2Node]) -> list[PlanStep]:
                 fingertips=[None if i < 0 else tips[k] for k, i in enumerate(f)],
                 forces=_finger_forces(task, f, state, check.qs_mode, check.twist),
                 path=np.asarray(state.path).reshape(-1, 7),
+                holding_forces=None if t == 0 else _holding_forces(task, fingers[t - 1], f, state),
             )
         )
     return steps
