@@ -34,6 +34,17 @@ def distinct(f: FingerSet) -> bool:
     return len(used) == len(set(used))
 
 
+def relocating(before: FingerSet, after: FingerSet) -> list[int]:
+    """The fingers that leave their point going from ``before`` to ``after`` (to another, or free)."""
+    return [k for k, (a, b) in enumerate(zip(before, after)) if a >= 0 and a != b]
+
+
+def staying(before: FingerSet, after: FingerSet) -> FingerSet:
+    """The fingers that keep their point from ``before`` to ``after``, the others free: the set
+    that holds the object while the rest relocate."""
+    return tuple(a if a == b else -1 for a, b in zip(before, after))
+
+
 def changed_fingers(a: FingerSet, b: FingerSet) -> int:
     """How many fingers differ between two sets (a finger placed or released counts)."""
     return sum(1 for x, y in zip(a, b) if x != y)

@@ -25,7 +25,7 @@ from hidex.contact.modes import (
 from hidex.geometry.pose import relative_twist
 from hidex.mechanics.projection import project_velocity
 from hidex.search import rewards
-from hidex.search.fingers import FingerSet, changed_fingers, distinct
+from hidex.search.fingers import FingerSet, changed_fingers, distinct, relocating, staying
 from hidex.search.fingers import free as free_fingers
 from hidex.search.rewards import Level1Features, Level2Features
 from hidex.search.states import ObjectState, SearchSettings
@@ -167,11 +167,11 @@ class Level2:
         ``free`` gives each free finger's world position (``free_positions``); a finger arriving
         starts from there, exactly as the execution moves it. None: free fingers are parked.
         """
-        relocating = [k for k, (a, b) in enumerate(zip(before, after)) if a >= 0 and a != b]
+        leaving = relocating(before, after)
         # Fingers placed at t = 0 are there before the motion starts (the execution's lead-in brings
         # them); a finger arriving later flies in from where it is.
         arriving = [k for k, (a, b) in enumerate(zip(before, after)) if a < 0 <= b] if t > 0 else []
-        if not relocating and not (arriving and self.s.check_relocation_paths):
+        if not leaving and not (arriving and self.s.check_relocation_paths):
             return True
         starts = tuple(None if free is None or free[k] is None else tuple(np.round(free[k], 9)) for k in arriving)
         key = (before, after, t, starts)
@@ -180,9 +180,8 @@ class Level2:
             return hit
         st = self.steps[t]
         ok = True
-        if relocating:
-            holding = tuple(a if a == b else -1 for a, b in zip(before, after))
-            ok = self.task.relocation_feasible(holding, st.pose, self.traj[t].contacts, st.next_twist)
+        if leaving:
+            ok = self.task.relocation_feasible(staying(before, after), st.pose, self.traj[t].contacts, st.next_twist)
         if ok and self.s.check_relocation_paths:
             ok = self._paths_exist(before, after, t, free)
         self._transition[key] = ok

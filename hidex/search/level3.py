@@ -19,7 +19,7 @@ import numpy as np
 from hidex.geometry.pose import rotate_vectors
 from hidex.mechanics.forces import ForceProblem, optimal_forces
 from hidex.plan import FingerContact, Plan, PlanStep
-from hidex.search.fingers import FingerSet, is_free
+from hidex.search.fingers import FingerSet, is_free, relocating, staying
 from hidex.search.level2 import L2Node, Level2
 from hidex.search.states import ObjectState
 from hidex.search.task import Task
@@ -102,11 +102,10 @@ def _holding_forces(task: Task, before: FingerSet, after: FingerSet,
     """While fingers relocate from ``before`` to ``after`` at ``state``: the force each finger that
     stays presses to hold the object still with the environment sticking (None for the others);
     None when no finger relocates. The execution presses with them while the others move."""
-    if not any(a >= 0 and a != b for a, b in zip(before, after)):
+    if not relocating(before, after):
         return None
-    holding = tuple(a if a == b else -1 for a, b in zip(before, after))
     sticking = (0,) * (3 * len(state.contacts))
-    return _finger_forces(task, holding, state, sticking, np.zeros(6))
+    return _finger_forces(task, staying(before, after), state, sticking, np.zeros(6))
 
 
 def build_steps(task: Task, l2: Level2, path: list[L2Node]) -> list[PlanStep]:

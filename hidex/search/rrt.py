@@ -25,7 +25,7 @@ from hidex.geometry.pose import relative_twist, steer
 from hidex.geometry.rotation import quat_normalize
 from hidex.mechanics.projection import project_velocity
 from hidex.scene.types import Contacts
-from hidex.search.fingers import FingerSet, distinct
+from hidex.search.fingers import FingerSet, distinct, relocating, staying
 from hidex.search.states import ObjectState, SearchSettings
 from hidex.search.task import Task
 
@@ -365,10 +365,9 @@ class RRT:
         return rule == "always"
 
     def _relocatable(self, before: FingerSet, after: FingerSet, near: RRTNode, xi: np.ndarray) -> bool:
-        if all(a < 0 or a == b for a, b in zip(before, after)):
+        if not relocating(before, after):
             return True  # no finger leaves its point
-        holding = tuple(a if a == b else -1 for a, b in zip(before, after))
-        return self.task.relocation_feasible(holding, near.pose, near.contacts, xi)
+        return self.task.relocation_feasible(staying(before, after), near.pose, near.contacts, xi)
 
     def _relocate(self, near: RRTNode, m: CsMode, xi: np.ndarray) -> FingerSet | None:
         """A new finger set reachable from the node's one by a feasible relocation (fixes B8).
@@ -438,8 +437,7 @@ class RRT:
             if not task.robot_contact_feasible(fp, parent.pose, m_p, xi_p, parent.contacts):
                 continue
             for fc in valid:
-                holding = tuple(a if a == b else -1 for a, b in zip(fp, fc))
-                if task.mechanics(holding, near.pose, near.contacts, sticking, np.zeros(6)):
+                if task.mechanics(staying(fp, fc), near.pose, near.contacts, sticking, np.zeros(6)):
                     return fc
         return None
 
