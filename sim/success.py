@@ -22,6 +22,8 @@ from collections import Counter
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
+from scipy.stats import binomtest
+
 from hidex.errors import HidexError
 from hidex.scenario import load
 
@@ -78,14 +80,19 @@ def run_one(task: str, seed: int, time_limit: float, plan_dir: Path | None, save
 
 
 def table(rows: list[dict]) -> str:
-    """Markdown: per task the runs, the fraction that reached the goal and the causes of the others."""
-    lines = ["| task | runs | reached goal | failures (cause: count) |", "| --- | --- | --- | --- |"]
+    """Markdown: per task the runs, the fraction that reached the goal with its 95 % Wilson interval,
+    and the causes of the others. The interval says how far a count of a few seeds can be trusted:
+    8 of 10 is anything from 49 % to 94 %, so two planners 8/10 and 6/10 apart are not told apart."""
+    lines = ["| task | runs | reached goal | 95 % interval | failures (cause: count) |",
+             "| --- | --- | --- | --- | --- |"]
     for task in dict.fromkeys(r["task"] for r in rows):
         mine = [r for r in rows if r["task"] == task]
         reached = sum(r["reached_goal"] for r in mine)
+        interval = binomtest(reached, len(mine)).proportion_ci(confidence_level=0.95, method="wilson")
         causes = Counter(r["cause"] for r in mine if not r["reached_goal"])
         why = ", ".join(f"{c}: {n}" for c, n in causes.most_common()) or "—"
-        lines.append(f"| {task} | {len(mine)} | {reached}/{len(mine)} ({reached / len(mine):.0%}) | {why} |")
+        lines.append(f"| {task} | {len(mine)} | {reached}/{len(mine)} ({reached / len(mine):.0%}) "
+                     f"| {interval.low:.0%}–{interval.high:.0%} | {why} |")
     return "\n".join(lines)
 
 

@@ -111,7 +111,17 @@ def test_the_sweep_re_executes_saved_plans_only_when_asked(tmp_path, capsys):
                  "--saved-only", "--json", str(tmp_path / "rows.json")]) == 0
     rows = json.loads((tmp_path / "rows.json").read_text())
     assert [(r["seed"], r["cause"]) for r in rows] == [(3, "no plan"), (4, "no plan")]
-    assert "| passage_2 | 2 | 0/2 (0%) | no plan: 2 |" in capsys.readouterr().out
+    assert "| passage_2 | 2 | 0/2 (0%) | 0%–66% | no plan: 2 |" in capsys.readouterr().out
+
+
+def test_the_table_gives_each_count_its_wilson_interval():
+    from hidex.sim.success import table
+
+    rows = [{"task": "cube_reorient", "reached_goal": i < 8, "cause": "reached" if i < 8 else "slip"} for i in range(10)]
+    rows += [{"task": "passage_6", "reached_goal": True, "cause": "reached"} for _ in range(10)]
+    lines = table(rows).splitlines()
+    assert lines[2] == "| cube_reorient | 10 | 8/10 (80%) | 49%–94% | slip: 2 |"
+    assert lines[3] == "| passage_6 | 10 | 10/10 (100%) | 72%–100% | — |"
 
 
 def test_the_sweep_names_a_bad_task_before_running_anything(tmp_path, capsys):
