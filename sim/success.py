@@ -16,6 +16,7 @@ or the physics diagnosis of ``hidex.sim.outcome`` (slip, lost contact, collision
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import sys
 from collections import Counter
@@ -38,8 +39,6 @@ def run_one(task: str, seed: int, time_limit: float, plan_dir: Path | None, save
     ``saved_only``: execute the plan saved in ``plan_dir`` only, never plan. ``rod_spheres``: the
     DDHand's rods as that many spheres (``ServoGains.rod_spheres``; 0: cylinders).
     """
-    import dataclasses
-
     from hidex.hardware.config import default_config
     from hidex.hardware.prepare import prepare_plan
     from hidex.plan import Plan

@@ -117,6 +117,16 @@ class ReachingFingers(PointFingers):
         return IKResult(np.zeros((len(tips), 6)), ok, ("",) * len(tips))
 
 
+def reaching_everywhere() -> ReachingFingers:
+    """ReachingFingers whose IK reaches every point (grips are never taken back)."""
+    from hidex.robots.base import IKResult
+
+    robot = ReachingFingers()
+    robot.calls = []
+    robot.inverse_kinematics = lambda tips: IKResult(np.zeros((len(tips), 6)), np.ones(len(tips), bool), ("",) * len(tips))
+    return robot
+
+
 def forced_plan(forces_1, forces_2):
     """make_plan() with the given per-step finger forces (world, N)."""
     plan = make_plan()
@@ -214,13 +224,9 @@ def test_gripped_fingers_are_commanded_into_the_object_unless_that_leaves_the_re
 
 
 def test_fingers_that_stay_press_with_the_next_grip_before_another_finger_relocates():
-    from hidex.robots.base import IKResult
-
     # finger 2 (inward normal −x) carries the object alone with 0.05 N (steps 3-4) and gets 0.3 N
     # (the floor of a pinch) at step 5, when finger 1 arrives: it must press before finger 1 moves
-    robot = ReachingFingers()
-    robot.calls = []
-    robot.inverse_kinematics = lambda tips: IKResult(np.zeros((len(tips), 6)), np.ones(len(tips), bool), ("",) * len(tips))
+    robot = reaching_everywhere()
     plan = opposed(forced_plan([[0.05, 0, 0]] * 6, [None, None] + [[-0.05, 0, 0]] * 4))
     path = fingertip_path(plan, robot, None, GRIP, friction=0.8)
     at5 = np.flatnonzero(path.step == 5)
@@ -230,13 +236,9 @@ def test_fingers_that_stay_press_with_the_next_grip_before_another_finger_reloca
 
 
 def test_fingers_that_stay_press_with_the_plans_holding_force_while_another_relocates():
-    from hidex.robots.base import IKResult
-
     # finger 1 moves from x = −1 to x = 0.5 while finger 2 holds the object alone: the plan says
     # finger 2 must then press 0.6 N, though it presses the pinch's 0.3 N floor before and after
-    robot = ReachingFingers()
-    robot.calls = []
-    robot.inverse_kinematics = lambda tips: IKResult(np.zeros((len(tips), 6)), np.ones(len(tips), bool), ("",) * len(tips))
+    robot = reaching_everywhere()
     a, b, c = contact(-1.0), contact(1.0), contact(0.5)
     light = [np.array([0.05, 0, 0]), np.array([0.05, 0, 0])]
     steps = [PlanStep(pose(0), [], None, [a, b], [None, None], light, np.array([pose(0)])),
