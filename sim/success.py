@@ -2,7 +2,7 @@
 
     python -m hidex.sim.success [--tasks occluded_grasp passage_2 ...] [--seeds 10] [--first-seed 0]
                                 [--time-limit 30] [--plan-dir DIR] [--saved-only] [--jobs 2] [--json table.json]
-                                [--rod-spheres N]
+                                [--rod-spheres N] [--trials N [--perturb-friction F] [--perturb-mass M]]
 
 Each run is the whole stack of ``hidex-run --sim``: plan → fingertips → IK → retiming →
 protocol (virtual CAN FD / pty serial) → pybullet. A run that does not reach the goal is
@@ -11,6 +11,8 @@ execution stack refused the plan before anything moved), ``fault: …`` (the run
 or the physics diagnosis of ``hidex.sim.outcome`` (slip, lost contact, collision, drift).
 ``--plan-dir`` keeps the plans (``<task>-<seed>.json``) and reuses them on the next call;
 ``--saved-only`` re-executes the saved plans without planning (a seed without one: ``no plan``).
+``--trials N`` runs every plan again in N worlds with friction and mass drawn around the
+scenario's (``hidex.sim.perturb``; the worlds of seed s are drawn from s) and adds their count.
 """
 
 from __future__ import annotations
@@ -27,17 +29,19 @@ from scipy.stats import binomtest
 
 from hidex.errors import HidexError
 from hidex.scenario import load
+from hidex.sim.perturb import Perturbation, draws, run_trials, summary
 
 DDHAND_TASKS = ("occluded_grasp", "cube_reorient", "flip_pinch", "peg_in_hole_side", "peg_in_hole_upward")
 DELTA_TASKS = ("passage_2", "passage_6", "planar_reorient_5", "planar_reorient_6")
 
 
 def run_one(task: str, seed: int, time_limit: float, plan_dir: Path | None, saved_only: bool = False,
-            rod_spheres: int = 0) -> dict:
+            rod_spheres: int = 0, trials: int = 0, spread: Perturbation = Perturbation()) -> dict:
     """One seed of one task, end to end; a dict row of the table (never raises for a failed run).
 
     ``saved_only``: execute the plan saved in ``plan_dir`` only, never plan. ``rod_spheres``: the
-    DDHand's rods as that many spheres (``ServoGains.rod_spheres``; 0: cylinders).
+    DDHand's rods as that many spheres (``ServoGains.rod_spheres``; 0: cylinders). ``trials``:
+    that many more runs in worlds drawn with ``spread`` (row ``robustness``).
     """
     from hidex.hardware.config import default_config
     from hidex.hardware.prepare import prepare_plan
@@ -73,26 +77,47 @@ def run_one(task: str, seed: int, time_limit: float, plan_dir: Path | None, save
     settings = dataclasses.replace(settings, hand=dataclasses.replace(settings.hand, rod_spheres=rod_spheres))
     run = simulate(prepared, scenario, config, robot, settings=settings)
     outcome = judge(run.report, run.recording, prepared, plan, scenario)
-    return {**row, **outcome.to_json(), "cause": outcome.failure or "reached", "detail": run.report.message,
-            "real_time_factor": run.real_time_factor, "duration_s": run.report.duration_s,
-            "max_joint_tracking_error": run.report.max_joint_tracking_error}
+    row = {**row, **outcome.to_json(), "cause": outcome.failure or "reached", "detail": run.report.message,
+           "real_time_factor": run.real_time_factor, "duration_s": run.report.duration_s,
+           "max_joint_tracking_error": run.report.max_joint_tracking_error}
+    if trials:
+        rows = run_trials(prepared, plan, scenario, config, robot, draws(spread, trials, seed), settings=settings)
+        row["robustness"] = summary(rows, spread, seed)
+    return row
 
 
 def table(rows: list[dict]) -> str:
     """Markdown: per task the runs, the fraction that reached the goal with its 95 % Wilson interval,
     and the causes of the others. The interval says how far a count of a few seeds can be trusted:
     8 of 10 is anything from 49 % to 94 %, so two planners 8/10 and 6/10 apart are not told apart."""
-    lines = ["| task | runs | reached goal | 95 % interval | failures (cause: count) |",
-             "| --- | --- | --- | --- | --- |"]
+    perturbed = any("robustness" in r for r in rows)
+    lines = ["| task | runs | reached goal | 95 % interval | failures (cause: count) |"
+             + (" perturbed worlds: reached | plans reaching in all |" if perturbed else ""),
+             "| --- | --- | --- | --- | --- |" + (" --- | --- |" if perturbed else "")]
     for task in dict.fromkeys(r["task"] for r in rows):
         mine = [r for r in rows if r["task"] == task]
         reached = sum(r["reached_goal"] for r in mine)
-        interval = binomtest(reached, len(mine)).proportion_ci(confidence_level=0.95, method="wilson")
         causes = Counter(r["cause"] for r in mine if not r["reached_goal"])
         why = ", ".join(f"{c}: {n}" for c, n in causes.most_common()) or "—"
-        lines.append(f"| {task} | {len(mine)} | {reached}/{len(mine)} ({reached / len(mine):.0%}) "
-                     f"| {interval.low:.0%}–{interval.high:.0%} | {why} |")
+        line = f"| {task} | {len(mine)} | {_count(reached, len(mine))} | {_interval(reached, len(mine))} | {why} |"
+        if perturbed:
+            trials = [r["robustness"] for r in mine if "robustness" in r]
+            hit, runs = sum(t["reached"] for t in trials), sum(t["runs"] for t in trials)
+            every = sum(t["reached"] == t["runs"] for t in trials)
+            line += f" {_count(hit, runs)}, {_interval(hit, runs)} | {every}/{len(mine)} |"
+        lines.append(line)
     return "\n".join(lines)
+
+
+def _count(k: int, n: int) -> str:
+    return f"{k}/{n} ({k / n:.0%})" if n else "—"
+
+
+def _interval(k: int, n: int) -> str:
+    if not n:
+        return "—"
+    ci = binomtest(k, n).proportion_ci(confidence_level=0.95, method="wilson")
+    return f"{ci.low:.0%}–{ci.high:.0%}"
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -107,6 +132,12 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--json", type=Path, help="also write every run's row here")
     p.add_argument("--rod-spheres", type=int, default=0, metavar="N",
                    help="DDHand rods as N spheres, the linear cover (default 0: cylinders; docs/simulation.md)")
+    p.add_argument("--trials", type=int, default=0, metavar="N",
+                   help="also run every plan in N worlds with friction and mass drawn (default 0)")
+    p.add_argument("--perturb-friction", type=float, default=0.2, metavar="F",
+                   help="each friction coefficient times U(1-F, 1+F) in the trials (default 0.2)")
+    p.add_argument("--perturb-mass", type=float, default=0.1, metavar="M",
+                   help="the object's mass times U(1-M, 1+M) in the trials (default 0.1)")
     args = p.parse_args(argv)
     if args.saved_only and args.plan_dir is None:
         p.error("--saved-only needs --plan-dir")
@@ -114,7 +145,10 @@ def main(argv: list[str] | None = None) -> int:
         p.error(f"--plan-dir {args.plan_dir} is a file, not a folder")
     if args.rod_spheres < 0:
         p.error("--rod-spheres must be 0 (cylinders) or a positive count")
+    if args.trials < 0:
+        p.error("--trials must be a count ≥ 0")
     try:
+        spread = Perturbation(args.perturb_friction, args.perturb_mass)
         for task in args.tasks:  # every name is checked before the first run, not in a worker
             load(task)
     except HidexError as error:
@@ -122,13 +156,15 @@ def main(argv: list[str] | None = None) -> int:
         return error.exit_code
     if args.plan_dir is not None:
         args.plan_dir.mkdir(parents=True, exist_ok=True)
-    work = [(t, s, args.time_limit, args.plan_dir, args.saved_only, args.rod_spheres)
+    work = [(t, s, args.time_limit, args.plan_dir, args.saved_only, args.rod_spheres, args.trials, spread)
             for t in args.tasks for s in range(args.first_seed, args.first_seed + args.seeds)]
     rows = []
     with ProcessPoolExecutor(max_workers=args.jobs) as pool:
         for row in pool.map(run_one, *zip(*work)):
             rows.append(row)
-            print(f"{row['task']} seed {row['seed']}: {row['cause']}", file=sys.stderr, flush=True)
+            trials = row.get("robustness")
+            more = f" (perturbed: {trials['reached']}/{trials['runs']})" if trials else ""
+            print(f"{row['task']} seed {row['seed']}: {row['cause']}{more}", file=sys.stderr, flush=True)
             if args.json is not None:  # after every run, so an interrupted sweep keeps what it did
                 args.json.write_text(json.dumps(rows, indent=1, default=str) + "\n")
     print(table(rows))

@@ -42,6 +42,7 @@ from hidex.robots.base import RobotModel
 from hidex.scenario import Scenario, load
 from hidex.scene.scene import Scene
 from hidex.sim.outcome import judge
+from hidex.sim.perturb import Perturbation, draws, run_trials, summary
 from hidex.sim.render import check_video_path, run_keyframes, write_keyframes, write_video
 from hidex.sim.simulation import simulate
 
@@ -72,6 +73,14 @@ def build_parser() -> argparse.ArgumentParser:
                       help="command held fingers exactly onto the planned contacts (they then press with no force)")
     p.add_argument("--no-physics", action="store_true",
                    help="simulation without pybullet: the peers' first-order joints (fast drills; no object outcome)")
+    trials = p.add_argument_group("robustness (simulation): the plan again in worlds drawn around the scenario's")
+    trials.add_argument("--trials", type=int, default=0, metavar="N",
+                        help="after the nominal run, N runs with friction and mass drawn (default 0)")
+    trials.add_argument("--perturb-friction", type=float, default=0.2, metavar="F",
+                        help="each friction coefficient times U(1-F, 1+F) (default 0.2)")
+    trials.add_argument("--perturb-mass", type=float, default=0.1, metavar="M",
+                        help="the object's mass times U(1-M, 1+M) (default 0.1)")
+    trials.add_argument("--trial-seed", type=int, default=0, metavar="S", help="seed of the drawn worlds (default 0)")
     p.add_argument("--render", metavar="KEYFRAMES.png", type=Path, help="a strip of keyframes of the simulated run")
     p.add_argument("--video", metavar="RUN.mp4", type=Path, help="a video of the simulated run (.mp4 or .gif)")
     return p
@@ -89,6 +98,11 @@ def run(args: argparse.Namespace) -> int:
         return fail("--render and --video need the physics simulation (--sim without --no-physics)")
     if args.video is not None:
         check_video_path(args.video)
+    if args.trials < 0:
+        return fail(f"--trials: expected a count ≥ 0, got {args.trials}")
+    if args.trials and not physics:
+        return fail("--trials needs the physics simulation (--sim without --no-physics)")
+    spread = Perturbation(args.perturb_friction, args.perturb_mass)
     injection = parse_injection(args.inject_fault) if args.inject_fault else None
     config = default_config(args.robot) if args.rig is None else load_rig(args.rig, args.robot)
     scenario, plan = _scenario_and_plan(args)
@@ -130,6 +144,10 @@ def run(args: argparse.Namespace) -> int:
             write_keyframes(args.render, scenario, truth, run_keyframes(run_.recording, prepared))
         if args.video is not None:
             write_video(args.video, scenario, truth, run_.recording)
+        if args.trials:
+            rows = run_trials(prepared, plan, scenario, config, robot, draws(spread, args.trials, args.trial_seed),
+                              true_robot=truth)
+            extra["robustness"] = summary(rows, spread, args.trial_seed)
     return _output(report, prepared, log_path, args.json, extra)
 
 
@@ -199,6 +217,11 @@ def _output(report: RunReport, prepared: PreparedRun, log_path: Path, as_json: b
             print(f"  object {verdict}: {1000 * ph['object_final_position_error']:.1f} mm, "
                   f"{ph['object_final_rotation_error_rad']:.3f} rad from it (metric {ph['goal_metric']:.3f}, "
                   f"tolerance {ph['goal_tolerance']:g}); physics {ph['real_time_factor'] or 0:.2f}× real time")
+        if "robustness" in extra:
+            rb = extra["robustness"]
+            low, high = rb["interval"]
+            print(f"  perturbed worlds (friction ±{rb['spread']['friction']:.0%}, mass ±{rb['spread']['mass']:.0%}): "
+                  f"{rb['reached']} of {rb['runs']} reached the goal (95 % interval {low:.0%}–{high:.0%})")
         print(f"  log: {log_path}")
     if report.fault is None:
         return 0
