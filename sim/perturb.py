@@ -46,6 +46,16 @@ class Perturbation:
         return self.friction == 0.0 and self.mass == 0.0
 
 
+def add_arguments(parser) -> None:
+    """``--trials``, ``--perturb-friction`` and ``--perturb-mass`` on an argparse parser or group."""
+    parser.add_argument("--trials", type=int, default=0, metavar="N",
+                        help="also run the plan in N worlds with friction and mass drawn (default 0)")
+    parser.add_argument("--perturb-friction", type=float, default=0.2, metavar="F",
+                        help="each friction coefficient times U(1-F, 1+F) in those worlds (default 0.2)")
+    parser.add_argument("--perturb-mass", type=float, default=0.1, metavar="M",
+                        help="the object's mass times U(1-M, 1+M) in those worlds (default 0.1)")
+
+
 @dataclass(frozen=True)
 class Draw:
     """The factors one trial's world was built with."""

@@ -30,6 +30,7 @@ from scipy.stats import binomtest
 from hidex.errors import HidexError
 from hidex.scenario import load
 from hidex.sim.perturb import Perturbation, draws, run_trials, summary
+from hidex.sim.perturb import add_arguments as add_trial_arguments
 
 DDHAND_TASKS = ("occluded_grasp", "cube_reorient", "flip_pinch", "peg_in_hole_side", "peg_in_hole_upward")
 DELTA_TASKS = ("passage_2", "passage_6", "planar_reorient_5", "planar_reorient_6")
@@ -132,12 +133,7 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--json", type=Path, help="also write every run's row here")
     p.add_argument("--rod-spheres", type=int, default=0, metavar="N",
                    help="DDHand rods as N spheres, the linear cover (default 0: cylinders; docs/simulation.md)")
-    p.add_argument("--trials", type=int, default=0, metavar="N",
-                   help="also run every plan in N worlds with friction and mass drawn (default 0)")
-    p.add_argument("--perturb-friction", type=float, default=0.2, metavar="F",
-                   help="each friction coefficient times U(1-F, 1+F) in the trials (default 0.2)")
-    p.add_argument("--perturb-mass", type=float, default=0.1, metavar="M",
-                   help="the object's mass times U(1-M, 1+M) in the trials (default 0.1)")
+    add_trial_arguments(p)
     args = p.parse_args(argv)
     if args.saved_only and args.plan_dir is None:
         p.error("--saved-only needs --plan-dir")

@@ -43,6 +43,7 @@ from hidex.scenario import Scenario, load
 from hidex.scene.scene import Scene
 from hidex.sim.outcome import judge
 from hidex.sim.perturb import Perturbation, draws, run_trials, summary
+from hidex.sim.perturb import add_arguments as add_trial_arguments
 from hidex.sim.render import check_video_path, run_keyframes, write_keyframes, write_video
 from hidex.sim.simulation import simulate
 
@@ -74,12 +75,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--no-physics", action="store_true",
                    help="simulation without pybullet: the peers' first-order joints (fast drills; no object outcome)")
     trials = p.add_argument_group("robustness (simulation): the plan again in worlds drawn around the scenario's")
-    trials.add_argument("--trials", type=int, default=0, metavar="N",
-                        help="after the nominal run, N runs with friction and mass drawn (default 0)")
-    trials.add_argument("--perturb-friction", type=float, default=0.2, metavar="F",
-                        help="each friction coefficient times U(1-F, 1+F) (default 0.2)")
-    trials.add_argument("--perturb-mass", type=float, default=0.1, metavar="M",
-                        help="the object's mass times U(1-M, 1+M) (default 0.1)")
+    add_trial_arguments(trials)
     trials.add_argument("--trial-seed", type=int, default=0, metavar="S", help="seed of the drawn worlds (default 0)")
     p.add_argument("--render", metavar="KEYFRAMES.png", type=Path, help="a strip of keyframes of the simulated run")
     p.add_argument("--video", metavar="RUN.mp4", type=Path, help="a video of the simulated run (.mp4 or .gif)")
