@@ -8,13 +8,13 @@ Only the physics is drawn; the host, the plan and the judging keep the scenario 
 
 from __future__ import annotations
 
+import argparse
 import dataclasses
 import math
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 import numpy as np
-
 from scipy.stats import binomtest
 
 from hidex.errors import HidexError
@@ -41,12 +41,8 @@ class Perturbation:
             if not (isinstance(value, (int, float)) and math.isfinite(value) and 0.0 <= value < 1.0):
                 raise HidexError(f"perturbation {name}: expected a fraction in [0, 1), got {value!r}")
 
-    @property
-    def nominal(self) -> bool:
-        return self.friction == 0.0 and self.mass == 0.0
 
-
-def add_arguments(parser) -> None:
+def add_arguments(parser: argparse.ArgumentParser | argparse._ArgumentGroup) -> None:
     """``--trials``, ``--perturb-friction`` and ``--perturb-mass`` on an argparse parser or group."""
     parser.add_argument("--trials", type=int, default=0, metavar="N",
                         help="also run the plan in N worlds with friction and mass drawn (default 0)")
