@@ -105,9 +105,14 @@ def run_trials(prepared: PreparedRun, plan: Plan, scenario: Scenario, config: Ro
     return rows
 
 
+def wilson(k: int, n: int) -> tuple[float, float]:
+    """The 95 % Wilson interval of the fraction k/n (n ≥ 1)."""
+    ci = binomtest(k, n).proportion_ci(confidence_level=0.95, method="wilson")
+    return float(ci.low), float(ci.high)
+
+
 def summary(rows: list[dict], spread: Perturbation, seed: int) -> dict:
     """How many trials reached the goal, with the 95 % Wilson interval of that fraction."""
     reached = sum(r["reached_goal"] for r in rows)
-    interval = binomtest(reached, len(rows)).proportion_ci(confidence_level=0.95, method="wilson")
     return {"spread": dataclasses.asdict(spread), "seed": seed, "runs": len(rows), "reached": reached,
-            "interval": [float(interval.low), float(interval.high)], "trials": rows}
+            "interval": list(wilson(reached, len(rows))), "trials": rows}

@@ -25,11 +25,9 @@ from collections import Counter
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
-from scipy.stats import binomtest
-
 from hidex.errors import HidexError
 from hidex.scenario import load
-from hidex.sim.perturb import Perturbation, draws, run_trials, summary
+from hidex.sim.perturb import Perturbation, draws, run_trials, summary, wilson
 from hidex.sim.perturb import add_arguments as add_trial_arguments
 
 DDHAND_TASKS = ("occluded_grasp", "cube_reorient", "flip_pinch", "peg_in_hole_side", "peg_in_hole_upward")
@@ -117,8 +115,8 @@ def _count(k: int, n: int) -> str:
 def _interval(k: int, n: int) -> str:
     if not n:
         return "—"
-    ci = binomtest(k, n).proportion_ci(confidence_level=0.95, method="wilson")
-    return f"{ci.low:.0%}–{ci.high:.0%}"
+    low, high = wilson(k, n)
+    return f"{low:.0%}–{high:.0%}"
 
 
 def main(argv: list[str] | None = None) -> int:
