@@ -18,13 +18,13 @@ import numpy as np
 from scipy.stats import binomtest
 
 from hidex.errors import HidexError
-from hidex.hardware.config import RobotConfig
-from hidex.hardware.prepare import PreparedRun
-from hidex.plan import Plan
-from hidex.robots.base import RobotModel
 from hidex.scenario.model import Scenario
 
-if TYPE_CHECKING:
+if TYPE_CHECKING:  # annotations only: the execution stack loads when worlds are run
+    from hidex.hardware.config import RobotConfig
+    from hidex.hardware.prepare import PreparedRun
+    from hidex.plan import Plan
+    from hidex.robots.base import RobotModel
     from hidex.sim.simulation import SimSettings
 
 
@@ -95,10 +95,10 @@ def run_trials(prepared: PreparedRun, plan: Plan, scenario: Scenario, config: Ro
     from hidex.sim.outcome import judge  # pybullet loads only when worlds are run
     from hidex.sim.simulation import SimSettings, simulate
 
+    settings = settings or SimSettings()
     rows = []
     for draw in worlds:
-        run = simulate(prepared, perturbed(scenario, draw), config, robot, true_robot=true_robot,
-                       settings=settings or SimSettings())
+        run = simulate(prepared, perturbed(scenario, draw), config, robot, true_robot=true_robot, settings=settings)
         outcome = judge(run.report, run.recording, prepared, plan, scenario)
         rows.append({**draw.to_json(), "reached_goal": outcome.reached_goal, "goal_metric": outcome.goal_metric,
                      "cause": outcome.failure or "reached"})
