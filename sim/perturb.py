@@ -65,11 +65,14 @@ class Draw:
         return dataclasses.asdict(self)
 
 
-def draws(spread: Perturbation, trials: int, seed: int) -> list[Draw]:
-    """``trials`` factor sets from ``seed`` (the same seed, the same worlds)."""
+def draws(spread: Perturbation, trials: int, seed: int, stream: int = 0) -> list[Draw]:
+    """``trials`` factor sets from ``seed`` (the same seed, the same worlds).
+
+    ``stream`` > 0 draws an independent family from the same seed (``hidex.sim.validate``'s
+    worlds, which the trials must not share)."""
     if trials < 1:
         raise HidexError(f"trials: expected at least 1, got {trials}")
-    rng = np.random.default_rng(seed)
+    rng = np.random.default_rng(seed if stream == 0 else [seed, stream])
     out = []
     for k in range(trials):
         env, tip, mass = (float(u) for u in rng.uniform(-1.0, 1.0, 3))

@@ -3,6 +3,7 @@
     python -m hidex.sim.success [--tasks occluded_grasp passage_2 ...] [--seeds 10] [--first-seed 0]
                                 [--time-limit 30] [--plan-dir DIR] [--saved-only] [--jobs 2] [--json table.json]
                                 [--rod-spheres N] [--trials N [--perturb-friction F] [--perturb-mass M]]
+                                [--rehearse N [--attempts K]]
 
 Each run is the whole stack of ``hidex-run --sim``: plan → fingertips → IK → retiming →
 protocol (virtual CAN FD / pty serial) → pybullet. A run that does not reach the goal is
@@ -13,6 +14,10 @@ or the physics diagnosis of ``hidex.sim.outcome`` (slip, lost contact, collision
 ``--saved-only`` re-executes the saved plans without planning (a seed without one: ``no plan``).
 ``--trials N`` runs every plan again in N worlds with friction and mass drawn around the
 scenario's (``hidex.sim.perturb``; the worlds of seed s are drawn from s) and adds their count.
+``--rehearse N`` first chooses each seed's plan as ``hidex-run --rehearse N`` does
+(``hidex.sim.rehearse``: the nominal world and N perturbed ones, replanning with derived seeds);
+the nominal run then only repeats a rehearsal run, and the trials' worlds are held out from it.
+With ``--plan-dir`` every attempt's plan is kept under its own planner seed.
 """
 
 from __future__ import annotations
@@ -29,18 +34,21 @@ from hidex.errors import HidexError
 from hidex.scenario import load
 from hidex.sim.perturb import Perturbation, draws, run_trials, summary, wilson
 from hidex.sim.perturb import add_arguments as add_trial_arguments
+from hidex.sim.rehearse import DEFAULT_ATTEMPTS, Rehearsal, rehearse, simulated
 
 DDHAND_TASKS = ("occluded_grasp", "cube_reorient", "flip_pinch", "peg_in_hole_side", "peg_in_hole_upward")
 DELTA_TASKS = ("passage_2", "passage_6", "planar_reorient_5", "planar_reorient_6")
 
 
 def run_one(task: str, seed: int, time_limit: float, plan_dir: Path | None, saved_only: bool = False,
-            rod_spheres: int = 0, trials: int = 0, spread: Perturbation = Perturbation()) -> dict:
+            rod_spheres: int = 0, trials: int = 0, spread: Perturbation = Perturbation(),
+            rehearsal: Rehearsal | None = None) -> dict:
     """One seed of one task, end to end; a dict row of the table (never raises for a failed run).
 
     ``saved_only``: execute the plan saved in ``plan_dir`` only, never plan. ``rod_spheres``: the
     DDHand's rods as that many spheres (``ServoGains.rod_spheres``; 0: cylinders). ``trials``:
-    that many more runs in worlds drawn with ``spread`` (row ``robustness``).
+    that many more runs in worlds drawn with ``spread`` (row ``robustness``). ``rehearsal``:
+    the plan is the one ``hidex.sim.rehearse`` chooses (row ``rehearsal``).
     """
     from hidex.hardware.config import default_config
     from hidex.hardware.prepare import prepare_plan
@@ -52,28 +60,41 @@ def run_one(task: str, seed: int, time_limit: float, plan_dir: Path | None, save
 
     scenario = load(task)
     row = {"task": task, "seed": seed, "reached_goal": False}
-    cached = plan_dir / f"{task}-{seed}.json" if plan_dir is not None else None
-    if cached is not None and cached.exists():
-        plan = Plan.read(cached)
-    elif saved_only:
-        return {**row, "cause": "no plan", "detail": "no saved plan"}
-    else:
+
+    def plan_for(planner_seed: int) -> Plan | str:
+        cached = plan_dir / f"{task}-{planner_seed}.json" if plan_dir is not None else None
+        if cached is not None and cached.exists():
+            return Plan.read(cached)
+        if saved_only:
+            return "no saved plan"
         from hidex.search import plan_scenario
 
-        result = plan_scenario(scenario, seed=seed, time_limit=time_limit)
+        result = plan_scenario(scenario, seed=planner_seed, time_limit=time_limit)
         if result.plan is None:
-            return {**row, "cause": "no plan", "detail": result.failure}
-        plan = result.plan
+            return result.failure or "the planner found none"
         if cached is not None:
-            plan.write(cached)
+            result.plan.write(cached)
+        return result.plan
+
     robot = make_robot(scenario)
     config = default_config(scenario.robot.kind)
+    settings = SimSettings()
+    settings = dataclasses.replace(settings, hand=dataclasses.replace(settings.hand, rod_spheres=rod_spheres))
+    if rehearsal is not None:
+        checked = rehearse(plan_for, simulated(scenario, config, robot, config.grip, settings=settings), seed,
+                           rehearsal)
+        row["rehearsal"] = checked.to_json()
+        plan = checked.plan if checked.plan is not None else checked.attempts[0].failure or "no plan"
+    else:
+        plan = plan_for(seed)
+    if isinstance(plan, str):
+        if plan.startswith("not executable: "):
+            return {**row, "cause": "not executable", "detail": plan.removeprefix("not executable: ")}
+        return {**row, "cause": "no plan", "detail": plan.removeprefix("no plan: ")}
     try:
         prepared = prepare_plan(plan, scenario, robot, config, Scene.from_scenario(scenario), config.grip)
     except HidexError as exc:
         return {**row, "cause": "not executable", "detail": str(exc)}
-    settings = SimSettings()
-    settings = dataclasses.replace(settings, hand=dataclasses.replace(settings.hand, rod_spheres=rod_spheres))
     run = simulate(prepared, scenario, config, robot, settings=settings)
     outcome = judge(run.report, run.recording, prepared, plan, scenario)
     row = {**row, **outcome.to_json(), "cause": outcome.failure or "reached", "detail": run.report.message,
@@ -90,9 +111,12 @@ def table(rows: list[dict]) -> str:
     and the causes of the others. The interval says how far a count of a few seeds can be trusted:
     8 of 10 is anything from 49 % to 94 %, so two planners 8/10 and 6/10 apart are not told apart."""
     perturbed = any("robustness" in r for r in rows)
+    rehearsed = any("rehearsal" in r for r in rows)
     lines = ["| task | runs | reached goal | 95 % interval | failures (cause: count) |"
-             + (" perturbed worlds: reached | plans reaching in all |" if perturbed else ""),
-             "| --- | --- | --- | --- | --- |" + (" --- | --- |" if perturbed else "")]
+             + (" perturbed worlds: reached | plans reaching in all |" if perturbed else "")
+             + (" rehearsals passed | plans made |" if rehearsed else ""),
+             "| --- | --- | --- | --- | --- |" + (" --- | --- |" if perturbed else "")
+             + (" --- | --- |" if rehearsed else "")]
     for task in dict.fromkeys(r["task"] for r in rows):
         mine = [r for r in rows if r["task"] == task]
         reached = sum(r["reached_goal"] for r in mine)
@@ -104,6 +128,10 @@ def table(rows: list[dict]) -> str:
             hit, runs = sum(t["reached"] for t in trials), sum(t["runs"] for t in trials)
             every = sum(t["reached"] == t["runs"] for t in trials)
             line += f" {_count(hit, runs)}, {_interval(hit, runs)} | {every}/{len(mine)} |"
+        if rehearsed:
+            checks = [r["rehearsal"] for r in mine if "rehearsal" in r]
+            made = sum(len(c["attempts"]) for c in checks)
+            line += f" {sum(c['passed'] for c in checks)}/{len(mine)} | {made} |"
         lines.append(line)
     return "\n".join(lines)
 
@@ -132,6 +160,10 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--rod-spheres", type=int, default=0, metavar="N",
                    help="DDHand rods as N spheres, the linear cover (default 0: cylinders; docs/simulation.md)")
     add_trial_arguments(p)
+    p.add_argument("--rehearse", type=int, metavar="N",
+                   help="choose each seed's plan as hidex-run --rehearse N does (then the trials are held out)")
+    p.add_argument("--attempts", type=int, default=DEFAULT_ATTEMPTS, metavar="K",
+                   help=f"with --rehearse: plans tried per seed at most (default {DEFAULT_ATTEMPTS})")
     args = p.parse_args(argv)
     if args.saved_only and args.plan_dir is None:
         p.error("--saved-only needs --plan-dir")
@@ -141,8 +173,13 @@ def main(argv: list[str] | None = None) -> int:
         p.error("--rod-spheres must be 0 (cylinders) or a positive count")
     if args.trials < 0:
         p.error("--trials must be a count ≥ 0")
+    if args.rehearse is not None and args.rehearse < 0:
+        p.error("--rehearse must be a count ≥ 0 of perturbed worlds")
+    if args.attempts < 1:
+        p.error("--attempts must be a count ≥ 1")
     try:
         spread = Perturbation(args.perturb_friction, args.perturb_mass)
+        rehearsal = None if args.rehearse is None else Rehearsal(args.rehearse, args.attempts, spread)
         for task in args.tasks:  # every name is checked before the first run, not in a worker
             load(task)
     except HidexError as error:
@@ -150,7 +187,8 @@ def main(argv: list[str] | None = None) -> int:
         return error.exit_code
     if args.plan_dir is not None:
         args.plan_dir.mkdir(parents=True, exist_ok=True)
-    work = [(t, s, args.time_limit, args.plan_dir, args.saved_only, args.rod_spheres, args.trials, spread)
+    work = [(t, s, args.time_limit, args.plan_dir, args.saved_only, args.rod_spheres, args.trials, spread,
+             None if rehearsal is None else dataclasses.replace(rehearsal, seed=s))
             for t in args.tasks for s in range(args.first_seed, args.first_seed + args.seeds)]
     rows = []
     with ProcessPoolExecutor(max_workers=args.jobs) as pool:
@@ -158,6 +196,9 @@ def main(argv: list[str] | None = None) -> int:
             rows.append(row)
             trials = row.get("robustness")
             more = f" (perturbed: {trials['reached']}/{trials['runs']})" if trials else ""
+            if "rehearsal" in row:
+                check = row["rehearsal"]
+                more += f" (rehearsal passed: {check['passed']}, {len(check['attempts'])} plans)"
             print(f"{row['task']} seed {row['seed']}: {row['cause']}{more}", file=sys.stderr, flush=True)
             if args.json is not None:  # after every run, so an interrupted sweep keeps what it did
                 args.json.write_text(json.dumps(rows, indent=1, default=str) + "\n")

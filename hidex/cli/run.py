@@ -3,12 +3,16 @@
     hidex-run --robot ddhand occluded_grasp --plan plan.json [--sim | --hardware] [--rig RIG.yaml]
               [--log RUN.mcap] [--json] [--inject-fault KIND[@SECONDS]]
               [--render KEYFRAMES.png] [--video RUN.mp4|RUN.gif] [--grip-force N | --no-grip] [--no-physics]
+              [--trials N] [--rehearse N [--attempts K]]
 
 The joints come from the rig's calibration (``hidex.calibration.adapter.calibrated_robot``).
 With ``--sim`` the mock device on the wire moves a pybullet robot (hidex.sim): the report then
 says where the object ended, whether it reached the goal and, if not, why. ``--sim --rig``
 executes with the rig the host believes against the nominal robot of the scenario (what a
 calibration that is off by the rig's values does to the object).
+``--rehearse N`` simulates the plan first, in the nominal world and N perturbed ones, and
+replans with seeds derived from ``--seed`` until a plan reaches the goal in all of them
+(``hidex.sim.rehearse``); with ``--hardware`` that check runs before the real robot moves.
 
 Exit codes: 0 the plan was executed; 1 the run stopped on a fault (the report says which);
 2 bad input or a pre-flight refusal (nothing moved); 130 stopped by SIGINT/SIGTERM.
@@ -22,7 +26,7 @@ import json
 import math
 import sys
 import time
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from pathlib import Path
 
 from hidex.calibration.adapter import calibrated_robot
@@ -46,6 +50,7 @@ from hidex.sim.perturb import Perturbation, draws, run_trials, summary
 from hidex.sim.perturb import add_arguments as add_trial_arguments
 from hidex.sim.render import check_video_path, run_keyframes, write_keyframes, write_video
 from hidex.sim.simulation import simulate
+from hidex.sim.rehearse import DEFAULT_ATTEMPTS, Rehearsal, rehearse, simulated
 
 EXIT_FAULT, EXIT_INTERRUPTED = 1, 130
 
@@ -77,6 +82,12 @@ def build_parser() -> argparse.ArgumentParser:
     trials = p.add_argument_group("robustness (simulation): the plan again in worlds drawn around the scenario's")
     add_trial_arguments(trials)
     trials.add_argument("--trial-seed", type=int, default=0, metavar="S", help="seed of the drawn worlds (default 0)")
+    check = p.add_argument_group("rehearsal (simulation before execution): replan until a plan holds up")
+    check.add_argument("--rehearse", type=int, metavar="N",
+                       help="first simulate the plan in the nominal world and N perturbed ones (drawn from "
+                            "--trial-seed, never the trials' worlds); execute only a plan reaching the goal in all")
+    check.add_argument("--attempts", type=int, metavar="K",
+                       help=f"with --rehearse: plans tried at most, the first with --seed (default {DEFAULT_ATTEMPTS})")
     p.add_argument("--render", metavar="KEYFRAMES.png", type=Path, help="a strip of keyframes of the simulated run")
     p.add_argument("--video", metavar="RUN.mp4", type=Path, help="a video of the simulated run (.mp4 or .gif)")
     return p
@@ -98,17 +109,35 @@ def run(args: argparse.Namespace) -> int:
         return fail(f"--trials: expected a count ≥ 0, got {args.trials}")
     if args.trials and not physics:
         return fail("--trials needs the physics simulation (--sim without --no-physics)")
+    if args.rehearse is not None and args.rehearse < 0:
+        return fail(f"--rehearse: expected a count ≥ 0 of perturbed worlds, got {args.rehearse}")
+    if args.attempts is not None and (args.rehearse is None or args.plan is not None or args.attempts < 1):
+        return fail("--attempts: expected a count ≥ 1, with --rehearse and without --plan (a given plan is not replanned)")
     spread = Perturbation(args.perturb_friction, args.perturb_mass)
+    rehearsal = None
+    if args.rehearse is not None:
+        attempts = 1 if args.plan is not None else args.attempts or DEFAULT_ATTEMPTS
+        rehearsal = Rehearsal(args.rehearse, attempts, spread, args.trial_seed)
     injection = parse_injection(args.inject_fault) if args.inject_fault else None
     config = default_config(args.robot) if args.rig is None else load_rig(args.rig, args.robot)
-    scenario, plan = _scenario_and_plan(args)
-    if plan is None:
-        return EXIT_FAULT
+    scenario, plan_for = _scenario_and_planner(args)
     robot = calibrated_robot(scenario, config.calibration)  # what the host believes
     truth = make_robot(scenario)  # what the simulation moves: the scenario's nominal robot
     grip = None if args.no_grip else config.grip
     if grip is not None and args.grip_force is not None:
         grip = dataclasses.replace(grip, min_force=args.grip_force)
+    extra = {}
+    if rehearsal is not None:
+        checked = rehearse(plan_for, simulated(scenario, config, robot, grip, true_robot=truth), args.seed, rehearsal)
+        if not checked.passed:
+            raise HidexError(f"rehearsal: {checked.describe()}; nothing was executed")
+        plan = checked.plan
+        extra["rehearsal"] = {**checked.to_json(), "summary": checked.describe()}
+    else:
+        plan = plan_for(args.seed)
+        if isinstance(plan, str):
+            print(f"error: no plan for {scenario.name}: {plan}", file=sys.stderr)
+            return EXIT_FAULT
     prepared = prepare_plan(plan, scenario, robot, config, Scene.from_scenario(scenario), grip)
     log_path = args.log or Path("runs") / f"{args.robot}-{scenario.name}-{time.strftime('%Y%m%d-%H%M%S')}.mcap"
     with RunLog(log_path, config.control_rate_hz, config.log_decimation, prepared.joint_names) as log:
@@ -128,7 +157,6 @@ def run(args: argparse.Namespace) -> int:
                 report, run_ = _execute(prepared, config, robot, log, injection, bar, args.hardware), None
         finally:
             bar.close()
-    extra = {}
     if run_ is not None:
         outcome = judge(report, run_.recording, prepared, plan, scenario)
         report.object_final_position_error = outcome.object_final_position_error
@@ -147,26 +175,25 @@ def run(args: argparse.Namespace) -> int:
     return _output(report, prepared, log_path, args.json, extra)
 
 
-def _scenario_and_plan(args: argparse.Namespace) -> tuple[Scenario, Plan | None]:
+def _scenario_and_planner(args: argparse.Namespace) -> tuple[Scenario, Callable[[int], Plan | str]]:
+    """The scenario, and where plans come from: ``--plan``'s file whatever the seed, else the planner
+    (seed → a plan, or why there is none)."""
     if args.plan is not None:
         try:
             plan = Plan.read(args.plan)
         except PlanFormatError as exc:
             raise HidexError(str(exc)) from None
-        return load(args.scenario or plan.scenario_name, assets=args.assets), plan
+        return load(args.scenario or plan.scenario_name, assets=args.assets), lambda seed: plan
     if args.scenario is None:
         raise HidexError("give a SCENARIO to plan, or --plan PLAN.json")
     scenario = load(args.scenario, assets=args.assets)
-    try:
-        from hidex.search import plan_scenario
-    except ImportError:
-        raise HidexError("planning is not available yet: run hidex-plan elsewhere and pass --plan PLAN.json") from None
-    result = plan_scenario(scenario, seed=args.seed, time_limit=args.time_limit)
-    plan = result if isinstance(result, Plan) else getattr(result, "plan", None)
-    if plan is None:
-        print(f"error: no plan for {scenario.name}: {getattr(result, 'failure', 'the planner found none')}",
-              file=sys.stderr)
-    return scenario, plan
+    from hidex.search import plan_scenario
+
+    def plan_for(seed: int) -> Plan | str:
+        result = plan_scenario(scenario, seed=seed, time_limit=args.time_limit)
+        return result.plan if result.plan is not None else (result.failure or "the planner found none")
+
+    return scenario, plan_for
 
 
 def _execute(prepared: PreparedRun, config: RobotConfig, robot: RobotModel, log: RunLog, injection: Injection | None,
@@ -213,6 +240,8 @@ def _output(report: RunReport, prepared: PreparedRun, log_path: Path, as_json: b
             print(f"  object {verdict}: {1000 * ph['object_final_position_error']:.1f} mm, "
                   f"{ph['object_final_rotation_error_rad']:.3f} rad from it (metric {ph['goal_metric']:.3f}, "
                   f"tolerance {ph['goal_tolerance']:g}); physics {ph['real_time_factor'] or 0:.2f}× real time")
+        if "rehearsal" in extra:
+            print(f"  rehearsed: {extra['rehearsal']['summary']}")
         if "robustness" in extra:
             rb = extra["robustness"]
             low, high = rb["interval"]
