@@ -84,13 +84,14 @@ def run_one(task: str, seed: int, time_limit: float, plan_dir: Path | None, save
         checked = rehearse(plan_for, simulated(scenario, config, robot, config.grip, settings=settings), seed,
                            rehearsal)
         row["rehearsal"] = checked.to_json()
-        plan = checked.plan if checked.plan is not None else checked.attempts[0].failure or "no plan"
+        if checked.plan is None:
+            planned = any(a.plan is not None for a in checked.attempts)
+            return {**row, "cause": "not executable" if planned else "no plan", "detail": checked.describe()}
+        plan = checked.plan
     else:
         plan = plan_for(seed)
-    if isinstance(plan, str):
-        if plan.startswith("not executable: "):
-            return {**row, "cause": "not executable", "detail": plan.removeprefix("not executable: ")}
-        return {**row, "cause": "no plan", "detail": plan.removeprefix("no plan: ")}
+        if isinstance(plan, str):
+            return {**row, "cause": "no plan", "detail": plan}
     try:
         prepared = prepare_plan(plan, scenario, robot, config, Scene.from_scenario(scenario), config.grip)
     except HidexError as exc:

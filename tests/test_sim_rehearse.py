@@ -138,3 +138,13 @@ def test_the_table_adds_the_rehearsals_passed_and_how_many_were_made():
     lines = table(rows).splitlines()
     assert lines[0].endswith("| rehearsals passed | plans made |")
     assert lines[2] == "| occluded_grasp | 3 | 3/3 (100%) | 44%–100% | — | 2/3 | 6 |"
+
+
+def test_a_sweep_rehearsal_without_any_plan_counts_no_plan_and_names_the_attempts(tmp_path):
+    from hidex.sim.success import main
+
+    assert main(["--tasks", "passage_2", "--seeds", "1", "--plan-dir", str(tmp_path), "--saved-only",
+                 "--rehearse", "1", "--attempts", "2", "--json", str(tmp_path / "rows.json")]) == 0
+    [row] = json.loads((tmp_path / "rows.json").read_text())
+    assert row["cause"] == "no plan" and row["rehearsal"]["chosen"] is None
+    assert f"seed 0: no plan: no saved plan, seed {attempt_seed(0, 1)}: no plan: no saved plan" in row["detail"]
