@@ -109,13 +109,15 @@ class Rehearsed:
 
     def describe(self) -> str:
         """One line for a person: what passed, or why nothing did."""
-        worlds = self.rehearsal.worlds + 1
+        n = self.rehearsal.worlds + 1
+        worlds = "the nominal simulated world" if n == 1 else f"all {n} simulated worlds"
         if self.passed:
             a = self.attempts[self.chosen]
-            return f"plan of seed {a.seed} (attempt {self.chosen + 1}) reached the goal in all {worlds} simulated worlds"
+            return f"plan of seed {a.seed} (attempt {self.chosen + 1}) reached the goal in {worlds}"
         tried = ", ".join(f"seed {a.seed}: " + (a.failure or f"{a.reached}/{len(a.runs)} ({a.runs[-1]['cause']})")
                           for a in self.attempts)
-        return f"no plan reached the goal in all {worlds} simulated worlds in {len(self.attempts)} attempts ({tried})"
+        count = "1 attempt" if len(self.attempts) == 1 else f"{len(self.attempts)} attempts"
+        return f"no plan reached the goal in {worlds} in {count} ({tried})"
 
 
 def rehearse(plan_for: PlanFor, executor: Executor, seed: int, rehearsal: Rehearsal) -> Rehearsed:

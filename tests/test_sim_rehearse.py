@@ -1,6 +1,7 @@
 """Rehearsal: a plan is simulated before it runs, and replanned with derived seeds until one holds up."""
 
 import json
+from pathlib import Path
 
 import pytest
 
@@ -83,7 +84,7 @@ def test_hidex_run_refuses_a_plan_that_fails_in_simulation_before_anything_moves
     code = main(["--robot", "delta_array", "--rehearse", "1", "--plan", str(tmp_path / "short.json"),
                  "--log", str(tmp_path / "short.mcap")])
     err = capsys.readouterr().err
-    assert code == 2 and "rehearsal: no plan reached the goal in all 2 simulated worlds in 1 attempts" in err
+    assert code == 2 and "rehearsal: no plan reached the goal in all 2 simulated worlds in 1 attempt " in err
     assert "(seed 0: 0/1 (drift)); nothing was executed" in err
     assert not (tmp_path / "short.mcap").exists()
 
@@ -148,3 +149,18 @@ def test_a_sweep_rehearsal_without_any_plan_counts_no_plan_and_names_the_attempt
     [row] = json.loads((tmp_path / "rows.json").read_text())
     assert row["cause"] == "no plan" and row["rehearsal"]["chosen"] is None
     assert f"seed 0: no plan: no saved plan, seed {attempt_seed(0, 1)}: no plan: no saved plan" in row["detail"]
+
+
+def test_on_hardware_a_failing_rehearsal_refuses_before_the_bus_is_opened(tmp_path, capsys):
+    """The rig's link is socketcan can0, absent here: the refusal comes first, so nothing is opened."""
+    from hidex.cli.run import main
+    from test_hw_support import ddhand_plan
+
+    _, _, plan = ddhand_plan()  # lifts the peg 1 cm and slides it: short of the goal
+    plan.write(tmp_path / "ddhand.json")
+    rig = Path(__file__).parents[1] / "calibration/rigs/ddhand.yaml"
+    code = main(["--robot", "ddhand", "--plan", str(tmp_path / "ddhand.json"), "--hardware", "--rig", str(rig),
+                 "--rehearse", "0", "--log", str(tmp_path / "r.mcap")])
+    err = capsys.readouterr().err
+    assert code == 2 and "rehearsal: no plan reached the goal in the nominal simulated world in 1 attempt" in err
+    assert not (tmp_path / "r.mcap").exists()

@@ -112,7 +112,8 @@ def run(args: argparse.Namespace) -> int:
     if args.rehearse is not None and args.rehearse < 0:
         return fail(f"--rehearse: expected a count ≥ 0 of perturbed worlds, got {args.rehearse}")
     if args.attempts is not None and (args.rehearse is None or args.plan is not None or args.attempts < 1):
-        return fail("--attempts: expected a count ≥ 1, with --rehearse and without --plan (a given plan is not replanned)")
+        return fail("--attempts: expected a count ≥ 1, with --rehearse and without --plan "
+                    "(a given plan is not replanned)")
     spread = Perturbation(args.perturb_friction, args.perturb_mass)
     rehearsal = None
     if args.rehearse is not None:
