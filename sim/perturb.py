@@ -68,7 +68,7 @@ class Draw:
 def draws(spread: Perturbation, trials: int, seed: int, stream: int = 0) -> list[Draw]:
     """``trials`` factor sets from ``seed`` (the same seed, the same worlds).
 
-    ``stream`` > 0 draws an independent family from the same seed (``hidex.sim.validate``'s
+    ``stream`` > 0 draws an independent family from the same seed (``hidex.sim.rehearse``'s
     worlds, which the trials must not share)."""
     if trials < 1:
         raise HidexError(f"trials: expected at least 1, got {trials}")

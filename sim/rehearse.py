@@ -20,7 +20,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from hidex.errors import HidexError
-from hidex.sim.perturb import Draw, Perturbation, draws
+from hidex.sim.perturb import Draw, Perturbation, draws, run_trials
 
 if TYPE_CHECKING:  # annotations only: the execution stack loads when worlds are run
     from hidex.hardware.config import Grip, RobotConfig
@@ -33,7 +33,7 @@ DEFAULT_ATTEMPTS = 4
 REHEARSAL_STREAM = 1  # ``draws`` stream of the rehearsal worlds (the trials use stream 0)
 
 PlanFor = Callable[[int], "Plan | str"]  # planner seed → a plan, or why there is none
-Executor = Callable[["Plan"], Callable[[Draw], dict]]  # plan → (world → trial row); may raise HidexError
+Runner = Callable[["Plan"], Callable[[Draw], dict]]  # plan → (world → trial row); may raise HidexError
 
 
 @dataclass(frozen=True)
@@ -120,7 +120,7 @@ class Rehearsed:
         return f"no plan reached the goal in {worlds} in {count} ({tried})"
 
 
-def rehearse(plan_for: PlanFor, executor: Executor, seed: int, rehearsal: Rehearsal) -> Rehearsed:
+def rehearse(plan_for: PlanFor, runner: Runner, seed: int, rehearsal: Rehearsal) -> Rehearsed:
     """Plan and simulate attempt after attempt until one reaches the goal in every rehearsal world.
 
     A candidate stops at its first miss (the nominal world first), so a failing plan costs one run.
@@ -136,7 +136,7 @@ def rehearse(plan_for: PlanFor, executor: Executor, seed: int, rehearsal: Rehear
             continue
         attempt.plan = planned
         try:
-            trial = executor(planned)
+            trial = runner(planned)
         except HidexError as exc:
             attempt.failure = f"not executable: {exc}"
             continue
@@ -146,24 +146,23 @@ def rehearse(plan_for: PlanFor, executor: Executor, seed: int, rehearsal: Rehear
                 break
         if attempt.reached == len(worlds):
             return Rehearsed(rehearsal, attempts, k, True)
-    planned = [k for k, a in enumerate(attempts) if a.plan is not None and a.failure is None]
-    best = max(planned, key=lambda k: attempts[k].reached, default=None)
+    usable = [k for k, a in enumerate(attempts) if a.plan is not None and a.failure is None]
+    best = max(usable, key=lambda k: attempts[k].reached, default=None)
     return Rehearsed(rehearsal, attempts, best, False)
 
 
 def simulated(scenario: Scenario, config: RobotConfig, robot: RobotModel, grip: Grip | None, *,
-              true_robot: RobotModel | None = None, settings: SimSettings | None = None) -> Executor:
-    """``rehearse``'s executor for the whole execution stack in pybullet, as ``hidex-run --sim`` runs it:
+              true_robot: RobotModel | None = None, settings: SimSettings | None = None) -> Runner:
+    """``rehearse``'s runner for the whole execution stack in pybullet, as ``hidex-run --sim`` runs it:
     the plan prepared once (``prepare_plan``, which may refuse it), then one run per world."""
     from hidex.hardware.prepare import prepare_plan
     from hidex.scene.scene import Scene
-    from hidex.sim.perturb import run_trials
 
     scene = Scene.from_scenario(scenario)
 
-    def executor(plan: Plan) -> Callable[[Draw], dict]:
+    def runner(plan: Plan) -> Callable[[Draw], dict]:
         prepared = prepare_plan(plan, scenario, robot, config, scene, grip)
         return lambda world: run_trials(prepared, plan, scenario, config, robot, [world],
                                         true_robot=true_robot, settings=settings)[0]
 
-    return executor
+    return runner

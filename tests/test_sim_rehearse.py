@@ -12,8 +12,8 @@ from test_sim_e2e import passage_push
 
 
 def fake_run(reaches: dict[int, int], calls: list):
-    """An executor whose plan (a seed) reaches the goal in its first ``reaches[seed]`` worlds."""
-    def executor(plan):
+    """A runner whose plan (a seed) reaches the goal in its first ``reaches[seed]`` worlds."""
+    def runner(plan):
         if plan == ("refused",):
             raise HidexError("pre-flight: waypoint 3 is out of reach")
 
@@ -22,7 +22,7 @@ def fake_run(reaches: dict[int, int], calls: list):
             ok = world.trial < reaches[plan]
             return {"reached_goal": ok, "cause": "reached" if ok else "slip"}
         return trial
-    return executor
+    return runner
 
 
 def test_attempt_seeds_start_with_the_users_and_are_distinct_and_repeatable():
