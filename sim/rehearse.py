@@ -151,6 +151,17 @@ def rehearse(plan_for: PlanFor, runner: Runner, seed: int, rehearsal: Rehearsal)
     return Rehearsed(rehearsal, attempts, best, False)
 
 
+def planner(scenario: Scenario, time_limit: float | None) -> PlanFor:
+    """Plans straight from the planner: seed → its plan, or the planner's reason for having none."""
+    from hidex.search import plan_scenario  # the planner loads only when a plan is asked for
+
+    def plan_for(seed: int) -> Plan | str:
+        result = plan_scenario(scenario, seed=seed, time_limit=time_limit)
+        return result.plan if result.plan is not None else (result.failure or "the planner found none")
+
+    return plan_for
+
+
 def simulated(scenario: Scenario, config: RobotConfig, robot: RobotModel, grip: Grip | None, *,
               true_robot: RobotModel | None = None, settings: SimSettings | None = None) -> Runner:
     """``rehearse``'s runner for the whole execution stack in pybullet, as ``hidex-run --sim`` runs it:

@@ -34,7 +34,7 @@ from hidex.errors import HidexError
 from hidex.scenario import load
 from hidex.sim.perturb import Perturbation, draws, run_trials, summary, wilson
 from hidex.sim.perturb import add_arguments as add_trial_arguments
-from hidex.sim.rehearse import DEFAULT_ATTEMPTS, Rehearsal, rehearse, simulated
+from hidex.sim.rehearse import DEFAULT_ATTEMPTS, Rehearsal, planner, rehearse, simulated
 
 DDHAND_TASKS = ("occluded_grasp", "cube_reorient", "flip_pinch", "peg_in_hole_side", "peg_in_hole_upward")
 DELTA_TASKS = ("passage_2", "passage_6", "planar_reorient_5", "planar_reorient_6")
@@ -60,21 +60,19 @@ def run_one(task: str, seed: int, time_limit: float, plan_dir: Path | None, save
 
     scenario = load(task)
     row = {"task": task, "seed": seed, "reached_goal": False}
+    plan_fresh = planner(scenario, time_limit)
 
     def plan_for(planner_seed: int) -> Plan | str:
+        """The plan saved in ``plan_dir`` under this planner seed, else a new one (saved there)."""
         cached = plan_dir / f"{task}-{planner_seed}.json" if plan_dir is not None else None
         if cached is not None and cached.exists():
             return Plan.read(cached)
         if saved_only:
             return "no saved plan"
-        from hidex.search import plan_scenario
-
-        result = plan_scenario(scenario, seed=planner_seed, time_limit=time_limit)
-        if result.plan is None:
-            return result.failure or "the planner found none"
-        if cached is not None:
-            result.plan.write(cached)
-        return result.plan
+        planned = plan_fresh(planner_seed)
+        if cached is not None and not isinstance(planned, str):
+            planned.write(cached)
+        return planned
 
     robot = make_robot(scenario)
     config = default_config(scenario.robot.kind)

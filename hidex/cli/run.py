@@ -26,7 +26,7 @@ import json
 import math
 import sys
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from pathlib import Path
 
 from hidex.calibration.adapter import calibrated_robot
@@ -50,7 +50,7 @@ from hidex.sim.perturb import Perturbation, draws, run_trials, summary
 from hidex.sim.perturb import add_arguments as add_trial_arguments
 from hidex.sim.render import check_video_path, run_keyframes, write_keyframes, write_video
 from hidex.sim.simulation import simulate
-from hidex.sim.rehearse import DEFAULT_ATTEMPTS, Rehearsal, rehearse, simulated
+from hidex.sim.rehearse import DEFAULT_ATTEMPTS, PlanFor, Rehearsal, planner, rehearse, simulated
 
 EXIT_FAULT, EXIT_INTERRUPTED = 1, 130
 
@@ -176,7 +176,7 @@ def run(args: argparse.Namespace) -> int:
     return _output(report, prepared, log_path, args.json, extra)
 
 
-def _scenario_and_planner(args: argparse.Namespace) -> tuple[Scenario, Callable[[int], Plan | str]]:
+def _scenario_and_planner(args: argparse.Namespace) -> tuple[Scenario, PlanFor]:
     """The scenario, and where plans come from: ``--plan``'s file whatever the seed, else the planner
     (seed → a plan, or why there is none)."""
     if args.plan is not None:
@@ -188,13 +188,7 @@ def _scenario_and_planner(args: argparse.Namespace) -> tuple[Scenario, Callable[
     if args.scenario is None:
         raise HidexError("give a SCENARIO to plan, or --plan PLAN.json")
     scenario = load(args.scenario, assets=args.assets)
-    from hidex.search import plan_scenario
-
-    def plan_for(seed: int) -> Plan | str:
-        result = plan_scenario(scenario, seed=seed, time_limit=args.time_limit)
-        return result.plan if result.plan is not None else (result.failure or "the planner found none")
-
-    return scenario, plan_for
+    return scenario, planner(scenario, args.time_limit)
 
 
 def _execute(prepared: PreparedRun, config: RobotConfig, robot: RobotModel, log: RunLog, injection: Injection | None,
