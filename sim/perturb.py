@@ -42,14 +42,18 @@ class Perturbation:
                 raise HidexError(f"perturbation {name}: expected a fraction in [0, 1), got {value!r}")
 
 
+DEFAULT_SPREAD = Perturbation(friction=0.2, mass=0.1)  # the command lines' --perturb-* defaults
+
+
 def add_arguments(parser: argparse.ArgumentParser | argparse._ArgumentGroup) -> None:
     """``--trials``, ``--perturb-friction`` and ``--perturb-mass`` on an argparse parser or group."""
     parser.add_argument("--trials", type=int, default=0, metavar="N",
                         help="also run the plan in N worlds with friction and mass drawn (default 0)")
-    parser.add_argument("--perturb-friction", type=float, default=0.2, metavar="F",
-                        help="each friction coefficient times U(1-F, 1+F) in those worlds (default 0.2)")
-    parser.add_argument("--perturb-mass", type=float, default=0.1, metavar="M",
-                        help="the object's mass times U(1-M, 1+M) in those worlds (default 0.1)")
+    parser.add_argument("--perturb-friction", type=float, default=DEFAULT_SPREAD.friction, metavar="F",
+                        help="each friction coefficient times U(1-F, 1+F) in those worlds "
+                             f"(default {DEFAULT_SPREAD.friction:g})")
+    parser.add_argument("--perturb-mass", type=float, default=DEFAULT_SPREAD.mass, metavar="M",
+                        help=f"the object's mass times U(1-M, 1+M) in those worlds (default {DEFAULT_SPREAD.mass:g})")
 
 
 @dataclass(frozen=True)

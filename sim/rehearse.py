@@ -20,7 +20,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from hidex.errors import HidexError
-from hidex.sim.perturb import Draw, Perturbation, draws, run_trials
+from hidex.sim.perturb import DEFAULT_SPREAD, Draw, Perturbation, draws, run_trials
 
 if TYPE_CHECKING:  # annotations only: the execution stack loads when worlds are run
     from hidex.hardware.config import Grip, RobotConfig
@@ -42,7 +42,7 @@ class Rehearsal:
 
     worlds: int
     attempts: int = DEFAULT_ATTEMPTS
-    spread: Perturbation = Perturbation(0.2, 0.1)
+    spread: Perturbation = DEFAULT_SPREAD
     seed: int = 0  # the rehearsal worlds' seed
 
     def __post_init__(self) -> None:
