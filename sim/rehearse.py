@@ -6,7 +6,10 @@ meets: 26 of 40 occluded_grasp plans reach it in all four or in none of four per
 A plan passes when it reaches the goal in the nominal world and in every one of ``worlds``
 perturbed ones (``hidex.sim.perturb``); the attempts plan with the user's seed first, then
 with seeds derived from it, so a seed always gives the same attempts and the same choice.
-The rehearsal worlds come from a stream of their own, never the trials' worlds: trials run
+The first perturbed worlds are the spread's hardest corners for a grasp: slippery fingertips and
+a heavier object, with the environment slippery, then grippy (the held-out trials that failed
+after a rehearsal of random worlds had the fingertips' friction 4–10 % below nominal on
+average). Further worlds come from a stream of their own, never the trials' worlds: trials run
 after a rehearsal are held out from it.
 """
 
@@ -43,7 +46,7 @@ class Rehearsal:
     worlds: int
     attempts: int = DEFAULT_ATTEMPTS
     spread: Perturbation = DEFAULT_SPREAD
-    seed: int = 0  # the rehearsal worlds' seed
+    seed: int = 0  # the seed of the worlds drawn beyond the hard corners
 
     def __post_init__(self) -> None:
         if self.worlds < 0:
@@ -59,13 +62,19 @@ def attempt_seed(seed: int, attempt: int) -> int:
     return int(np.random.SeedSequence([seed & 0xFFFFFFFF, attempt]).generate_state(1)[0])
 
 
+def hard_corners(spread: Perturbation) -> list[Draw]:
+    """The corners a grasp fears most: slippery fingertips, a heavy object, the environment slippery, then grippy."""
+    f, m = spread.friction, spread.mass
+    return [Draw(1, 1.0 - f, 1.0 - f, 1.0 + m), Draw(2, 1.0 + f, 1.0 - f, 1.0 + m)]
+
+
 def rehearsal_worlds(rehearsal: Rehearsal) -> list[Draw]:
-    """The nominal world (trial 0, all factors 1), then the drawn ones (trials 1 … worlds)."""
-    nominal = Draw(0, 1.0, 1.0, 1.0)
-    if rehearsal.worlds == 0:
-        return [nominal]
-    drawn = draws(rehearsal.spread, rehearsal.worlds, rehearsal.seed, stream=REHEARSAL_STREAM)
-    return [nominal] + [dataclasses.replace(d, trial=d.trial + 1) for d in drawn]
+    """The nominal world (trial 0, all factors 1), the hard corners, then drawn worlds (trials up to ``worlds``)."""
+    corners = hard_corners(rehearsal.spread)[:rehearsal.worlds]
+    extra = rehearsal.worlds - len(corners)
+    drawn = draws(rehearsal.spread, extra, rehearsal.seed, stream=REHEARSAL_STREAM) if extra else []
+    return [Draw(0, 1.0, 1.0, 1.0)] + corners + [dataclasses.replace(d, trial=d.trial + 1 + len(corners))
+                                                 for d in drawn]
 
 
 @dataclass

@@ -32,14 +32,16 @@ def test_attempt_seeds_start_with_the_users_and_are_distinct_and_repeatable():
     assert attempt_seed(8, 1) not in seeds
 
 
-def test_rehearsal_worlds_are_the_nominal_one_then_worlds_the_trials_never_draw():
+def test_rehearsal_worlds_are_the_nominal_one_the_hard_corners_then_worlds_the_trials_never_draw():
     spread = Perturbation(0.2, 0.1)
-    worlds = rehearsal_worlds(Rehearsal(3, spread=spread, seed=5))
-    assert [w.trial for w in worlds] == [0, 1, 2, 3]
-    assert (worlds[0].environment_friction, worlds[0].robot_friction, worlds[0].mass) == (1.0, 1.0, 1.0)
-    trials = {(w.environment_friction, w.robot_friction, w.mass) for w in draws(spread, 3, seed=5)}
-    assert not trials & {(w.environment_friction, w.robot_friction, w.mass) for w in worlds[1:]}
-    assert worlds == rehearsal_worlds(Rehearsal(3, spread=spread, seed=5))
+    worlds = rehearsal_worlds(Rehearsal(4, spread=spread, seed=5))
+    factors = [(w.environment_friction, w.robot_friction, w.mass) for w in worlds]
+    assert [w.trial for w in worlds] == [0, 1, 2, 3, 4]
+    assert factors[:3] == [(1.0, 1.0, 1.0), (0.8, 0.8, 1.1), (1.2, 0.8, 1.1)]
+    trials = {(w.environment_friction, w.robot_friction, w.mass) for w in draws(spread, 4, seed=5)}
+    assert not trials & set(factors[1:])
+    assert worlds == rehearsal_worlds(Rehearsal(4, spread=spread, seed=5))
+    assert rehearsal_worlds(Rehearsal(1, spread=spread)) == worlds[:2]
     assert rehearsal_worlds(Rehearsal(0)) == worlds[:1]
 
 

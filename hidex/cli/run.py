@@ -84,8 +84,9 @@ def build_parser() -> argparse.ArgumentParser:
     trials.add_argument("--trial-seed", type=int, default=0, metavar="S", help="seed of the drawn worlds (default 0)")
     check = p.add_argument_group("rehearsal (simulation before execution): replan until a plan holds up")
     check.add_argument("--rehearse", type=int, metavar="N",
-                       help="first simulate the plan in the nominal world and N perturbed ones (drawn from "
-                            "--trial-seed, never the trials' worlds); execute only a plan reaching the goal in all")
+                       help="first simulate the plan in the nominal world and N perturbed ones (the spread's "
+                            "slippery, heavy corners, then worlds drawn from --trial-seed, never the trials'); "
+                            "execute only a plan reaching the goal in all")
     check.add_argument("--attempts", type=int, metavar="K",
                        help=f"with --rehearse: plans tried at most, the first with --seed (default {DEFAULT_ATTEMPTS})")
     p.add_argument("--render", metavar="KEYFRAMES.png", type=Path, help="a strip of keyframes of the simulated run")
