@@ -13,6 +13,7 @@ from hidex.mechanics.forces import (
     force_closure,
     optimal_forces,
     quasidynamic,
+    quasidynamic_with,
     quasistatic,
 )
 from hidex.mechanics.projection import project_velocity
@@ -256,3 +257,64 @@ def test_a_pinch_that_needs_more_than_the_finger_bound_is_refused_and_forces_sta
     normal = [forces.robot[:3, 0].sum(), -forces.robot[3:, 0].sum()]
     assert all(0.0 < f <= 1.0 + 1e-6 for f in normal)
     assert optimal_forces(held, fingers, 0.5) is None
+
+
+def _pinched_in_the_air():
+    left, right = patch([-0.5, 0, 0], [1, 0, 0]), patch([0.5, 0, 0], [-1, 0, 0])
+    pinch = (np.vstack((left[0], right[0])), np.vstack((left[1], right[1])))
+    return problem(Contacts.empty(), (), pinch, mu_robot=0.8), [slice(0, 12), slice(12, 24)]
+
+
+@pytest.mark.parametrize("exact_qp", [False, True])
+def test_quasidynamic_check_keeps_to_the_finger_bound(exact_qp):
+    """Each finger presses at most ``finger_bound``: a pinch that must squeeze 0.625 N per finger
+    to carry the weight holds within 1 N, not within 0.5 N, where the cube falls out of it."""
+    held, per_finger = _pinched_in_the_air()
+    args = (held.generators(), held.env, held.mode, held.external_wrench)
+    still, lift, drop = np.zeros(6), np.array([0, 0, 0.05, 0, 0, 0]), np.array([0, 0, -0.05, 0, 0, 0])
+    inertia = np.eye(6)
+
+    def check(twist, bound):
+        return quasidynamic_with(*args, twist, inertia, 1.0, 1.0, 1.0, exact_qp, per_finger, bound)
+
+    assert check(still, 1.0) and check(lift, 1.0)
+    assert check(still, 0.0)  # 0: unbounded, as the reference
+    assert not check(still, 0.5) and not check(lift, 0.5)
+    assert check(drop, 0.5)  # falling out of a weak pinch is what gravity does
+
+
+def test_bounded_quasidynamic_least_squares_agrees_with_the_bounded_qp():
+    """With the finger bound binding, the LSI form of stage 2 decides like the reference QP with
+    the bound's rows added."""
+    rng = np.random.default_rng(5)
+    c = cube_on_plane()
+    modes = [(0,) * 12, (1, 1, 0, 0) + (0,) * 8, (0, 0, 0, 0) + (1, 0) * 4, (1, 1, 1, 1) + (0,) * 8]
+    inertia = np.diag([1, 1, 1, 0.167, 0.167, 0.167])
+    agree = accepted = total = bound_decides = 0
+    for trial in range(120):
+        mode = modes[trial % len(modes)]
+        pts, nrm = [], []
+        for _ in range(2):
+            p = rng.uniform(-0.5, 0.5, 3)
+            axis = rng.integers(0, 3)
+            p[axis] = 0.5 * rng.choice([-1, 1])
+            n = np.zeros(3)
+            n[axis] = -np.sign(p[axis])
+            pts.append(p)
+            nrm.append(n)
+        prob = problem(c, mode, (np.array(pts), np.array(nrm)), np.array([0, 0, -0.1, 0, 0, 0]), 0.3, 0.8)
+        gens = prob.generators()
+        k = gens.wrenches.shape[1] - 8
+        groups = [slice(k, k + 4), slice(k + 4, k + 8)]
+        xi_b = rng.normal(size=6) * 0.5
+        bound = float(rng.uniform(0.01, 0.2))
+        args = (gens, prob.env, prob.mode, prob.external_wrench, xi_b, inertia, 1.0, 1.0, 1.0)
+        ours = quasidynamic_with(*args, False, groups, bound)
+        ref = quasidynamic_with(*args, True, groups, bound)
+        agree += ours == ref
+        accepted += ref
+        bound_decides += ref != quasidynamic_with(*args, True)
+        total += 1
+    assert agree >= total - 2  # borderline cosines (≈ 0.3) may fall either side of the band
+    assert 10 < accepted < total - 10
+    assert bound_decides > 10  # the cases exercise the bound, not just the unbounded check

@@ -15,6 +15,7 @@ minimum-norm contact forces that satisfy the task mechanics.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import clarabel
@@ -89,7 +90,7 @@ def balances(wrenches: np.ndarray, external_wrench: np.ndarray) -> bool:
     return res <= BALANCE_TOL * (1.0 + float(np.linalg.norm(external_wrench)))
 
 
-def balances_within(wrenches: np.ndarray, external_wrench: np.ndarray, groups: list[slice], bound: float) -> bool:
+def balances_within(wrenches: np.ndarray, external_wrench: np.ndarray, groups: Sequence[slice], bound: float) -> bool:
     """``balances`` with each group of columns summing to at most ``bound``: a robot finger's
     normal force, since its pyramid edges have unit normal components.
 
@@ -101,13 +102,24 @@ def balances_within(wrenches: np.ndarray, external_wrench: np.ndarray, groups: l
         return False
     if not groups:
         return balances(wrenches, external_wrench)
+    A, b = _with_group_slacks(wrenches, -external_wrench, _group_rows(groups, n), bound)
+    _, res = nnls(A, b)
+    return res <= BALANCE_TOL * (1.0 + float(np.linalg.norm(b)))
+
+
+def _group_rows(groups: Sequence[slice], n: int) -> np.ndarray:
+    """(g, n) S with S λ = each group's column sum (a finger's normal force)."""
     S = np.zeros((len(groups), n))
     for i, g in enumerate(groups):
         S[i, g] = 1.0
-    A = np.block([[wrenches, np.zeros((wrenches.shape[0], len(groups)))], [S, np.eye(len(groups))]])
-    b = np.concatenate((-external_wrench, np.full(len(groups), bound)))
-    _, res = nnls(A, b)
-    return res <= BALANCE_TOL * (1.0 + float(np.linalg.norm(b)))
+    return S
+
+
+def _with_group_slacks(A: np.ndarray, b: np.ndarray, S: np.ndarray, bound: float) -> tuple[np.ndarray, np.ndarray]:
+    """[A 0; S I], [b; bound]: A λ = b with S λ ≤ bound as equalities in λ, s ≥ 0."""
+    g = len(S)
+    top = np.hstack((A, np.zeros((A.shape[0], g))))
+    return np.vstack((top, np.hstack((S, np.eye(g))))), np.concatenate((b, np.full(g, bound)))
 
 
 def quasistatic(problem: ForceProblem) -> bool:
@@ -157,17 +169,26 @@ def _solve_clarabel(P, q, A_eq, b_eq, A_ineq, b_ineq, n: int):
     return (np.array(sol.x) if ok else None), ok
 
 
-def _relaxed_balance_feasible(W: np.ndarray, f_ext: np.ndarray) -> bool:
-    """∃ λ ≥ 0 : |W λ + f_ext|∞ ≤ 1e-4 — NNLS decides the clear cases, an LP the rest."""
+def _relaxed_balance_feasible(W: np.ndarray, f_ext: np.ndarray, S: np.ndarray | None = None,
+                              bound: float = 0.0) -> bool:
+    """∃ λ ≥ 0 : |W λ + f_ext|∞ ≤ 1e-4 (and S λ ≤ bound: the fingers' force limit) — NNLS decides
+    the clear cases, an LP the rest."""
     n = W.shape[1]
-    lam, res = nnls(W, -f_ext)
-    if np.max(np.abs(W @ lam + f_ext)) <= RELAXED_BALANCE:
+    bounded = S is not None and len(S) > 0
+    if bounded:
+        A, b = _with_group_slacks(W, -f_ext, S, bound)
+        z, res = nnls(A, b)
+        lam = z[:n]
+    else:
+        lam, res = nnls(W, -f_ext)
+    if np.max(np.abs(W @ lam + f_ext)) <= RELAXED_BALANCE and (not bounded or np.all(S @ lam <= bound * (1 + 1e-9))):
         return True
-    if res > np.sqrt(6.0) * RELAXED_BALANCE:
+    if res > np.sqrt(6.0) * RELAXED_BALANCE:  # any feasible point has a residual below this
         return False
     eye = np.eye(n)
-    A_ineq = np.vstack((W, -W, -eye))
-    b_ineq = np.concatenate((RELAXED_BALANCE - f_ext, RELAXED_BALANCE + f_ext, np.zeros(n)))
+    A_ineq = np.vstack((W, -W, -eye) + ((S,) if bounded else ()))
+    b_ineq = np.concatenate((RELAXED_BALANCE - f_ext, RELAXED_BALANCE + f_ext, np.zeros(n))
+                            + ((np.full(len(S), bound),) if bounded else ()))
     _, ok = _solve_clarabel(np.zeros((n, n)), np.zeros(n), np.zeros((0, n)), np.zeros(0), A_ineq, b_ineq, n)
     return ok
 
@@ -205,18 +226,28 @@ def quasidynamic_with(
     weight_rotation: float,
     h_time: float = H_TIME,
     exact_qp: bool = False,
+    finger_groups: Sequence[slice] = (),
+    finger_bound: float = 0.0,
 ) -> bool:
-    """``quasidynamic`` from precomputed force-cone generators (the planner caches them per contact)."""
+    """``quasidynamic`` from precomputed force-cone generators (the planner caches them per contact).
+
+    With ``finger_bound`` > 0 each group of columns in ``finger_groups`` (one robot finger's
+    generators) sums to at most that normal force in both stages, as ``balances_within`` bounds
+    the quasistatic check: a motion that needs a finger to press harder than the robot can is
+    not one it can make (the relaxed balance would otherwise accept any internal squeeze).
+    """
     W = gens.wrenches
-    if W.shape[1] and _relaxed_balance_feasible(W, f_ext):
+    S = _group_rows(finger_groups, W.shape[1]) if finger_bound > 0 and len(finger_groups) else None
+    if W.shape[1] and _relaxed_balance_feasible(W, f_ext, S, finger_bound):
         return True
     xi_b = np.asarray(desired_twist, dtype=float)
     if exact_qp:
         A_v, G_v = velocity_constraints(env, mode)
-        xi = _dynamics_qp(gens, f_ext, A_v, G_v, xi_b, inertia, weight_translation, weight_rotation, h_time)
+        xi = _dynamics_qp(gens, f_ext, A_v, G_v, xi_b, inertia, weight_translation, weight_rotation, h_time,
+                          S, finger_bound)
         return xi is not None and _follows(xi, xi_b)
     ctx = _stage2_context(env, mode, f_ext, xi_b, inertia, weight_translation, weight_rotation, h_time)
-    xi = _dynamics_twist(gens, ctx)
+    xi = _dynamics_twist(gens, ctx, S, finger_bound)
     return xi is not None and _follows(xi, xi_b, ctx.xi_b_norm)
 
 
@@ -297,13 +328,15 @@ def _stage2_context(env: Contacts, mode, f_ext, xi_b, inertia, wt, wa, h) -> _St
     return hit
 
 
-def _dynamics_twist(gens: Generators, ctx: _Stage2Context) -> np.ndarray | None:
+def _dynamics_twist(gens: Generators, ctx: _Stage2Context, S: np.ndarray | None = None,
+                    bound: float = 0.0) -> np.ndarray | None:
     """Stage 2 with ξ(λ) = h M⁻¹ (Wλ + f) eliminated: a least-squares problem in λ ≥ 0.
 
-    Without binding separating inequalities it is one NNLS; otherwise the inequalities
-    G_v ξ(λ) ≥ 0 join λ ≥ 0 in a least-squares problem with inequality constraints, solved
-    exactly by ``_least_squares_inequalities``. None when no λ satisfies them. The rows are
-    written into preallocated arrays (the same numbers the stacked blocks would hold).
+    Without binding inequalities it is one NNLS; otherwise the separating inequalities
+    G_v ξ(λ) ≥ 0 and the fingers' force limit S λ ≤ bound join λ ≥ 0 in a least-squares
+    problem with inequality constraints, solved exactly by ``_least_squares_inequalities``.
+    None when no λ satisfies them. The rows are written into preallocated arrays (the same
+    numbers the stacked blocks would hold).
     """
     n = gens.wrenches.shape[1]
     if n == 0:
@@ -323,22 +356,27 @@ def _dynamics_twist(gens: Generators, ctx: _Stage2Context) -> np.ndarray | None:
         b[top:] = ctx.rhs_equalities
     lam, _ = nnls(A, b)
     xi = base + B @ lam
-    if len(G_v) and (G_v @ xi).min() < -VELOCITY_TOL:
-        # The separating inequalities bind: solve exactly, with the mode's equalities as a thin
-        # two-sided band instead of penalty rows (which would spoil the conditioning).
-        G = np.empty((n + len(G_v) + 2 * len(A_v), n))
+    separating_binds = len(G_v) and (G_v @ xi).min() < -VELOCITY_TOL
+    bound_binds = S is not None and (S @ lam).max() > bound * (1 + 1e-9)
+    if separating_binds or bound_binds:
+        # Solve exactly, with the mode's equalities as a thin two-sided band instead of penalty
+        # rows (which would spoil the conditioning).
+        g = 0 if S is None else len(S)
+        G = np.empty((n + len(G_v) + 2 * len(A_v) + g, n))
         G[:n] = np.eye(n)
         G[n : n + len(G_v)] = G_v @ B
         if len(A_v):
             G[n + len(G_v) : n + len(G_v) + len(A_v)] = AvB
-            np.negative(AvB, out=G[n + len(G_v) + len(A_v) :])
-        h_ = np.concatenate((np.zeros(n), ctx.lsi_bounds))
+            np.negative(AvB, out=G[n + len(G_v) + len(A_v) : n + len(G_v) + 2 * len(A_v)])
+        if g:
+            np.negative(S, out=G[n + len(G_v) + 2 * len(A_v) :])
+        h_ = np.concatenate((np.zeros(n), ctx.lsi_bounds, np.full(g, -bound)))
         lam = _least_squares_inequalities(A[:top], b[:top], G, h_)
         if lam is None:
             return None
         if np.any(G @ lam < h_ - QP_TOLERANCE):
             # too ill-conditioned to trust: the reference's QP decides
-            return _dynamics_qp(gens, *ctx.raw)
+            return _dynamics_qp(gens, *ctx.raw, S, bound)
         xi = base + B @ lam
     # A stiff penalty that still leaves the mode's equalities violated means they cannot hold.
     if len(A_v) and np.abs(A_v @ xi).max() > QP_TOLERANCE:
@@ -376,8 +414,10 @@ def _least_squares_inequalities(A: np.ndarray, b: np.ndarray, G: np.ndarray, h: 
     return np.linalg.solve(R, z + c) / scale
 
 
-def _dynamics_qp(gens: Generators, f_ext, A_v, G_v, xi_b, inertia, wt, wa, h) -> np.ndarray | None:
-    """The reference's stage-2 QP over z = [ξ; λ]; returns ξ, or None when infeasible."""
+def _dynamics_qp(gens: Generators, f_ext, A_v, G_v, xi_b, inertia, wt, wa, h,
+                 S: np.ndarray | None = None, bound: float = 0.0) -> np.ndarray | None:
+    """The reference's stage-2 QP over z = [ξ; λ] (with S λ ≤ bound if given); returns ξ, or None
+    when infeasible."""
     W = gens.wrenches
     n = W.shape[1]
     nz = 6 + n
@@ -389,15 +429,18 @@ def _dynamics_qp(gens: Generators, f_ext, A_v, G_v, xi_b, inertia, wt, wa, h) ->
     Mh = np.asarray(inertia, dtype=float) / h
     dyn = np.hstack((-Mh, W))  # W λ - (M/h) ξ
     A_eq = np.hstack((A_v, np.zeros((len(A_v), n))))
+    S = np.zeros((0, n)) if S is None else S
     A_ineq = np.vstack(
         (
             np.hstack((-G_v, np.zeros((len(G_v), n)))),
             dyn,
             -dyn,
             np.hstack((np.zeros((n, 6)), -np.eye(n))),
+            np.hstack((np.zeros((len(S), 6)), S)),
         )
     )
-    b_ineq = np.concatenate((np.zeros(len(G_v)), RELAXED_BALANCE - f_ext, RELAXED_BALANCE + f_ext, np.zeros(n)))
+    b_ineq = np.concatenate((np.zeros(len(G_v)), RELAXED_BALANCE - f_ext, RELAXED_BALANCE + f_ext, np.zeros(n),
+                             np.full(len(S), bound)))
     z, ok = _solve_clarabel(P, q, A_eq, np.zeros(len(A_eq)), A_ineq, b_ineq, nz)
     return z[:6] if ok else None
 

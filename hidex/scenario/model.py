@@ -168,7 +168,7 @@ class PlannerOptions:
     refine_distance: float = 0.1
     transition_pruning: bool = False
     grasp_measure_length: float = -1.0  # ≤ 0 disables the grasp-centroid feature
-    max_finger_force: float = 0.0  # the most normal force one robot finger may apply (quasistatic); ≤ 0: unbounded
+    max_finger_force: float = 0.0  # the most normal force one robot finger may apply (every force check); ≤ 0: unbounded
     friction_margin: float = 1.0  # fraction of μ a sticking contact may use in the planner's checks; 1: the reference
     edge_clearance: float = 0.0  # fingertip radii a contact keeps inside its face's edges (box objects); 0: the reference
     sliding_friction: Literal["quadrant", "coulomb"] = "quadrant"  # sliding friction in the checks; quadrant: the reference

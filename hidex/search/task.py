@@ -272,6 +272,12 @@ class Task:
         return Generators(np.hstack([g.wrenches for g in parts]), np.vstack([g.forces for g in parts]),
                           np.concatenate(owners))
 
+    def _finger_columns(self, fingers: FingerSet, pose: np.ndarray, total: int) -> list[slice]:
+        """Each held finger's columns in ``_all_generators``' stack of ``total`` (the env's come first)."""
+        counts = [self._finger_generators(k, i, pose).wrenches.shape[1] for k, i in enumerate(fingers) if i >= 0]
+        ends = total - sum(counts) + np.cumsum([0] + counts)
+        return [slice(int(a), int(b)) for a, b in zip(ends[:-1], ends[1:])]
+
     # ---- mechanics ----
     def mechanics(
         self,
@@ -305,7 +311,9 @@ class Task:
             opts = self.scenario.planner.rrt
             gens = self._all_generators(fingers, pose, contacts, full_mode, twist)
             ok = quasidynamic_with(gens, contacts, full_mode, self.external_wrench(pose), twist,
-                                   self.scenario.object.inertia, opts.weight_translation, opts.weight_rotation, h_time)
+                                   self.scenario.object.inertia, opts.weight_translation, opts.weight_rotation, h_time,
+                                   finger_groups=self._finger_columns(fingers, pose, gens.wrenches.shape[1]),
+                                   finger_bound=self.max_finger_force)
         else:
             pts, nrm = self.robot_point_contacts(fingers, pose)
             ok = force_closure(
