@@ -273,7 +273,8 @@ class Task:
                           np.concatenate(owners))
 
     def _finger_columns(self, fingers: FingerSet, pose: np.ndarray, total: int) -> list[slice]:
-        """Each held finger's columns in ``_all_generators``' stack of ``total`` (the env's come first)."""
+        """Each held finger's columns in a stack of ``total`` generator columns, the env's first, then
+        the held fingers' in order (``_all_generators``, the quasistatic check's blocks)."""
         counts = [self._finger_generators(k, i, pose).wrenches.shape[1] for k, i in enumerate(fingers) if i >= 0]
         ends = total - sum(counts) + np.cumsum([0] + counts)
         return [slice(int(a), int(b)) for a, b in zip(ends[:-1], ends[1:])]
@@ -300,9 +301,7 @@ class Task:
             blocks += [self._finger_wrenches(k, i, pose) for k, i in enumerate(fingers) if i >= 0]
             W, f_ext = np.hstack(blocks), self.external_wrench(pose)
             if self.max_finger_force > 0 and len(blocks) > 1:
-                ends = np.cumsum([b.shape[1] for b in blocks])
-                groups = [slice(int(a), int(b)) for a, b in zip(ends[:-1], ends[1:])]
-                ok = balances_within(W, f_ext, groups, self.max_finger_force)
+                ok = balances_within(W, f_ext, self._finger_columns(fingers, pose, W.shape[1]), self.max_finger_force)
             else:
                 ok = balances(W, f_ext)
             self._mechanics_memo[key] = ok
