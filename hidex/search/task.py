@@ -47,6 +47,13 @@ class Assignment:
     normals: np.ndarray
 
 
+def finger_columns(widths: list[int]) -> list[slice]:
+    """Each finger's columns in a generator stack of blocks this wide: the environment's first, then
+    one per held finger (the groups a finger force bound sums over)."""
+    ends = np.cumsum(widths)
+    return [slice(int(a), int(b)) for a, b in zip(ends[:-1], ends[1:])]
+
+
 class Task:
     def __init__(self, scenario: Scenario, scene, robot: RobotModel, rng: np.random.Generator,
                  clock: Clock | None = None, use_initial_contacts: bool = True, free_motion: bool = False):
@@ -261,23 +268,18 @@ class Task:
         return self._env_generators(contacts, mode, twist).wrenches
 
     def _all_generators(self, fingers: FingerSet, pose: np.ndarray, contacts: Contacts,
-                        mode: tuple[int, ...], twist: np.ndarray) -> Generators:
-        """Env generators then each finger's, with contact owners numbered across all of them."""
+                        mode: tuple[int, ...], twist: np.ndarray) -> tuple[Generators, list[slice]]:
+        """Env generators then each finger's, with contact owners numbered across all of them; and
+        each finger's columns in them (``finger_columns``)."""
         parts = [self._env_generators(contacts, mode, twist)]
         parts += [self._finger_generators(k, i, pose) for k, i in enumerate(fingers) if i >= 0]
         offset, owners = len(contacts), [parts[0].owner]
         for g in parts[1:]:
             owners.append(g.owner + offset)
             offset += int(g.owner.max()) + 1 if len(g.owner) else 0
-        return Generators(np.hstack([g.wrenches for g in parts]), np.vstack([g.forces for g in parts]),
+        gens = Generators(np.hstack([g.wrenches for g in parts]), np.vstack([g.forces for g in parts]),
                           np.concatenate(owners))
-
-    def _finger_columns(self, fingers: FingerSet, pose: np.ndarray, total: int) -> list[slice]:
-        """Each held finger's columns in a stack of ``total`` generator columns, the env's first, then
-        the held fingers' in order (``_all_generators``, the quasistatic check's blocks)."""
-        counts = [self._finger_generators(k, i, pose).wrenches.shape[1] for k, i in enumerate(fingers) if i >= 0]
-        ends = total - sum(counts) + np.cumsum([0] + counts)
-        return [slice(int(a), int(b)) for a, b in zip(ends[:-1], ends[1:])]
+        return gens, finger_columns([g.wrenches.shape[1] for g in parts])
 
     # ---- mechanics ----
     def mechanics(
@@ -301,18 +303,17 @@ class Task:
             blocks += [self._finger_wrenches(k, i, pose) for k, i in enumerate(fingers) if i >= 0]
             W, f_ext = np.hstack(blocks), self.external_wrench(pose)
             if self.max_finger_force > 0 and len(blocks) > 1:
-                ok = balances_within(W, f_ext, self._finger_columns(fingers, pose, W.shape[1]), self.max_finger_force)
+                ok = balances_within(W, f_ext, finger_columns([b.shape[1] for b in blocks]), self.max_finger_force)
             else:
                 ok = balances(W, f_ext)
             self._mechanics_memo[key] = ok
             return ok
         if self.dynamics == "quasidynamic":
             opts = self.scenario.planner.rrt
-            gens = self._all_generators(fingers, pose, contacts, full_mode, twist)
+            gens, columns = self._all_generators(fingers, pose, contacts, full_mode, twist)
             ok = quasidynamic_with(gens, contacts, full_mode, self.external_wrench(pose), twist,
                                    self.scenario.object.inertia, opts.weight_translation, opts.weight_rotation, h_time,
-                                   finger_groups=self._finger_columns(fingers, pose, gens.wrenches.shape[1]),
-                                   finger_bound=self.max_finger_force)
+                                   finger_groups=columns, finger_bound=self.max_finger_force)
         else:
             pts, nrm = self.robot_point_contacts(fingers, pose)
             ok = force_closure(
