@@ -64,25 +64,22 @@ class PhysicsDynamics:
         self.robot.reset(positions)
         self._last = self.robot.state().copy()
 
-    def step(self, targets: np.ndarray) -> np.ndarray:
+    def step(self, targets: np.ndarray) -> None:
         started = time.perf_counter()
         targets = np.asarray(targets, dtype=float).reshape(-1, self.robot.joint_count)
         goals = self.robot.actuator_targets(targets, self._last)
         velocities = np.diff(np.vstack((self._last, goals)), axis=0) / self.tick_s
-        states = np.empty_like(goals)
         for i in range(len(goals)):
             self.robot.command(goals[i], velocities[i])
             for _ in range(self.substeps):
                 self.robot.apply()
                 self.world.step()
-            states[i] = self.robot.state()
             self.ticks += 1
             if self.observer is not None and self.ticks % self.observe_every == 0:
                 self.observer(self.ticks)
         if len(goals):
             self._last = goals[-1]
         self.wall_s += time.perf_counter() - started
-        return self.robot.to_joints(states) if len(states) else targets
 
     @property
     def positions(self) -> np.ndarray:
@@ -139,10 +136,9 @@ class ModuleDynamics:
     def reset(self, positions: np.ndarray) -> None:
         self.shared.reset(self.index, np.asarray(positions, dtype=float)[: len(self.joints)])
 
-    def step(self, targets: np.ndarray) -> np.ndarray:
+    def step(self, targets: np.ndarray) -> None:
         targets = np.asarray(targets, dtype=float)
         self.shared.submit(self.index, targets[:, : len(self.joints)])
-        return np.repeat(self.positions[None], len(targets), axis=0)
 
     @property
     def positions(self) -> np.ndarray:

@@ -129,13 +129,13 @@ class DDHandBody:
                               contactStiffness=gains.contact_stiffness * per_sphere,
                               contactDamping=gains.contact_damping * per_sphere, physicsClientId=c)
         k = gains.stiffness
-        self._kp = np.full(4, k)
-        self._kd = np.full(4, 2.0 * gains.damping_ratio * math.sqrt(k * gains.rotor_inertia))
+        self._kp = float(k)
+        self._kd = 2.0 * gains.damping_ratio * math.sqrt(k * gains.rotor_inertia)
         self._motors, self._linkages = [0, 1, 3, 4], [2, 5]
         self._linkage_limit = [gains.linkage_torque_limit] * 2
         self._target = np.zeros(4)
         self._target_velocity = np.zeros(4)
-        self._state: tuple[np.ndarray, np.ndarray] | None = None
+        self._state: tuple[list[float], list[float]] | None = None
 
     def _sphere_chain(self, spheres: int) -> int:
         """The rod as ``spheres`` spheres of its radius along its axis, spanning its length.
@@ -200,21 +200,23 @@ class DDHandBody:
     def command(self, target: np.ndarray, velocity: np.ndarray) -> None:
         self._target, self._target_velocity = target, velocity
 
-    def _read(self) -> tuple[np.ndarray, np.ndarray]:
+    def _read(self) -> tuple[list[float], list[float]]:
         if self._state is None:
             states = pb.getJointStates(self.body, self.joints, physicsClientId=self.client)
-            q = np.array([s[0] for s in states])
-            qd = np.array([s[1] for s in states])
-            self._state = (q, qd)
+            self._state = ([s[0] for s in states], [s[1] for s in states])
         return self._state
 
     def apply(self) -> None:
-        """Servo torques for the next physics step; the orientation linkage (joint C) is a stiff motor."""
+        """Servo torques for the next physics step; the orientation linkage (joint C) is a stiff motor.
+
+        Plain floats, not numpy: this runs once per 12 kHz tick, where numpy's per-call overhead on
+        four numbers cost more than the arithmetic (the same IEEE operations, so the same torques)."""
         q, qd = self._read()
-        theta = np.array([q[0], q[0] + q[1], q[3], q[3] + q[4]])
-        omega = np.array([qd[0], qd[0] + qd[1], qd[3], qd[3] + qd[4]])
-        tau = self._kp * (self._target - theta) + self._kd * (self._target_velocity - omega)
-        tau = np.clip(tau, -self.gains.torque_limit, self.gains.torque_limit)
+        theta = (q[0], q[0] + q[1], q[3], q[3] + q[4])
+        omega = (qd[0], qd[0] + qd[1], qd[3], qd[3] + qd[4])
+        kp, kd, limit = self._kp, self._kd, self.gains.torque_limit
+        tau = [min(max(kp * (t - a) + kd * (v - w), -limit), limit)
+               for t, a, v, w in zip(self._target.tolist(), theta, self._target_velocity.tolist(), omega)]
         c = self.client
         pb.setJointMotorControlArray(self.body, self._motors, pb.TORQUE_CONTROL,
                                      forces=[tau[0] + tau[1], tau[1], tau[2] + tau[3], tau[3]], physicsClientId=c)

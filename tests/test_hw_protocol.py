@@ -135,3 +135,26 @@ def test_positions_outside_the_u16_scale_are_refused():
     with pytest.raises(S.ProtocolError):
         S.metres_to_counts(np.array([0.2]))
     assert S.counts_to_metres(S.metres_to_counts(np.array([0.0985])))[0] == pytest.approx(0.0985, abs=1e-6)
+
+
+def test_the_in_process_bus_delivers_like_pythons_virtual_bus_without_sharing_a_message():
+    import uuid
+
+    import can
+
+    from hidex.sim.peers.links import InProcessBus
+
+    channel = f"test-{uuid.uuid4().hex[:8]}"
+    host, drive = InProcessBus(channel=channel, fd=True), InProcessBus(channel=channel, fd=True)
+    sniffer = can.Bus(interface="virtual", channel=channel, fd=True)  # the stock bus on the same channel
+    try:
+        host.send(can.Message(arbitration_id=0x101, data=b"\x01\x02", is_extended_id=False, is_fd=True))
+        got, seen = drive.recv(timeout=1.0), sniffer.recv(timeout=1.0)
+        assert got is not None and seen is not None and got is not seen
+        assert (got.arbitration_id, bytes(got.data), got.is_rx) == (0x101, b"\x01\x02", True)
+        assert bytes(seen.data) == b"\x01\x02" and host.recv(timeout=0.0) is None  # not to itself
+        sniffer.send(can.Message(arbitration_id=0x181, data=b"\x07", is_extended_id=False, is_fd=True))
+        assert bytes(host.recv(timeout=1.0).data) == b"\x07" and bytes(drive.recv(timeout=1.0).data) == b"\x07"
+    finally:
+        for bus in (host, drive, sniffer):
+            bus.shutdown()

@@ -88,9 +88,9 @@ def test_the_servo_holds_a_free_space_target_and_the_clock_counts_ticks():
     with Simulation(s, robot, 12_000.0) as sim:
         sim.dynamics.reset(q)
         target = q + np.array([0.02, -0.01, 0.0, 0.01])
-        out = sim.dynamics.step(np.repeat(target[None], 1200, axis=0))
-        assert out.shape == (1200, 4) and sim.dynamics.ticks == 1200
-        assert np.abs(out[-1] - target).max() < 3e-3  # the light links' weight is the only load
+        sim.dynamics.step(np.repeat(target[None], 1200, axis=0))
+        assert sim.dynamics.ticks == 1200
+        assert np.abs(sim.dynamics.positions - target).max() < 3e-3  # the light links' weight is the only load
         assert sim.dynamics.real_time_factor > 0 and len(sim.recording.times) == 5  # 50 Hz
 
 

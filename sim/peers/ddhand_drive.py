@@ -55,6 +55,8 @@ class DrivePeer:
         self.fault = fault
         self.outbox: list[tuple[int, bytes]] = []
         self._ids = {int(k) + settings.node: k for k in P.FrameId}
+        # joint limits as plain floats: checked on every set-point, 12 000 times a second
+        self._limits = ((settings.lower - 1e-9).tolist(), (settings.upper + 1e-9).tolist())
         self._reset(0)
 
     # ---- state -------------------------------------------------------------------------
@@ -155,8 +157,7 @@ class DrivePeer:
         if self.queue_level >= self.s.queue_capacity:
             self._trip(P.DriveError.OVERFLOW, detail=seq)
             return
-        angles = np.array(counts) * P.ANGLE_LSB
-        if np.any(angles < self.s.lower - 1e-9) or np.any(angles > self.s.upper + 1e-9):
+        if any(c * P.ANGLE_LSB < lo or c * P.ANGLE_LSB > hi for c, lo, hi in zip(counts, *self._limits)):
             self._trip(P.DriveError.LIMIT, detail=seq)
             return
         self.queue.append(counts)

@@ -19,8 +19,8 @@ class JointDynamics(Protocol):
         """Place the joints at ``positions`` (J,), at rest."""
         ...
 
-    def step(self, targets: np.ndarray) -> np.ndarray:
-        """Advance one tick per row of ``targets`` (n, J); return the positions after each tick (n, J)."""
+    def step(self, targets: np.ndarray) -> None:
+        """Advance one tick per row of ``targets`` (n, J); ``positions`` then reads where the joints are."""
         ...
 
     @property
@@ -39,15 +39,14 @@ class FirstOrderDynamics:
     def reset(self, positions: np.ndarray) -> None:
         self._x = np.array(positions, dtype=float)
 
-    def step(self, targets: np.ndarray) -> np.ndarray:
+    def step(self, targets: np.ndarray) -> None:
         u = np.asarray(targets, dtype=float)
         if len(u) == 0:
-            return u.reshape(0, len(self._x))
+            return
         a = self._alpha
         zi = ((1.0 - a) * self._x)[None, :]
         y, _ = lfilter([a], [1.0, a - 1.0], u, axis=0, zi=zi)
         self._x = y[-1].copy()
-        return y
 
     @property
     def positions(self) -> np.ndarray:

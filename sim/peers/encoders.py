@@ -37,8 +37,8 @@ class Encoders:
     def reset(self, positions: np.ndarray) -> None:
         self.inner.reset(self._to_physical(positions))
 
-    def step(self, targets: np.ndarray) -> np.ndarray:
-        return self._to_drive(self.inner.step(self._to_physical(targets)))
+    def step(self, targets: np.ndarray) -> None:
+        self.inner.step(self._to_physical(targets))
 
     @property
     def positions(self) -> np.ndarray:

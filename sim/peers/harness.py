@@ -26,7 +26,7 @@ from hidex.sim.peers.ddhand_drive import DrivePeer, DriveSettings, serve as serv
 from hidex.sim.peers.delta_module import ModuleBank, ModuleSettings, serve as serve_modules
 from hidex.sim.peers.dynamics import JointDynamics
 from hidex.sim.peers.faults import PEER_KINDS, PeerFault
-from hidex.sim.peers.links import BusOffAfter, open_pty_pair
+from hidex.sim.peers.links import BusOffAfter, InProcessBus, open_pty_pair
 
 
 @dataclass
@@ -94,12 +94,12 @@ def simulated_ddhand(
         paced_lead=min(stream.stream_lead, stream.queue_capacity),
     )
     peer = DrivePeer(settings, dynamics, _peer_fault(injection, config.control_rate_hz, duration_s, "bus-off"))
-    device_bus = can.Bus(interface="virtual", channel=link.channel, fd=True)
+    device_bus = InProcessBus(channel=link.channel, fd=True)
     stop = threading.Event()
     thread = threading.Thread(target=serve_drive, args=(peer, device_bus, stop), name="ddhand-peer", daemon=True)
 
     def factory() -> can.BusABC:
-        bus = can.Bus(interface="virtual", channel=link.channel, fd=True)
+        bus: can.BusABC = InProcessBus(channel=link.channel, fd=True)
         if injection is not None and injection.kind == "bus-off":
             return BusOffAfter(bus, injection.tick(config.control_rate_hz, duration_s), link.node_id)
         return bus

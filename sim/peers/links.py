@@ -2,12 +2,42 @@
 
 from __future__ import annotations
 
+import copy
 import os
+import queue
+import time
 import tty
 
 import can
+from can.interfaces.virtual import VirtualBus
 
 from hidex.hardware import protocol_can as P
+
+
+class InProcessBus(VirtualBus):
+    """python-can's virtual bus without its deep copy of every message for every receiver.
+
+    At 12 kHz that copy was a quarter of the host's time in a simulated run (the host and the
+    drive peer share one interpreter, so it slowed the physics as much). The last receiver on
+    the channel gets the sent message itself, the others copies, as before: our drivers and
+    peers build a fresh ``can.Message`` per frame and never touch it after sending. Same
+    channels as ``interface="virtual"``, so either kind of bus can talk to the other.
+    """
+
+    def send(self, msg: can.Message, timeout: float | None = None) -> None:
+        self._check_if_open()
+        timestamp = msg.timestamp if self.preserve_timestamps else time.time()
+        receivers = [q for q in self.channel if q is not self.queue or self.receive_own_messages]
+        all_sent = True
+        for i, receiver in enumerate(receivers):
+            out = msg if i == len(receivers) - 1 else copy.deepcopy(msg)
+            out.timestamp, out.channel, out.is_rx = timestamp, self.channel_id, receiver is not self.queue
+            try:
+                receiver.put(out, block=True, timeout=timeout)
+            except queue.Full:
+                all_sent = False
+        if not all_sent:
+            raise can.CanOperationError("Could not send message to one or more recipients")
 
 
 class BusOffAfter:
