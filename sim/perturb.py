@@ -19,6 +19,7 @@ from scipy.stats import binomtest
 
 from hidex.errors import HidexError
 from hidex.scenario.model import Scenario
+from hidex.sim.forked import map_in_batches
 
 if TYPE_CHECKING:  # annotations only: the execution stack loads when worlds are run
     from hidex.hardware.config import RobotConfig
@@ -95,21 +96,23 @@ def perturbed(scenario: Scenario, draw: Draw) -> Scenario:
 
 def run_trials(prepared: PreparedRun, plan: Plan, scenario: Scenario, config: RobotConfig, robot: RobotModel,
                worlds: list[Draw], *, true_robot: RobotModel | None = None,
-               settings: SimSettings | None = None) -> list[dict]:
+               settings: SimSettings | None = None, workers: int = 1) -> list[dict]:
     """``prepared`` executed once in each of ``worlds`` (``draws``), each judged against the
     scenario's own goal: per trial its factors, whether it reached the goal, why not.
-    ``robot``, ``true_robot`` and ``settings`` as in ``simulate``."""
+    ``robot``, ``true_robot`` and ``settings`` as in ``simulate``; ``workers`` worlds at once
+    (``hidex.sim.forked``)."""
     from hidex.sim.outcome import judge  # pybullet loads only when worlds are run
     from hidex.sim.simulation import SimSettings, simulate
 
     settings = settings or SimSettings()
-    rows = []
-    for draw in worlds:
+
+    def trial(draw: Draw) -> dict:
         run = simulate(prepared, perturbed(scenario, draw), config, robot, true_robot=true_robot, settings=settings)
         outcome = judge(run.report, run.recording, prepared, plan, scenario)
-        rows.append({**draw.to_json(), "reached_goal": outcome.reached_goal, "goal_metric": outcome.goal_metric,
-                     "cause": outcome.failure or "reached"})
-    return rows
+        return {**draw.to_json(), "reached_goal": outcome.reached_goal, "goal_metric": outcome.goal_metric,
+                "cause": outcome.failure or "reached"}
+
+    return map_in_batches(trial, worlds, workers)
 
 
 def wilson(k: int, n: int) -> tuple[float, float]:

@@ -23,6 +23,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from hidex.errors import HidexError
+from hidex.sim.forked import map_in_batches
 from hidex.sim.perturb import DEFAULT_SPREAD, Draw, Perturbation, draws, run_trials
 
 if TYPE_CHECKING:  # annotations only: the execution stack loads when worlds are run
@@ -129,10 +130,12 @@ class Rehearsed:
         return f"no plan reached the goal in {worlds} in {count} ({tried})"
 
 
-def rehearse(plan_for: PlanFor, runner: Runner, seed: int, rehearsal: Rehearsal) -> Rehearsed:
+def rehearse(plan_for: PlanFor, runner: Runner, seed: int, rehearsal: Rehearsal, workers: int = 1) -> Rehearsed:
     """Plan and simulate attempt after attempt until one reaches the goal in every rehearsal world.
 
-    A candidate stops at its first miss (the nominal world first), so a failing plan costs one run.
+    A candidate stops at its first miss (the nominal world first), so a failing plan costs one
+    batch of runs. ``workers``: worlds simulated at once, each in a forked process
+    (``hidex.sim.forked``); the runs recorded, and the choice, are the same for any count.
     """
     worlds = rehearsal_worlds(rehearsal)
     attempts: list[Attempt] = []
@@ -149,10 +152,7 @@ def rehearse(plan_for: PlanFor, runner: Runner, seed: int, rehearsal: Rehearsal)
         except HidexError as exc:
             attempt.failure = f"not executable: {exc}"
             continue
-        for world in worlds:
-            attempt.runs.append(trial(world))
-            if not attempt.runs[-1]["reached_goal"]:
-                break
+        attempt.runs = map_in_batches(trial, worlds, workers, stop=lambda row: not row["reached_goal"])
         if attempt.reached == len(worlds):
             return Rehearsed(rehearsal, attempts, k, True)
     usable = [k for k, a in enumerate(attempts) if a.plan is not None and a.failure is None]

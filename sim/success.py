@@ -33,6 +33,7 @@ from pathlib import Path
 from hidex.errors import HidexError
 from hidex.scenario import load
 from hidex.sim.perturb import Perturbation, draws, run_trials, summary, wilson
+from hidex.sim.forked import default_workers
 from hidex.sim.perturb import add_arguments as add_trial_arguments
 from hidex.sim.rehearse import DEFAULT_ATTEMPTS, Rehearsal, planner, rehearse, simulated
 
@@ -42,13 +43,14 @@ DELTA_TASKS = ("passage_2", "passage_6", "planar_reorient_5", "planar_reorient_6
 
 def run_one(task: str, seed: int, time_limit: float, plan_dir: Path | None, saved_only: bool = False,
             rod_spheres: int = 0, trials: int = 0, spread: Perturbation = Perturbation(),
-            rehearsal: Rehearsal | None = None) -> dict:
+            rehearsal: Rehearsal | None = None, workers: int = 1) -> dict:
     """One seed of one task, end to end; a dict row of the table (never raises for a failed run).
 
     ``saved_only``: execute the plan saved in ``plan_dir`` only, never plan. ``rod_spheres``: the
     DDHand's rods as that many spheres (``ServoGains.rod_spheres``; 0: cylinders). ``trials``:
     that many more runs in worlds drawn with ``spread`` (row ``robustness``). ``rehearsal``:
-    the plan is the one ``hidex.sim.rehearse`` chooses (row ``rehearsal``).
+    the plan is the one ``hidex.sim.rehearse`` chooses (row ``rehearsal``). ``workers``: worlds
+    simulated at once, in the rehearsal and the trials.
     """
     from hidex.hardware.config import default_config
     from hidex.hardware.prepare import prepare_plan
@@ -80,7 +82,7 @@ def run_one(task: str, seed: int, time_limit: float, plan_dir: Path | None, save
     settings = dataclasses.replace(settings, hand=dataclasses.replace(settings.hand, rod_spheres=rod_spheres))
     if rehearsal is not None:
         checked = rehearse(plan_for, simulated(scenario, config, robot, config.grip, settings=settings), seed,
-                           rehearsal)
+                           rehearsal, workers)
         row["rehearsal"] = checked.to_json()
         if checked.plan is None:
             planned = any(a.plan is not None for a in checked.attempts)
@@ -100,7 +102,8 @@ def run_one(task: str, seed: int, time_limit: float, plan_dir: Path | None, save
            "real_time_factor": run.real_time_factor, "duration_s": run.report.duration_s,
            "max_joint_tracking_error": run.report.max_joint_tracking_error}
     if trials:
-        rows = run_trials(prepared, plan, scenario, config, robot, draws(spread, trials, seed), settings=settings)
+        rows = run_trials(prepared, plan, scenario, config, robot, draws(spread, trials, seed), settings=settings,
+                          workers=workers)
         row["robustness"] = summary(rows, spread, seed)
     return row
 
@@ -187,7 +190,8 @@ def main(argv: list[str] | None = None) -> int:
     if args.plan_dir is not None:
         args.plan_dir.mkdir(parents=True, exist_ok=True)
     work = [(t, s, args.time_limit, args.plan_dir, args.saved_only, args.rod_spheres, args.trials, spread,
-             None if rehearsal is None else dataclasses.replace(rehearsal, seed=s))
+             None if rehearsal is None else dataclasses.replace(rehearsal, seed=s),
+             default_workers() if args.jobs == 1 else 1)  # parallel sweeps already use the cores
             for t in args.tasks for s in range(args.first_seed, args.first_seed + args.seeds)]
     rows = []
     with ProcessPoolExecutor(max_workers=args.jobs) as pool:

@@ -166,3 +166,33 @@ def test_on_hardware_a_failing_rehearsal_refuses_before_the_bus_is_opened(tmp_pa
     err = capsys.readouterr().err
     assert code == 2 and "rehearsal: no plan reached the goal in the nominal simulated world in 1 attempt" in err
     assert not (tmp_path / "r.mcap").exists()
+
+
+def test_worlds_side_by_side_give_the_same_runs_and_choice_as_one_after_the_other():
+    import os
+
+    seeds = [attempt_seed(3, k) for k in range(3)]
+    reaches = {seeds[0]: 0, seeds[1]: 2, seeds[2]: 3}
+
+    def runner(plan):
+        def trial(world):
+            ok = world.trial < reaches[plan]
+            return {"reached_goal": ok, "cause": "reached" if ok else "slip", "pid": os.getpid()}
+        return trial
+
+    one, two = (rehearse(lambda seed: seed, runner, 3, Rehearsal(2), workers=w) for w in (1, 2))
+    assert one.to_json() == two.to_json() and two.chosen == 2 and two.passed
+    assert [len(a.runs) for a in two.attempts] == [1, 3, 3]  # a miss ends a candidate, even mid-batch
+    assert {r["pid"] for a in two.attempts for r in a.runs} - {os.getpid()}  # the worlds ran in children
+    assert {r["pid"] for a in one.attempts for r in a.runs} == {os.getpid()}
+
+
+def test_a_failing_world_raises_in_the_parent_by_name():
+    from hidex.sim.forked import run_side_by_side
+
+    def boom():
+        raise HidexError("pre-flight: the rod hits the table")
+
+    with pytest.raises(HidexError, match="rod hits the table"):
+        run_side_by_side([lambda: 1, boom])
+    assert run_side_by_side([lambda: 1, lambda: 2]) == [1, 2]

@@ -46,6 +46,7 @@ from hidex.robots.base import RobotModel
 from hidex.scenario import Scenario, load
 from hidex.scene.scene import Scene
 from hidex.sim.outcome import judge
+from hidex.sim.forked import default_workers
 from hidex.sim.perturb import Perturbation, draws, run_trials, summary
 from hidex.sim.perturb import add_arguments as add_trial_arguments
 from hidex.sim.render import check_video_path, run_keyframes, write_keyframes, write_video
@@ -130,7 +131,8 @@ def run(args: argparse.Namespace) -> int:
         grip = dataclasses.replace(grip, min_force=args.grip_force)
     extra = {}
     if rehearsal is not None:
-        checked = rehearse(plan_for, simulated(scenario, config, robot, grip, true_robot=truth), args.seed, rehearsal)
+        checked = rehearse(plan_for, simulated(scenario, config, robot, grip, true_robot=truth), args.seed, rehearsal,
+                           workers=default_workers())
         if not checked.passed:
             raise HidexError(f"rehearsal: {checked.describe()}; nothing was executed")
         plan = checked.plan
@@ -172,7 +174,7 @@ def run(args: argparse.Namespace) -> int:
             write_video(args.video, scenario, truth, run_.recording)
         if args.trials:
             rows = run_trials(prepared, plan, scenario, config, robot, draws(spread, args.trials, args.trial_seed),
-                              true_robot=truth)
+                              true_robot=truth, workers=default_workers())
             extra["robustness"] = summary(rows, spread, args.trial_seed)
     return _output(report, prepared, log_path, args.json, extra)
 
