@@ -32,8 +32,8 @@ from pathlib import Path
 
 from hidex.errors import HidexError
 from hidex.scenario import load
-from hidex.sim.perturb import Perturbation, draws, run_trials, summary, wilson
 from hidex.sim.forked import default_workers
+from hidex.sim.perturb import Perturbation, draws, run_trials, summary, wilson
 from hidex.sim.perturb import add_arguments as add_trial_arguments
 from hidex.sim.rehearse import DEFAULT_ATTEMPTS, Rehearsal, planner, rehearse, simulated
 

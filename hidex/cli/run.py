@@ -45,8 +45,8 @@ from hidex.robots import make_robot
 from hidex.robots.base import RobotModel
 from hidex.scenario import Scenario, load
 from hidex.scene.scene import Scene
-from hidex.sim.outcome import judge
 from hidex.sim.forked import default_workers
+from hidex.sim.outcome import judge
 from hidex.sim.perturb import Perturbation, draws, run_trials, summary
 from hidex.sim.perturb import add_arguments as add_trial_arguments
 from hidex.sim.render import check_video_path, run_keyframes, write_keyframes, write_video
