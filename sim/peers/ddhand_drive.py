@@ -157,7 +157,7 @@ class DrivePeer:
         if self.queue_level >= self.s.queue_capacity:
             self._trip(P.DriveError.OVERFLOW, detail=seq)
             return
-        if any(c * P.ANGLE_LSB < lo or c * P.ANGLE_LSB > hi for c, lo, hi in zip(counts, *self._limits)):
+        if not all(lo <= c * P.ANGLE_LSB <= hi for c, lo, hi in zip(counts, *self._limits)):
             self._trip(P.DriveError.LIMIT, detail=seq)
             return
         self.queue.append(counts)
