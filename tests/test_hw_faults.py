@@ -144,3 +144,15 @@ def test_sigterm_mid_run_is_a_controlled_stop(ddhand_traj):
         assert report.fault == "interrupted" and "SIGTERM" in report.message
         assert sim.peer.state == C.DriveState.DONE and sim.peer.tick < len(traj.positions)
         assert signal.getsignal(signal.SIGTERM) is signal.SIG_DFL  # handlers restored
+
+
+def test_the_drive_refuses_a_setpoint_outside_its_joint_limits_and_brakes():
+    from hidex.sim.peers.ddhand_drive import DrivePeer, DriveSettings
+
+    limit = np.full(C.JOINTS, 1.0)
+    peer = DrivePeer(DriveSettings(lower=-limit, upper=limit))
+    frame_id = C.FrameId.SETPOINT + 0
+    peer.receive(frame_id, C.encode_setpoint(0, 0, np.array([1.0, -1.0, 0.5, 0.0])))  # on the limits: queued
+    assert peer.queue_level == 1 and peer.error == C.DriveError.NONE
+    peer.receive(frame_id, C.encode_setpoint(0, 1, np.array([0.0, 1.0001, 0.0, 0.0])))  # 1e-4 rad past one
+    assert peer.state == C.DriveState.FAULT and peer.error == C.DriveError.LIMIT and peer.queue_level == 0
