@@ -213,3 +213,34 @@ def test_yaml_files_are_plain_text_mappings():
     for name in NAMES:
         doc = yaml.safe_load((shipped_folder() / f"{name}.yaml").read_text())
         assert doc["format"] == "hidex/1" and doc["name"] == name
+
+
+def test_mesh_candidate_points_lie_on_their_mesh(shipped):
+    """A fingertip touches the mesh: the cylinder's file points, 0.01–0.05 inside its faceted mesh,
+    are moved onto it (the fingertip collided with the object at 86 % of them); the other YCB
+    files already lie on theirs and load unchanged."""
+    import trimesh
+
+    for name, scenario in shipped.items():
+        shape = scenario.object.shape
+        if shape.kind != "mesh":
+            continue
+        _, distance, _ = trimesh.proximity.closest_point(shape.mesh, scenario.object.surface.points)
+        assert distance.max() <= 1e-6 * shape.bounding_radius(), name
+
+
+def test_mesh_points_off_the_surface_move_onto_it_with_their_normals(tmp_path):
+    import trimesh
+
+    from hidex.geometry.shapes import Mesh
+    from hidex.scenario.model import SurfacePoints
+    from hidex.scenario.surface import onto_mesh
+
+    trimesh.creation.box((2.0, 2.0, 2.0)).export(tmp_path / "box.stl")
+    box = Mesh(tmp_path / "box.stl")
+    points = np.array([[0.98, 0.2, 0.1], [1.0, -0.3, 0.4], [0.1, 0.2, -0.95]])
+    normals = np.array([[-1.0, 0, 0], [-1.0, 0, 0], [0, 0, 1.0]])
+    moved = onto_mesh(SurfacePoints(points, normals), box)
+    assert np.allclose(moved.points, [[1.0, 0.2, 0.1], [1.0, -0.3, 0.4], [0.1, 0.2, -1.0]])
+    assert np.array_equal(moved.points[1], points[1])  # on the surface: untouched
+    assert np.array_equal(moved.normals, normals)

@@ -69,7 +69,7 @@ def filtered_points(
     )
     if len(points) == 0:
         raise where.error("no surface points are left after removing the disabled normal directions")
-    return points
+    return surface.onto_mesh(points, shape)
 
 
 def sampled_points(where: Field, shape: Shape, count: int, disabled: np.ndarray, seed: int) -> SurfacePoints:

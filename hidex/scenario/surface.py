@@ -10,12 +10,14 @@ import csv
 import io
 
 import numpy as np
+import trimesh
 
-from hidex.geometry.shapes import Shape
+from hidex.geometry.shapes import Mesh, Shape
 from hidex.scenario.model import SurfacePoints
 
 DISABLED_DOT = 0.9  # a point is dropped when n · d > 0.9 (about 25.8°), as in the reference
 SAMPLE_ROUNDS = 20  # sampling retries when disabled directions reject many samples
+ON_SURFACE = 1e-6  # a file point this far from the mesh (× its bounding radius) is moved onto it
 
 
 class PointsError(ValueError):
@@ -97,6 +99,22 @@ def from_table(
         index = subsample_indices(len(points), max_count, seed)
         points, normals = points[index], normals[index]
     return SurfacePoints(points, normals)
+
+
+def onto_mesh(surface: SurfacePoints, shape: Shape) -> SurfacePoints:
+    """The points of a mesh's file moved onto the mesh where they lie off it (normals kept).
+
+    A fingertip touches the mesh, so a candidate inside it collides with the object: the
+    reference's cylinder file sits 0.01–0.05 inside its faceted mesh at 86 % of its points
+    (the other YCB files lie on theirs), which left only the end faces reachable.
+    """
+    if not isinstance(shape, Mesh) or len(surface) == 0:
+        return surface
+    closest, distance, _ = trimesh.proximity.closest_point(shape.mesh, surface.points)
+    off = distance > ON_SURFACE * shape.bounding_radius()
+    if not off.any():
+        return surface
+    return SurfacePoints(np.where(off[:, None], closest, surface.points), surface.normals)
 
 
 def sample_shape(shape: Shape, count: int, *, disabled: np.ndarray, seed: int) -> SurfacePoints | None:
