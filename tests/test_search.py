@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import collections
 import dataclasses
+import itertools
 import json
 import subprocess
 import sys
@@ -11,7 +12,7 @@ import sys
 import numpy as np
 import pytest
 
-from hidex.geometry.pose import rotate_vectors
+from hidex.geometry.pose import rotate_vectors, slerp
 from hidex.mechanics.forces import ForceProblem, quasistatic
 from hidex.plan import Plan
 from hidex.robots import make_robot
@@ -110,6 +111,38 @@ def test_level2_finds_a_pusher_that_carries_the_cube_to_the_end():
         pts, nrm = task.robot_point_contacts(fingers[t], traj[t].pose)
         problem = ForceProblem(traj[t].contacts, slide_y, pts, nrm, task.external_wrench(traj[t].pose), 0.3, 0.8)
         assert quasistatic(problem)  # an independent check of what Level 2 accepted
+
+
+def test_level2_prefers_a_finger_set_that_can_hand_the_object_over():
+    """Of two sets that carry the cylinder equally far, Level 2 takes the one whose fingers left in
+    reach where it stops can hold the object while the others move; the other is a dead end."""
+    scenario = load("inhand_3")
+    scene = Scene.from_scenario(scenario)
+    task = Task(scenario, scene, make_robot(scenario), np.random.default_rng(0))
+    traj, prev = [], None
+    for k in range(10):  # the 180° turn about y, in place, in 20° steps
+        pose = slerp(scenario.start, scenario.goal.pose, k / 9)
+        c = scene.contacts(pose)
+        traj.append(ObjectState(pose, c, task.modes(c), 0 if k < 9 else -1,
+                                pose[None, :] if prev is None else np.linspace(prev, pose, 4)))
+        prev = pose
+    l2 = Level2(task, traj, SearchSettings())
+    reach = task.reach(traj[0].pose) & task.reach(traj[1].pose)
+    after = task.reach(traj[1].pose) & task.reach(traj[2].pose)
+
+    def hand_over(f):  # independently: the fingers still in reach at step 1 hold the cylinder there
+        staying = tuple(i if after[k, i] else -1 for k, i in enumerate(f))
+        return task.mechanics(staying, traj[1].pose, traj[1].contacts, (), np.zeros(6))
+
+    found = {}
+    for f in itertools.product(*(np.flatnonzero(r).tolist() for r in reach)):
+        if len(set(f)) == 3 and l2.finger_valid(f, 0) and l2.max_forward(f, 0) == 0:
+            found.setdefault(hand_over(f), f)
+        if len(found) == 2:
+            break
+    dead_end, handing_over = found[False], found[True]
+    l2._valid_actions = lambda n, tc, limit: [dead_end, handing_over]
+    assert l2._sample_at(l2.root, 0) == (0, handing_over)
 
 
 @pytest.fixture(scope="module")

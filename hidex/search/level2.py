@@ -436,9 +436,34 @@ class Level2:
         valid = self._valid_actions(n, tc, self.s.level2_reach_candidates)
         if not valid:
             return None
-        # Of the first valid candidates (in the weighted draw's order), the one that carries the
-        # object furthest: fewer relocations follow (1 = the reference: the first valid one).
-        return tc, max(valid, key=lambda f: self.max_forward(f, tc))
+        # Of the first valid candidates (in the weighted draw's order), one that can hand the object
+        # over where it stops carrying it, and of those the one that carries it furthest: fewer
+        # relocations and fewer dead ends follow (1 = the reference: the first valid one).
+        return tc, max(valid, key=lambda f: (self._hands_over(f, tc), self.max_forward(f, tc)))
+
+    def _hands_over(self, fingers: FingerSet, tc: int) -> bool:
+        """Can ``fingers``, placed at tc, be relocated where they stop carrying the object?
+
+        At the step where they fail, or the one before, the fingers whose points stay in reach
+        must hold the object while the others move. Without this the furthest-reaching set was
+        often one whose last-reachable finger was the only one that held: the committed path then
+        ended there (Table II seeds 0–9: 101 of 110 solved, 108 with it).
+        """
+        tau = self.max_forward(fingers, tc)
+        if tau >= self.T - 1:
+            return True
+        task = self.task
+        for t in (tau + 1, tau):
+            if t <= tc:
+                continue
+            st = self.steps[t]
+            reach = task.reach(st.pose)
+            if st.next_pose is not None:
+                reach = reach & task.reach(st.next_pose)
+            staying = tuple(i if i >= 0 and reach[k, i] else -1 for k, i in enumerate(fingers))
+            if task.relocation_feasible(staying, st.pose, self.traj[t].contacts, st.next_twist):
+                return True
+        return False
 
     def _valid_actions(self, n: L2Node, tc: int, limit: int) -> list[FingerSet]:
         """Up to ``limit`` valid finger sets to relocate to at tc, in the order of a weighted draw."""
