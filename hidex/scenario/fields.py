@@ -245,9 +245,10 @@ class Field:
                 f"uses ${{assets}} but no assets folder is set: pass --assets DIR "
                 f"or set the {ASSETS_ENV} environment variable"
             )
+        folder = folder.expanduser()
         if not folder.is_dir():
             raise self.error(f"the assets folder {folder} does not exist")
-        return folder
+        return folder.resolve()  # a relative folder is the user's, not the document's
 
 
 def _g(v: float) -> str:
