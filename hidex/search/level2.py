@@ -446,8 +446,8 @@ class Level2:
 
         At the step where they fail, or the one before, the fingers whose points stay in reach
         must hold the object while the others move. Without this the furthest-reaching set was
-        often one whose last-reachable finger was the only one that held: the committed path then
-        ended there (Table II seeds 0–9: 101 of 110 solved, 108 with it).
+        often one that only held with a finger about to leave its workspace, and the committed
+        path ended there (Table II, seeds 0–9: 101 of 110 solved, 108 with it).
         """
         tau = self.max_forward(fingers, tc)
         if tau >= self.T - 1:
