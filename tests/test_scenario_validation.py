@@ -189,35 +189,24 @@ def test_assets_placeholder_without_a_folder_says_how_to_set_it(tmp_path, capsys
     assert "--assets" in line and "HIDEX_ASSETS" in line
 
 
-def test_assets_placeholder_resolves_from_argument_or_environment(tmp_path, monkeypatch):
+@pytest.mark.parametrize("relative", [False, True], ids=["absolute", "relative"])
+def test_assets_placeholder_resolves_from_argument_or_environment(tmp_path, monkeypatch, relative):
     doc = edited(
         object__shape={"mesh": {"file": "${assets}/apple.stl"}},
         object__surface_points={"file": "${assets}/apple.csv", "coordinates": "unit_shape"},
         environment=[],
     )
     path = write(tmp_path, doc)
+    folder = YCB_ASSETS
+    if relative:  # ``--assets ../data`` is read from where the user stands, not from the scenario's folder
+        monkeypatch.chdir(YCB_ASSETS.parent)
+        folder = Path(YCB_ASSETS.name)
     monkeypatch.delenv("HIDEX_ASSETS", raising=False)
-    from_argument = load(path, assets=YCB_ASSETS)
-    monkeypatch.setenv("HIDEX_ASSETS", str(YCB_ASSETS))
+    from_argument = load(path, assets=folder)
+    monkeypatch.setenv("HIDEX_ASSETS", str(folder))
     from_environment = load(path)
     assert from_argument.object.shape.path == from_environment.object.shape.path == YCB_ASSETS / "apple.stl"
     assert from_argument.content_hash == from_environment.content_hash
-
-
-def test_a_relative_assets_folder_is_read_from_the_working_directory(tmp_path, monkeypatch):
-    """``--assets ../data`` means from where the user stands, not from the scenario file's folder."""
-    doc = edited(
-        object__shape={"mesh": {"file": "${assets}/apple.stl"}},
-        object__surface_points={"file": "${assets}/apple.csv", "coordinates": "unit_shape"},
-        environment=[],
-    )
-    path = write(tmp_path, doc)
-    monkeypatch.chdir(YCB_ASSETS.parent)
-    monkeypatch.delenv("HIDEX_ASSETS", raising=False)
-    from_argument = load(path, assets=Path(YCB_ASSETS.name))
-    monkeypatch.setenv("HIDEX_ASSETS", YCB_ASSETS.name)
-    from_environment = load(path)
-    assert from_argument.object.shape.path == from_environment.object.shape.path == YCB_ASSETS / "apple.stl"
 
 
 def test_unknown_placeholder(tmp_path, capsys):
