@@ -332,10 +332,13 @@ class Level2:
         if self.s.reference_uniform_draws:
             return self.task.uniform.draw_many(self.rng, count)
         # is_finger_valid asks reach at t and t + 1 first: draw only among what passes it.
-        allowed = self.task.reach(self.steps[tc].pose)
-        if self.steps[tc].next_pose is not None:
-            allowed = allowed & self.task.reach(self.steps[tc].next_pose)
-        return self.task.uniform.draw_within(self.rng, count, allowed)
+        return self.task.uniform.draw_within(self.rng, count, self._reach_through(tc))
+
+    def _reach_through(self, t: int) -> np.ndarray:
+        """(fingers, points) bool: finger k can touch point i at step t and at t + 1."""
+        st = self.steps[t]
+        reach = self.task.reach(st.pose)
+        return reach if st.next_pose is None else reach & self.task.reach(st.next_pose)
 
     def _inhand_candidates(self, current: FingerSet, tc: int, count: int) -> list[FingerSet]:
         """The reference's in-hand sampler (§9.3): keep a subset that can hold, move the others."""
@@ -452,16 +455,13 @@ class Level2:
         tau = self.max_forward(fingers, tc)
         if tau >= self.T - 1:
             return True
-        task = self.task
         for t in (tau + 1, tau):
             if t <= tc:
                 continue
-            st = self.steps[t]
-            reach = task.reach(st.pose)
-            if st.next_pose is not None:
-                reach = reach & task.reach(st.next_pose)
+            reach = self._reach_through(t)
             staying = tuple(i if i >= 0 and reach[k, i] else -1 for k, i in enumerate(fingers))
-            if task.relocation_feasible(staying, st.pose, self.traj[t].contacts, st.next_twist):
+            st = self.steps[t]
+            if self.task.relocation_feasible(staying, st.pose, self.traj[t].contacts, st.next_twist):
                 return True
         return False
 
