@@ -439,20 +439,23 @@ class Level2:
         valid = self._valid_actions(n, tc, self.s.level2_reach_candidates)
         if not valid:
             return None
+        def rank(f: FingerSet) -> tuple[bool, int]:
+            tau = self.max_forward(f, tc)
+            return self._hands_over(f, tc, tau), tau
+
         # Of the first valid candidates (in the weighted draw's order), one that can hand the object
         # over where it stops carrying it, and of those the one that carries it furthest: fewer
         # relocations and fewer dead ends follow (1 = the reference: the first valid one).
-        return tc, max(valid, key=lambda f: (self._hands_over(f, tc), self.max_forward(f, tc)))
+        return tc, max(valid, key=rank)
 
-    def _hands_over(self, fingers: FingerSet, tc: int) -> bool:
-        """Can ``fingers``, placed at tc, be relocated where they stop carrying the object?
+    def _hands_over(self, fingers: FingerSet, tc: int, tau: int) -> bool:
+        """Can ``fingers``, placed at tc and carrying the object to ``tau``, be relocated there?
 
         At the step where they fail, or the one before, the fingers whose points stay in reach
         must hold the object while the others move. Without this the furthest-reaching set was
         often one that only held with a finger about to leave its workspace, and the committed
         path ended there (Table II, seeds 0–9: 101 of 110 solved, 108 with it).
         """
-        tau = self.max_forward(fingers, tc)
         if tau >= self.T - 1:
             return True
         for t in (tau + 1, tau):
