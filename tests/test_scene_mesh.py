@@ -82,3 +82,37 @@ def test_mesh_signed_distance_matches_brute_force(name):
     np.testing.assert_array_equal(phi < 0, md.winding_numbers(points) > 0.5)
     np.testing.assert_allclose(np.linalg.norm(normal, axis=1), 1.0, atol=1e-9)
     np.testing.assert_allclose(closest + phi[:, None] * normal, points, atol=1e-9)
+
+
+@pytest.mark.parametrize("name", ["banana.stl", "mug.stl", "c_lego_duplo.stl"])
+def test_near_surface_matches_brute_force(name):
+    """The vertex shortcuts (a vertex within r: near; none within r + longest edge: far) and the
+    per-triangle candidate filter decide exactly what testing every triangle decides."""
+    mesh = trimesh.load(str(YCB_ASSETS / name), force="mesh")
+    md = MeshDistance(mesh)
+    rng = np.random.default_rng(1)
+    scale = float(mesh.scale)
+    near = mesh.vertices[rng.integers(0, len(mesh.vertices), 200)] + rng.normal(scale=0.05 * scale, size=(200, 3))
+    points = np.vstack((near, rng.uniform(mesh.bounds[0] - 0.1 * scale, mesh.bounds[1] + 0.1 * scale, size=(200, 3))))
+    tri = md.triangles
+    brute = np.array(
+        [np.linalg.norm(closest_on_triangles(np.tile(p, (len(tri), 1)), tri[:, 0], tri[:, 1], tri[:, 2]) - p, axis=1).min() for p in points]
+    )
+    for radius in (0.01 * scale, 0.04 * scale, 0.1 * scale):
+        decided = md.near_surface(points, radius)
+        np.testing.assert_array_equal(decided, brute < radius)
+        assert 0 < decided.sum() < len(points)
+
+
+@pytest.mark.parametrize("name", ["mug.stl", "hammer.stl"])
+def test_inside_from_the_sign_grids_matches_the_winding_number(name):
+    """Points given a lower bound on their distance take the sign of a corner of the coarsest
+    grid that bound allows; it must be the exact winding number's sign."""
+    mesh = trimesh.load(str(YCB_ASSETS / name), force="mesh")
+    md = MeshDistance(mesh)
+    points = np.random.default_rng(2).uniform(mesh.bounds[0], mesh.bounds[1], size=(300, 3))
+    _, distance, _ = md.closest(points)
+    exact = md.winding_numbers(points) > 0.5
+    assert 0 < exact.sum() < len(points)
+    for fraction in (1.0, 0.5, 0.1):
+        np.testing.assert_array_equal(md.inside(points, fraction * distance), exact)

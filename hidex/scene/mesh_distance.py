@@ -6,13 +6,17 @@ YCB meshes have non-manifold edges and flipped faces, where ray parity and local
 pseudo-normal signs are wrong for ~0.5 % of points.
 
 - Closest points are exact: a vertex KD-tree gives an upper bound on the distance, and
-  only triangles whose centroid lies within that bound plus the largest triangle
-  radius are tested.
+  only triangles whose centroid lies within that bound plus their own radius are tested.
+- "Is the surface within r?" mostly needs no triangle: a vertex within r says yes, and
+  no vertex within r plus the longest edge says no (every surface point lies within
+  its triangle's longest edge of a vertex).
 - The sign comes from the generalised winding number (Jacobson et al. 2013), which is
-  robust to those defects. It costs O(triangles) per point, so it is cached on a lazy
-  grid: a point farther from the surface than half a cell diagonal has the sign of its
-  nearest grid corner (the ball around it holds no surface), and only points closer
-  than that are evaluated exactly.
+  robust to those defects. It costs O(triangles) per point, so it is cached on lazy
+  grids: a point farther from the surface than half a cell diagonal has the sign of its
+  nearest grid corner (the ball around it holds no surface). Each point uses the
+  coarsest of several grids that allows this, since coarse grids have far fewer corners
+  to evaluate; only points closer than half the finest cell's diagonal are evaluated
+  exactly.
 """
 
 from __future__ import annotations
@@ -23,7 +27,7 @@ import numpy as np
 import trimesh
 from scipy.spatial import cKDTree
 
-SIGN_GRID_CELLS = 32  # cells along the longest side of the mesh's bounding box
+SIGN_GRID_CELLS = (4, 8, 16, 32, 64, 128)  # the sign grids: cells along the longest side of the mesh's box
 
 
 def closest_on_triangles(p: np.ndarray, a: np.ndarray, b: np.ndarray, c: np.ndarray) -> np.ndarray:
@@ -69,21 +73,22 @@ class MeshDistance:
         self.triangles = np.asarray(mesh.triangles, dtype=float)  # (F, 3, 3)
         self.face_normals = np.asarray(mesh.face_normals, dtype=float)
         centroids = self.triangles.mean(axis=1)
-        self.max_triangle_radius = float(np.linalg.norm(self.triangles - centroids[:, None], axis=2).max())
+        self._triangle_radius = np.linalg.norm(self.triangles - centroids[:, None], axis=2).max(axis=1)
+        self.max_triangle_radius = float(self._triangle_radius.max())
+        self._longest_edge = float(np.linalg.norm(self.triangles - np.roll(self.triangles, 1, axis=1), axis=2).max())
+        self._centroids = centroids
         self._vertex_tree = cKDTree(self.vertices)
         self._centroid_tree = cKDTree(centroids)
         self._corners = [np.ascontiguousarray(self.triangles[:, k].T) for k in range(3)]  # 3 × (3, F)
-        lo, hi = self.vertices.min(axis=0), self.vertices.max(axis=0)
-        self.cell = float((hi - lo).max()) / SIGN_GRID_CELLS
-        self.lower, self.upper = lo - self.cell, hi + self.cell
-        shape = np.ceil((self.upper - self.lower) / self.cell).astype(int) + 1
-        self._grid_inside = np.full(tuple(shape), -1, dtype=np.int8)  # -1 unknown, 0 out, 1 in
+        self.lower, self.upper = self.vertices.min(axis=0), self.vertices.max(axis=0)
+        extent = float((self.upper - self.lower).max())
+        self._sign_grids = [SignGrid(self.lower, self.upper, extent / n) for n in SIGN_GRID_CELLS]
 
     def closest(self, points: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(closest points (N,3), unsigned distances (N,), triangle index (N,))."""
         points = np.asarray(points, dtype=float).reshape(-1, 3)
         bound, _ = self._vertex_tree.query(points)
-        tri, owner = self._candidates(points, bound + self.max_triangle_radius + 1e-12)
+        tri, owner = self._candidates(points, bound + 1e-12)
         t = self.triangles[tri]
         cand = closest_on_triangles(points[owner], t[:, 0], t[:, 1], t[:, 2])
         d2 = np.nan_to_num(((cand - points[owner]) ** 2).sum(axis=1), nan=np.inf)  # degenerate triangles
@@ -92,20 +97,34 @@ class MeshDistance:
         return cand[first], np.sqrt(d2[first]), tri[first]
 
     def near_surface(self, points: np.ndarray, radius: float) -> np.ndarray:
-        """(N,) whether the surface comes closer than ``radius`` to each point (exact, cheaper than ``closest``)."""
+        """(N,) whether the surface comes closer than ``radius`` to each point (exact, cheaper than ``closest``).
+
+        Only points with no vertex within ``radius`` but one within ``radius`` plus the
+        longest edge look at triangles.
+        """
         points = np.asarray(points, dtype=float).reshape(-1, 3)
-        tri, owner = self._candidates(points, np.full(len(points), radius + self.max_triangle_radius))
-        t = self.triangles[tri]
-        cand = closest_on_triangles(points[owner], t[:, 0], t[:, 1], t[:, 2])
-        close = ((cand - points[owner]) ** 2).sum(axis=1) < radius * radius
-        return np.bincount(owner[close], minlength=len(points)) > 0
+        vertex, _ = self._vertex_tree.query(points, distance_upper_bound=radius + self._longest_edge)
+        near = vertex < radius
+        unsure = np.flatnonzero(~near & np.isfinite(vertex))
+        if len(unsure):
+            queried = points[unsure]
+            tri, owner = self._candidates(queried, np.full(len(queried), radius))
+            t = self.triangles[tri]
+            cand = closest_on_triangles(queried[owner], t[:, 0], t[:, 1], t[:, 2])
+            close = ((cand - queried[owner]) ** 2).sum(axis=1) < radius * radius
+            near[unsure] = np.bincount(owner[close], minlength=len(queried)) > 0
+        return near
 
     def _candidates(self, points: np.ndarray, reach: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """(triangle, owning point) pairs with the triangle centroid within ``reach`` of the point."""
-        lists = self._centroid_tree.query_ball_point(points, reach)
+        """(triangle, owning point) pairs that may come within ``reach`` of the point: the
+        triangle's centroid lies within ``reach`` plus the triangle's radius."""
+        lists = self._centroid_tree.query_ball_point(points, reach + self.max_triangle_radius)
         counts = np.fromiter((len(c) for c in lists), dtype=int, count=len(points))
         tri = np.fromiter((i for c in lists for i in c), dtype=int, count=int(counts.sum()))
-        return tri, np.repeat(np.arange(len(points)), counts)
+        owner = np.repeat(np.arange(len(points)), counts)
+        gap = reach[owner] + self._triangle_radius[tri]
+        keep = ((points[owner] - self._centroids[tri]) ** 2).sum(axis=1) <= gap * gap
+        return tri[keep], owner[keep]
 
     def winding_numbers(self, points: np.ndarray) -> np.ndarray:
         """Generalised winding number of each point: ≈1 inside, ≈0 outside (exact, O(F) each)."""
@@ -125,23 +144,21 @@ class MeshDistance:
         return out
 
     def inside(self, points: np.ndarray, distances: np.ndarray) -> np.ndarray:
-        """Inside test, given each point's distance to the surface or a lower bound on it."""
+        """Inside test, given each point's distance to the surface or a lower bound on it.
+
+        Outside the vertices' bounding box every triangle lies on one side of the point, so
+        its winding number is below 1/2.
+        """
         points = np.asarray(points, dtype=float).reshape(-1, 3)
         result = np.zeros(len(points), dtype=bool)
-        in_box = np.all((points > self.lower) & (points < self.upper), axis=1)
-        near = in_box & (distances <= 0.5 * math.sqrt(3.0) * self.cell)
-        if near.any():
-            result[near] = self.winding_numbers(points[near]) > 0.5
-        far = np.flatnonzero(in_box & ~near)
-        if len(far):
-            idx = np.rint((points[far] - self.lower) / self.cell).astype(int)
-            known = self._grid_inside[idx[:, 0], idx[:, 1], idx[:, 2]]
-            todo = known < 0
-            if todo.any():
-                corners = self.lower + idx[todo] * self.cell
-                known[todo] = self.winding_numbers(corners) > 0.5
-                self._grid_inside[idx[todo, 0], idx[todo, 1], idx[todo, 2]] = known[todo]
-            result[far] = known == 1
+        todo = np.all((points > self.lower) & (points < self.upper), axis=1)
+        for grid in self._sign_grids:
+            use = np.flatnonzero(todo & (distances > grid.reach))
+            if len(use):
+                result[use] = grid.signs(points[use], self.winding_numbers)
+                todo[use] = False
+        if todo.any():
+            result[todo] = self.winding_numbers(points[todo]) > 0.5
         return result
 
     def signed_distance(self, points: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -158,3 +175,25 @@ class MeshDistance:
         sign = np.where(inside, -1.0, 1.0)
         normal[away] = (points[away] - closest[away]) / dist[away, None] * sign[away, None]
         return sign * dist, closest, normal
+
+
+class SignGrid:
+    """Inside signs at the corners of one grid over the mesh's box, evaluated when first asked."""
+
+    def __init__(self, lower: np.ndarray, upper: np.ndarray, cell: float):
+        self.lower, self.cell = lower, cell
+        self.reach = 0.5 * math.sqrt(3.0) * cell  # a point is never farther from its nearest corner
+        shape = np.ceil((upper - lower) / cell).astype(int) + 1
+        self._inside = np.full(tuple(shape), -1, dtype=np.int8)  # -1 unknown, 0 out, 1 in
+
+    def signs(self, points: np.ndarray, winding_numbers) -> np.ndarray:
+        """Inside sign of each point's nearest corner (points within the box)."""
+        idx = np.rint((points - self.lower) / self.cell).astype(int)
+        known = self._inside[idx[:, 0], idx[:, 1], idx[:, 2]]
+        todo = known < 0
+        if todo.any():
+            fresh = np.unique(idx[todo], axis=0)
+            values = (winding_numbers(self.lower + fresh * self.cell) > 0.5).astype(np.int8)
+            self._inside[fresh[:, 0], fresh[:, 1], fresh[:, 2]] = values
+            known = self._inside[idx[:, 0], idx[:, 1], idx[:, 2]]
+        return known == 1
