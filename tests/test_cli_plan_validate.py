@@ -1,4 +1,4 @@
-"""``hidex-plan --list`` and ``--validate`` as a user runs them (a real subprocess)."""
+"""``hidex-plan --list``, ``--validate`` and ``--verify`` as a user runs them (a real subprocess)."""
 
 from __future__ import annotations
 
@@ -6,7 +6,7 @@ import os
 import subprocess
 import sys
 
-from hidex.scenario.shipped import shipped_names
+from hidex.scenario.shipped import shipped_names, shipped_path
 from tests.conftest import REFERENCE_DATA, YCB_ASSETS
 
 
@@ -56,3 +56,19 @@ def test_missing_assets_folder_is_explained():
     assert run.returncode == 2
     assert run.stderr.startswith("error: inhand_4_mug.yaml: object.shape.mesh.file: uses ${assets}")
 
+
+
+def test_a_plan_of_ones_own_scenario_file_is_verified_against_that_file(tmp_path):
+    """Without SCENARIO, --verify looks up the plan's scenario among the shipped ones; a plan of a
+    user's own file says so instead of 'no such scenario'."""
+    own = tmp_path / "my_card.yaml"
+    own.write_text(shipped_path("pick_card").read_text().replace("name: pick_card", "name: my_card"))
+    plan = tmp_path / "plan.json"
+    assert hidex_plan(str(own), "--seed", "1", "--out", str(plan)).returncode == 0
+    run = hidex_plan("--verify", str(plan))
+    assert run.returncode == 2
+    assert run.stderr == (f"error: {plan} was made for scenario 'my_card', which is not a shipped one: "
+                          "give its YAML file or task folder as SCENARIO\n")
+    run = hidex_plan(str(own), "--verify", str(plan))
+    assert run.returncode == 0, run.stderr
+    assert run.stdout.startswith(f"valid: {plan} (")

@@ -38,12 +38,12 @@ from hidex.calibration.poses import jig_poses, measurement_poses
 from hidex.calibration.procedures import hardware_driver, jig_readings, record_session
 from hidex.calibration.rig_model import ProcedureRecord
 from hidex.calibration.rig_write import now_iso, read_document, write_rig
-from hidex.cli.common import run_cli
+from hidex.cli.common import load_plan, run_cli
 from hidex.errors import HidexError
 from hidex.hardware.config import RobotConfig, load_rig
 from hidex.hardware.driver import Driver
-from hidex.plan import Plan, PlanFormatError
-from hidex.scenario import Scenario, load
+from hidex.plan import Plan
+from hidex.scenario import Scenario
 
 JOINT_PROCEDURES = {"joint-zeros": "ddhand", "carriage-offsets": "delta_array"}
 
@@ -209,11 +209,7 @@ def joint_zeros(args: argparse.Namespace) -> int:
 
 
 def _plan(args: argparse.Namespace) -> tuple[Plan, Scenario]:
-    try:
-        plan = Plan.read(args.plan)
-    except PlanFormatError as exc:
-        raise HidexError(str(exc)) from None
-    return plan, load(args.scenario or plan.scenario_name)
+    return load_plan(args.plan, args.scenario)
 
 
 def _plan_start_targets(args: argparse.Namespace, kin: RobotKinematics) -> np.ndarray:

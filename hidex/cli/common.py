@@ -14,7 +14,9 @@ from pathlib import Path
 from typing import Any
 
 from hidex.errors import HidexError
+from hidex.plan import Plan, PlanFormatError
 from hidex.scenario import Scenario, load
+from hidex.scenario.shipped import shipped_names
 
 EXIT_BAD_INPUT = 2
 
@@ -37,6 +39,19 @@ def add_scenario_argument(parser: argparse.ArgumentParser, required: bool = True
 
 def load_scenario(args: argparse.Namespace, overrides: Mapping[str, Any] | None = None) -> Scenario:
     return load(args.scenario, assets=args.assets, overrides=overrides)
+
+
+def load_plan(path: Path, scenario: str | None, assets: Path | None = None) -> tuple[Plan, Scenario]:
+    """A plan file and the scenario it is checked or run against: ``scenario`` when given, else the
+    shipped scenario the plan names. A plan of one's own scenario file needs that file named."""
+    try:
+        plan = Plan.read(path)
+    except PlanFormatError as exc:
+        raise HidexError(str(exc)) from None
+    if scenario is None and plan.scenario_name not in shipped_names():
+        raise HidexError(f"{path} was made for scenario {plan.scenario_name!r}, which is not a shipped one: "
+                         "give its YAML file or task folder as SCENARIO")
+    return plan, load(scenario or plan.scenario_name, assets=assets)
 
 
 def fail(message: str) -> int:

@@ -18,10 +18,9 @@ import time
 from collections.abc import Sequence
 from pathlib import Path
 
-from hidex.cli.common import add_scenario_argument, fail, load_scenario, run_cli
-from hidex.errors import HidexError
-from hidex.plan import Plan, PlanFormatError
-from hidex.scenario import Scenario, list_scenarios, load
+from hidex.cli.common import add_scenario_argument, fail, load_plan, load_scenario, run_cli
+from hidex.plan import Plan
+from hidex.scenario import Scenario, list_scenarios
 from hidex.search import PlanResult, SearchSettings, plan_scenario
 from hidex.search.planner import DEFAULT_TIME_LIMIT
 from hidex.search.verify import verify_plan
@@ -112,11 +111,7 @@ def describe(scenario: Scenario, result: PlanResult) -> str:
 
 
 def verify(args: argparse.Namespace) -> int:
-    try:
-        plan_ = Plan.read(args.verify)
-    except PlanFormatError as exc:
-        raise HidexError(str(exc)) from None
-    scenario = load(args.scenario or plan_.scenario_name, assets=args.assets)
+    plan_, scenario = load_plan(args.verify, args.scenario, args.assets)
     problems = verify_plan(plan_, scenario)
     if args.json:
         print(json.dumps({"valid": not problems, "problems": problems}))

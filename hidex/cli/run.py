@@ -30,7 +30,7 @@ from collections.abc import Sequence
 from pathlib import Path
 
 from hidex.calibration.adapter import calibrated_robot
-from hidex.cli.common import fail, run_cli
+from hidex.cli.common import fail, load_plan, run_cli
 from hidex.hardware.progress import ProgressBar
 from hidex.errors import HidexError
 from hidex.hardware.can_driver import DDHandCanDriver
@@ -40,7 +40,6 @@ from hidex.hardware.faults import INJECTABLE, INTERRUPTED, Injection, parse_inje
 from hidex.hardware.prepare import PreparedRun, approach, prepare_plan
 from hidex.hardware.run_log import RunLog
 from hidex.hardware.serial_driver import DeltaSerialDriver
-from hidex.plan import Plan, PlanFormatError
 from hidex.robots import make_robot
 from hidex.robots.base import RobotModel
 from hidex.scenario import Scenario, load
@@ -183,11 +182,8 @@ def _scenario_and_planner(args: argparse.Namespace) -> tuple[Scenario, PlanFor]:
     """The scenario, and where plans come from: ``--plan``'s file whatever the seed, else the planner
     (seed → a plan, or why there is none)."""
     if args.plan is not None:
-        try:
-            plan = Plan.read(args.plan)
-        except PlanFormatError as exc:
-            raise HidexError(str(exc)) from None
-        return load(args.scenario or plan.scenario_name, assets=args.assets), lambda seed: plan
+        plan, scenario = load_plan(args.plan, args.scenario, args.assets)
+        return scenario, lambda seed: plan
     if args.scenario is None:
         raise HidexError("give a SCENARIO to plan, or --plan PLAN.json")
     scenario = load(args.scenario, assets=args.assets)
