@@ -199,9 +199,10 @@ class Task:
             else:
                 out[j] = hit
         if todo:
-            arrays = [self.assignment(sets[j]) for j in todo]
-            pts = np.stack([a.points for a in arrays])
-            nrm = np.stack([a.normals for a in arrays])
+            idx = np.array([sets[j] for j in todo])  # (K, n_fingers) point indices, -1 free
+            on = (idx >= 0)[..., None]
+            pts = np.where(on, self.surface_points[idx], np.nan)
+            nrm = np.where(on, self.surface_normals[idx], 0.0)
             ok = np.asarray(self.robot.kinematic_feasibility_many(pose, pts, nrm), dtype=bool)
             reach = np.flatnonzero(ok)
             if len(reach):
