@@ -7,6 +7,8 @@ pseudo-normal signs are wrong for ~0.5 % of points.
 
 - Closest points are exact: a vertex KD-tree gives an upper bound on the distance, and
   only triangles whose centroid lies within that bound plus their own radius are tested.
+  The few largest triangles (3 %) have a centroid tree of their own, so that their radius
+  does not widen every query of the others.
 - "Is the surface within r?" mostly needs no triangle: a vertex within r says yes, and
   no vertex within r plus the longest edge says no (every surface point lies within
   its triangle's longest edge of a vertex).
@@ -28,6 +30,7 @@ import trimesh
 from scipy.spatial import cKDTree
 
 SIGN_GRID_CELLS = (4, 8, 16, 32, 64, 128)  # the sign grids: cells along the longest side of the mesh's box
+LARGE_TRIANGLES = 97.0  # percentile of triangle radius above which triangles get their own centroid tree
 
 
 def closest_on_triangles(p: np.ndarray, a: np.ndarray, b: np.ndarray, c: np.ndarray) -> np.ndarray:
@@ -78,7 +81,11 @@ class MeshDistance:
         self._longest_edge = float(np.linalg.norm(self.triangles - np.roll(self.triangles, 1, axis=1), axis=2).max())
         self._centroids = centroids
         self._vertex_tree = cKDTree(self.vertices)
-        self._centroid_tree = cKDTree(centroids)
+        cut = float(np.percentile(self._triangle_radius, LARGE_TRIANGLES))
+        groups = [np.flatnonzero(self._triangle_radius <= cut), np.flatnonzero(self._triangle_radius > cut)]
+        # (tree over the group's centroids, its triangle ids, its largest radius)
+        self._centroid_trees = [(cKDTree(centroids[ids]), ids, float(self._triangle_radius[ids].max()))
+                                for ids in groups if len(ids)]
         self._corners = [np.ascontiguousarray(self.triangles[:, k].T) for k in range(3)]  # 3 × (3, F)
         self.lower, self.upper = self.vertices.min(axis=0), self.vertices.max(axis=0)
         extent = float((self.upper - self.lower).max())
@@ -118,10 +125,13 @@ class MeshDistance:
     def _candidates(self, points: np.ndarray, reach: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(triangle, owning point) pairs that may come within ``reach`` of the point: the
         triangle's centroid lies within ``reach`` plus the triangle's radius."""
-        lists = self._centroid_tree.query_ball_point(points, reach + self.max_triangle_radius)
-        counts = np.fromiter((len(c) for c in lists), dtype=int, count=len(points))
-        tri = np.fromiter((i for c in lists for i in c), dtype=int, count=int(counts.sum()))
-        owner = np.repeat(np.arange(len(points)), counts)
+        tris, owners = [], []
+        for tree, ids, radius in self._centroid_trees:
+            lists = tree.query_ball_point(points, reach + radius)
+            counts = np.fromiter((len(c) for c in lists), dtype=int, count=len(points))
+            tris.append(ids[np.fromiter((i for c in lists for i in c), dtype=int, count=int(counts.sum()))])
+            owners.append(np.repeat(np.arange(len(points)), counts))
+        tri, owner = np.concatenate(tris), np.concatenate(owners)
         gap = reach[owner] + self._triangle_radius[tri]
         keep = ((points[owner] - self._centroids[tri]) ** 2).sum(axis=1) <= gap * gap
         return tri[keep], owner[keep]
