@@ -22,7 +22,7 @@ from hidex.calibration.perturb import perturbed
 from hidex.calibration.points import MeasuredPoints
 from hidex.calibration.poses import jig_poses, measurement_poses
 from hidex.calibration.procedures import jig_readings, record_session
-from hidex.hardware.config import default_config, load_rig
+from hidex.hardware.config import JOINT_UNITS, default_config, load_rig
 from hidex.calibration.rig_model import RigCalibration
 
 RIGS = __file__.rsplit("/", 1)[0] + "/rigs"
@@ -83,7 +83,7 @@ def main(argv: list[str]) -> None:
     seeds = int(argv[0]) if argv else 10
     for kind in ("ddhand", "delta_array"):
         runs = [one(kind, s) for s in range(seeds)]
-        unit = "rad" if kind == "ddhand" else "m"
+        unit = JOINT_UNITS[kind]
         print(f"{kind} ({seeds} seeds, tolerance {RigCalibration(kind).tolerance_m * 1e3:g} mm)")
         print(f"  joint offset error ({unit}):         {summarise([r['offset_error'] for r in runs])}")
         print(f"  fingertip error, calibrated (m):   {summarise([r['tip_error'] for r in runs])}")

@@ -44,6 +44,9 @@ class MotionLimits:
         return out[0], out[1], out[2]
 
 
+JOINT_UNITS = {"ddhand": "rad", "delta_array": "m"}  # revolute finger joints; prismatic delta carriages
+
+
 @dataclass(frozen=True)
 class Safety:
     tracking_error_bound: float  # host aborts when |measured - target| exceeds this (rad or m)

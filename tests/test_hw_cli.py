@@ -49,6 +49,16 @@ def test_delta_plan_runs_in_simulation(plans, tmp_path, capsys):
     assert report["control_rate_hz"] == 500 and report["fault"] is None and report["deadline_misses"] == 0
 
 
+@pytest.mark.parametrize(("robot", "unit"), [("ddhand", "rad"), ("delta_array", "m")])
+def test_the_text_report_gives_the_tracking_error_with_its_unit(plans, tmp_path, capsys, robot, unit):
+    plan = plans / ("ddhand.json" if robot == "ddhand" else "delta.json")
+    code = main(["--robot", robot, "--plan", str(plan), "--log", str(tmp_path / "run.mcap"), "--no-physics"])
+    out = capsys.readouterr().out.splitlines()
+    assert code == 0 and out[0] == f"{robot}: completed"
+    error = out[1].rsplit("max tracking error ", 1)[1]
+    assert error.endswith(f" {unit}") and float(error.split()[0]) >= 0
+
+
 def test_an_injected_fault_exits_1_with_its_kind_and_an_intact_log(plans, tmp_path, capsys):
     code, report, _ = run_json(capsys, "--robot", "ddhand", "--plan", str(plans / "ddhand.json"),
                                "--log", str(tmp_path / "run.mcap"), "--inject-fault", "bus-off@0.2")

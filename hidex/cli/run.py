@@ -34,7 +34,7 @@ from hidex.cli.common import fail, load_plan, run_cli
 from hidex.hardware.progress import ProgressBar
 from hidex.errors import HidexError
 from hidex.hardware.can_driver import DDHandCanDriver
-from hidex.hardware.config import ROBOT_KINDS, RobotConfig, default_config, load_rig
+from hidex.hardware.config import JOINT_UNITS, ROBOT_KINDS, RobotConfig, default_config, load_rig
 from hidex.hardware.executor import Executor, RunReport
 from hidex.hardware.faults import INJECTABLE, INTERRUPTED, Injection, parse_injection
 from hidex.hardware.prepare import PreparedRun, approach, prepare_plan
@@ -214,6 +214,11 @@ def _execute(prepared: PreparedRun, config: RobotConfig, robot: RobotModel, log:
         return execute(DeltaSerialDriver(dataclasses.replace(config, link=sim.link), joints))
 
 
+def _tracking(report: RunReport) -> str:
+    error = report.max_joint_tracking_error
+    return "not measured" if error is None else f"{error:.3g} {JOINT_UNITS.get(report.robot, '')}".rstrip()
+
+
 def _output(report: RunReport, prepared: PreparedRun, log_path: Path, as_json: bool, extra: dict) -> int:
     out = {**report.to_json(), **extra}
     out["log"] = str(log_path)
@@ -227,7 +232,7 @@ def _output(report: RunReport, prepared: PreparedRun, log_path: Path, as_json: b
         print(f"{report.robot}: {status}")
         print(f"  played {report.duration_s:.3f} of {report.planned_duration_s:.3f} s at {report.control_rate_hz:g} Hz, "
               f"{report.frames_sent} frames, {report.deadline_misses} deadline misses, "
-              f"max tracking error {report.max_joint_tracking_error}")
+              f"max tracking error {_tracking(report)}")
         if "physics" in extra:
             ph = extra["physics"]
             verdict = "reached the goal" if ph["reached_goal"] else f"missed the goal ({ph['failure']})"
