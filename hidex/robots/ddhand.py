@@ -50,7 +50,7 @@ from hidex.robots.ddhand_kinematics import (
     finger_failure,
     finger_joints,
 )
-from hidex.robots.paths import FREE_CLEARANCE, LIFT_FRACTIONS, path_length, polyline
+from hidex.robots.paths import FREE_CLEARANCE, LIFT_FRACTIONS, path_length, polylines
 from hidex.robots.surface_walk import surface_walk
 from hidex.scenario.model import DDHand, SurfacePoints
 
@@ -336,7 +336,7 @@ class DDHandModel:
 
     def _first_clear(self, pose, finger: int, candidates: list[np.ndarray], origin, p_end, n_end, scene, arriving: bool):
         """The first of ``candidates`` (object-frame corner lists) whose checked points are all valid."""
-        free = [polyline(list(c[:-1]), 2.0 * self.body_radius)[1:] for c in candidates]  # all but the ends
+        free = [path[1:] for path in polylines([list(c[:-1]) for c in candidates], 2.0 * self.body_radius)]  # all but the ends
         points = np.concatenate(free + [p_end[None]])
         world = transform_points(pose, points)
         if arriving:  # the contact's body is tangent there; every other point has the rod's axis on it

@@ -16,7 +16,7 @@ import numpy as np
 from hidex.geometry.pose import transform_points
 from hidex.robots.assignment import BOUNDARY_TOLERANCE, active_fingers, as_batch, pose_frame
 from hidex.robots.base import FEASIBLE, Feasibility, IKResult, SceneQueries
-from hidex.robots.paths import LIFT_FRACTIONS, polyline
+from hidex.robots.paths import LIFT_FRACTIONS, polylines
 from hidex.robots.sphere_fingertips import SphereFingertipRobot, SphereFingertips
 from hidex.scenario.model import FreeSpheres
 
@@ -132,7 +132,7 @@ class FreeSpheresModel(SphereFingertipRobot):
                      skip_first: bool) -> np.ndarray | None:
         """The first route whose sampled waypoints (but the first, where the sphere already is)
         are collision-free and allowed, as a polyline; None if none is."""
-        paths = [polyline(corners, self.spec.radius) for corners in routes]
+        paths = polylines(routes, self.spec.radius)
         skip = 1 if skip_first else 0
         checked = [p[skip:] for p in paths]
         points = np.concatenate(checked)
