@@ -150,3 +150,12 @@ def test_a_rod_pressed_into_a_face_presses_with_the_grip_models_force_whatever_i
                                           physicsClientId=sim.world.client)) for link in sim.body.rods]
     assert counts == [9, 9]  # the whole rod on each face
     assert np.allclose(forces, pressing, rtol=0.15)
+
+
+def test_importing_the_simulation_prints_nothing():
+    """pybullet's build-time banner stays off a command's stderr, which carries its errors only."""
+    import subprocess
+    import sys
+
+    done = subprocess.run([sys.executable, "-c", "import hidex.sim.world"], capture_output=True, text=True, timeout=60)
+    assert done.returncode == 0 and done.stderr == "" and done.stdout == ""
