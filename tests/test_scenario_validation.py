@@ -249,6 +249,13 @@ def test_circular_extends(tmp_path, capsys):
     assert "extends: extends itself" in line
 
 
+def test_a_copied_shipped_file_whose_base_stayed_behind_is_told_the_shipped_name(tmp_path, capsys):
+    path = write(tmp_path, {"format": "hidex/1", "extends": "passage_6.yaml", "name": "mine"}, "mine.yaml")
+    line = validate(path, capsys)
+    assert line.endswith(f"extends: file not found: {tmp_path / 'passage_6.yaml'}; "
+                         "for the shipped scenario write 'extends: passage_6'")
+
+
 def test_error_in_a_base_file_names_the_base(tmp_path, capsys):
     write(tmp_path, edited(friction={"robot": "high"}), "base.yaml")
     path = write(tmp_path, {"format": "hidex/1", "extends": "base.yaml", "name": "child"}, "child.yaml")

@@ -77,6 +77,10 @@ def _extends_target(field: Field) -> tuple[Path, str]:
     """``extends: other.yaml`` (next to this file) or ``extends: pick_card`` (a shipped name)."""
     text = field.string()
     if text.endswith((".yaml", ".yml")):
+        stem = Path(text).stem
+        if Path(text).name == text and not (field.folder / text).is_file() and shipped_path(stem) is not None:
+            # a shipped scenario copied elsewhere: its base is no longer next to it
+            raise field.error(f"file not found: {field.folder / text}; for the shipped scenario write 'extends: {stem}'")
         return field.file_path(), os.path.normpath(os.path.join(os.path.dirname(field.file), text))
     path = shipped_path(text)
     if path is None:
