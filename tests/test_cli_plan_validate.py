@@ -72,3 +72,9 @@ def test_a_plan_of_ones_own_scenario_file_is_verified_against_that_file(tmp_path
     run = hidex_plan(str(own), "--verify", str(plan))
     assert run.returncode == 0, run.stderr
     assert run.stdout.startswith(f"valid: {plan} (")
+
+
+def test_a_negative_seed_is_bad_input_not_a_traceback():
+    run = hidex_plan("pick_card", "--seed", "-1")
+    assert run.returncode == 2
+    assert run.stderr == "error: --seed: must be ≥ 0, got -1\n"

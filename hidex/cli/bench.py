@@ -25,7 +25,7 @@ from hidex.bench.experiments import (
     TABLE2_OBJECTS, TABLES, fig5_runs, table1_runs, table2_runs, table3_runs,
 )
 from hidex.bench.report import SPREAD, fig5_summary, format_fig5, format_table, plot_fig5, summarise, write_json
-from hidex.cli.common import fail, run_cli
+from hidex.cli.common import check_planner_options, fail, run_cli
 from hidex.errors import HidexError
 
 EXPERIMENTS = ("table1", "table2", "table3", "fig5")
@@ -110,14 +110,11 @@ def _objects(text: str | None) -> tuple[str, ...] | None:
 def _check(args: argparse.Namespace) -> None:
     if args.runs < 1:
         raise HidexError(f"--runs: must be ≥ 1, got {args.runs}")
-    if not args.time_limit > 0:
-        raise HidexError(f"--time-limit: must be > 0, got {args.time_limit:g}")
+    check_planner_options(args.seed, args.time_limit)
     if getattr(args, "baseline_time_limit", 1.0) <= 0:
         raise HidexError(f"--baseline-time-limit: must be > 0, got {args.baseline_time_limit:g}")
     if args.workers < 1:
         raise HidexError(f"--workers: must be ≥ 1, got {args.workers}")
-    if args.seed < 0:
-        raise HidexError(f"--seed: must be ≥ 0, got {args.seed}")
 
 
 def _runs(args: argparse.Namespace) -> list:

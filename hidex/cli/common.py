@@ -54,6 +54,14 @@ def load_plan(path: Path, scenario: str | None, assets: Path | None = None) -> t
     return plan, load(scenario or plan.scenario_name, assets=assets)
 
 
+def check_planner_options(seed: int | None, time_limit: float | None, seed_option: str = "--seed") -> None:
+    """``--seed`` and ``--time-limit`` refused before anything runs (numpy seeds are never negative)."""
+    if seed is not None and seed < 0:
+        raise HidexError(f"{seed_option}: must be ≥ 0, got {seed}")
+    if time_limit is not None and not time_limit > 0:
+        raise HidexError(f"--time-limit: must be > 0, got {time_limit:g}")
+
+
 def fail(message: str) -> int:
     """Print one ``error:`` line to stderr; returns the bad-input exit code."""
     print(f"error: {message}", file=sys.stderr)

@@ -18,7 +18,7 @@ import time
 from collections.abc import Sequence
 from pathlib import Path
 
-from hidex.cli.common import add_scenario_argument, fail, load_plan, load_scenario, run_cli
+from hidex.cli.common import add_scenario_argument, check_planner_options, fail, load_plan, load_scenario, run_cli
 from hidex.plan import Plan
 from hidex.scenario import Scenario, list_scenarios
 from hidex.search import PlanResult, SearchSettings, plan_scenario
@@ -64,8 +64,7 @@ def run(args: argparse.Namespace) -> int:
 
 
 def plan(args: argparse.Namespace, scenario: Scenario) -> int:
-    if args.time_limit is not None and not args.time_limit > 0:
-        return fail(f"--time-limit: must be > 0, got {args.time_limit:g}")
+    check_planner_options(args.seed, args.time_limit)
     if args.out is not None and args.out.suffix not in (".json", ".mcap"):
         return fail(f"--out {args.out}: the file must end in .json or .mcap")
     seed = scenario.planner.seed if args.seed is None else args.seed

@@ -30,7 +30,7 @@ from collections.abc import Sequence
 from pathlib import Path
 
 from hidex.calibration.adapter import calibrated_robot
-from hidex.cli.common import fail, load_plan, run_cli
+from hidex.cli.common import check_planner_options, fail, load_plan, run_cli
 from hidex.hardware.progress import ProgressBar
 from hidex.errors import HidexError
 from hidex.hardware.can_driver import DDHandCanDriver
@@ -95,6 +95,8 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def run(args: argparse.Namespace) -> int:
+    check_planner_options(args.seed, args.time_limit)
+    check_planner_options(args.trial_seed, None, "--trial-seed")
     if args.hardware and args.rig is None:
         return fail("--hardware needs --rig RIG.yaml (the link and limits of the real robot)")
     if args.grip_force is not None and not (math.isfinite(args.grip_force) and args.grip_force >= 0):
