@@ -37,6 +37,15 @@ class Frame:
     label: str
 
 
+IMAGE_SUFFIXES = (".png", ".jpg", ".jpeg")
+
+
+def check_image_path(path: Path) -> None:
+    """Refuse a keyframe file we cannot write, before anything runs."""
+    if path.suffix.lower() not in IMAGE_SUFFIXES:
+        raise HidexError(f"--render {path}: the file must end in {', '.join(IMAGE_SUFFIXES)}")
+
+
 def check_video_path(path: Path) -> None:
     """Refuse a video file we cannot write, before anything runs."""
     if path.suffix == ".gif":
@@ -103,6 +112,8 @@ def strip(images: list[np.ndarray], labels: list[str]) -> Image.Image:
 
 
 def write_keyframes(path: Path, scenario: Scenario, robot: RobotModel, frames: list[Frame]) -> None:
+    check_image_path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
     strip(render_frames(scenario, robot, frames), [f.label for f in frames]).save(path)
 
 
@@ -117,6 +128,7 @@ def write_video(path: Path, scenario: Scenario, robot: RobotModel, recording: Re
     picks = np.unique(np.clip(np.searchsorted(times, wanted), 0, len(times) - 1))
     frames = [Frame(recording.object_poses[i], recording.joints[i], f"{times[i]:.2f} s") for i in picks]
     images = render_frames(scenario, robot, frames)
+    path.parent.mkdir(parents=True, exist_ok=True)
     if path.suffix == ".gif":
         first, *rest = [Image.fromarray(a) for a in images]
         first.save(path, save_all=True, append_images=rest, duration=int(1000 / fps), loop=0)

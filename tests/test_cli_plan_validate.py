@@ -78,3 +78,16 @@ def test_a_negative_seed_is_bad_input_not_a_traceback():
     run = hidex_plan("pick_card", "--seed", "-1")
     assert run.returncode == 2
     assert run.stderr == "error: --seed: must be ≥ 0, got -1\n"
+
+
+def test_a_keyframe_file_pillow_cannot_write_is_refused_before_planning():
+    run = hidex_plan("pick_card", "--render", "keyframes.txt")
+    assert run.returncode == 2
+    assert run.stderr == "error: --render keyframes.txt: the file must end in .png, .jpg, .jpeg\n"
+
+
+def test_the_plan_file_goes_into_a_folder_that_does_not_exist_yet(tmp_path):
+    out = tmp_path / "new" / "deeper" / "plan.json"
+    run = hidex_plan("pick_card", "--seed", "1", "--out", str(out))
+    assert run.returncode == 0, run.stderr
+    assert out.is_file() and out.read_text().startswith("{")

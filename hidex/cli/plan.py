@@ -67,6 +67,10 @@ def plan(args: argparse.Namespace, scenario: Scenario) -> int:
     check_planner_options(args.seed, args.time_limit)
     if args.out is not None and args.out.suffix not in (".json", ".mcap"):
         return fail(f"--out {args.out}: the file must end in .json or .mcap")
+    if args.render is not None:
+        from hidex.sim.render import check_image_path
+
+        check_image_path(args.render)
     seed = scenario.planner.seed if args.seed is None else args.seed
     settings = SearchSettings(enumerate_sliding=args.sliding, level1_selection=args.selection)
     progress = ProgressLine() if sys.stderr.isatty() else None
@@ -90,6 +94,7 @@ def plan(args: argparse.Namespace, scenario: Scenario) -> int:
 
 
 def write_plan(plan_: Plan, scenario: Scenario, path: Path) -> None:
+    path.parent.mkdir(parents=True, exist_ok=True)
     if path.suffix == ".mcap":
         from hidex.hardware.run_log import write_plan_scene
 

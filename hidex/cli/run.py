@@ -48,7 +48,7 @@ from hidex.sim.forked import default_workers
 from hidex.sim.outcome import judge
 from hidex.sim.perturb import Perturbation, draws, run_trials, summary
 from hidex.sim.perturb import add_arguments as add_trial_arguments
-from hidex.sim.render import check_video_path, run_keyframes, write_keyframes, write_video
+from hidex.sim.render import check_image_path, check_video_path, run_keyframes, write_keyframes, write_video
 from hidex.sim.simulation import simulate
 from hidex.sim.rehearse import DEFAULT_ATTEMPTS, PlanFor, Rehearsal, planner, rehearse, simulated
 
@@ -106,6 +106,8 @@ def run(args: argparse.Namespace) -> int:
     physics = not (args.hardware or args.no_physics)
     if (args.render or args.video) and not physics:
         return fail("--render and --video need the physics simulation (--sim without --no-physics)")
+    if args.render is not None:
+        check_image_path(args.render)
     if args.video is not None:
         check_video_path(args.video)
     if args.trials < 0:
