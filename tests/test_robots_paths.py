@@ -28,9 +28,13 @@ def test_polylines_sample_every_route_as_the_plain_loop_does(seed):
         if size > 2:
             corners[1] = corners[0].copy()  # a repeated corner
         routes.append(corners)
+    routes = [[]] + routes[:4] + [[]] + routes[4:]  # empty routes anywhere sample to nothing
     for route, path in zip(routes, polylines(routes, 0.3)):
+        if not route:
+            assert path.shape == (0, 3)
+            continue
         np.testing.assert_allclose(path, sampled(route, 0.3), atol=1e-12)
-    np.testing.assert_allclose(polyline(routes[0], 0.3), sampled(routes[0], 0.3), atol=1e-12)
+    np.testing.assert_allclose(polyline(routes[1], 0.3), sampled(routes[1], 0.3), atol=1e-12)
 
 
 def test_no_two_samples_are_further_apart_than_the_step():

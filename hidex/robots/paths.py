@@ -29,7 +29,8 @@ def polylines(routes: list[list[np.ndarray]], max_step: float) -> list[np.ndarra
     delta = np.diff(c, axis=0)
     lengths = np.linalg.norm(delta, axis=1)
     within = np.ones(len(delta), dtype=bool)
-    within[ends[:-1] - 1] = False  # from one route's last corner to the next route's first
+    joins = ends[:-1][ends[:-1] > 0] - 1  # from one route's last corner to the next route's first
+    within[joins] = False
     counts = np.where(within & (lengths > 0), np.maximum(1, np.ceil(lengths / max_step)), 0).astype(int)
     which = np.repeat(np.arange(len(delta)), counts)  # the segment of every sample
     k = np.arange(len(which)) - np.repeat(np.cumsum(counts) - counts, counts) + 1  # 1..count within it
