@@ -20,6 +20,7 @@ from hidex.cli.common import add_scenario_argument, load_scenario, run_cli
 from hidex.cli.plan import summary
 from hidex.contact.modes import cs_modes, full_modes
 from hidex.errors import HidexError
+from hidex.scenario.working_units import contacts_in, in_working_units, pose_in
 from hidex.scene import Scene
 
 
@@ -48,9 +49,12 @@ def parse_pose(values: Sequence[float]) -> np.ndarray:
 def run(args: argparse.Namespace) -> int:
     scenario = load_scenario(args)
     pose = scenario.start if args.pose is None else parse_pose(args.pose)
-    contacts = Scene.from_scenario(scenario).contacts(pose)
+    working = in_working_units(scenario)  # contacts as the planner finds them
+    working_pose = pose_in(pose, scenario.units, working.units)
+    contacts = Scene.from_scenario(working).contacts(working_pose)
     modes = cs_modes(contacts)
-    report: dict = {"pose": [float(v) for v in pose], "contacts": contacts.to_json(pose),
+    report: dict = {"pose": [float(v) for v in pose],
+                    "contacts": contacts_in(contacts.to_json(working_pose), working.units, scenario.units),
                     "cs_modes": [list(m) for m in modes]}
     if args.sliding:
         report["full_modes"] = [list(m) for m in full_modes(contacts, enumerate_sliding=True)]
@@ -61,7 +65,7 @@ def run(args: argparse.Namespace) -> int:
     print(f"pose {' '.join(f'{v:g}' for v in pose)}: {len(contacts)} contacts")
     for i, c in enumerate(report["contacts"]):
         part = scenario.environment[int(contacts.parts[i])].name
-        point = " ".join(f"{v:8.4f}" for v in c["point"])
+        point = " ".join(f"{v:9.4g}" for v in c["point"])
         normal = " ".join(f"{v:7.4f}" for v in c["normal"])
         print(f"  {i:2d}  {part:<12}  point {point}   normal {normal}   distance {c['distance']:+.2e}")
     print(f"{len(modes)} contact modes (0 contacting, 1 separating):")

@@ -6,8 +6,9 @@ from collections.abc import Mapping
 
 from hidex.errors import ScenarioError
 from hidex.scenario.model import FreeSpheres, Scenario
+from hidex.scenario.working_units import in_working_units, length_in
 
-PENETRATION_LIMIT = 0.05  # the planner aborts deeper than this (algorithm.md Appendix A), scenario units
+PENETRATION_LIMIT = 0.05  # the planner aborts deeper than this (algorithm.md Appendix A), working units
 
 
 def check_scenario(scenario: Scenario, file: str, fields: Mapping[str, str] | None = None) -> None:
@@ -28,13 +29,16 @@ def check_scenario(scenario: Scenario, file: str, fields: Mapping[str, str] | No
             fields.get("planner.level_2_sampler", "planner.level_2_sampler"),
             "'inhand' samples contacts inside each finger's workspace, but the robot has no workspaces",
         )
-    depth, part = start_penetration(scenario)
+    working = in_working_units(scenario)
+    depth, part = start_penetration(working)
     if depth > PENETRATION_LIMIT:
+        unit = "" if scenario.units == "unitless" else f" {scenario.units}"
         raise ScenarioError(
             file,
             fields.get("start", "start"),
-            f"the object starts {depth:.3g} deep inside environment part '{part}' "
-            f"(the planner allows at most {PENETRATION_LIMIT})",
+            f"the object starts {length_in(depth, working.units, scenario.units):.3g}{unit} deep inside "
+            f"environment part '{part}' (the planner allows at most "
+            f"{length_in(PENETRATION_LIMIT, working.units, scenario.units):g}{unit})",
         )
 
 

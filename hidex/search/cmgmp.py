@@ -25,13 +25,14 @@ import numpy as np
 
 from hidex.robots import make_robot
 from hidex.scenario.model import Scenario
+from hidex.scenario.working_units import in_working_units
 from hidex.scene import Scene
 from hidex.search import rewards
 from hidex.search.fingers import FingerSet
 from hidex.search.level1 import refine
 from hidex.search.level2 import L2Node, Level2, level1_features
 from hidex.search.level3 import check_steps, history_of, make_plan
-from hidex.search.planner import DEFAULT_TIME_LIMIT, WALL_CLOCK_STATISTICS, PlanResult, statistics_of
+from hidex.search.planner import DEFAULT_TIME_LIMIT, WALL_CLOCK_STATISTICS, PlanResult, result_in_units, statistics_of
 from hidex.search.rrt import RELOCATION_SAMPLES, RRT
 from hidex.search.states import Clock, ObjectState, SearchSettings
 from hidex.search.task import Task
@@ -162,8 +163,9 @@ def plan_cmgmp(
 
     ``time_limit`` (s, default 30) caps the search; there is no improvement phase.
     """
+    units = scenario.units
     settings = settings or SearchSettings()
-    scenario = with_manipulator_config(scenario)
+    scenario = with_manipulator_config(in_working_units(scenario))
     clock = Clock(limit=DEFAULT_TIME_LIMIT if time_limit is None else time_limit, improve_until=math.inf)
     task = Task(scenario, Scene.from_scenario(scenario), make_robot(scenario), np.random.default_rng(seed), clock,
                 not settings.reference_ignore_initial_contacts)
@@ -180,4 +182,4 @@ def plan_cmgmp(
         return PlanResult(False, None, stats, f"no solution within {clock.limit:g} s")
     planner = {"algorithm": "cmgmp", "seed": seed, "time_limit_s": clock.limit, "settings": asdict(settings)}
     recorded = {k: v for k, v in stats.items() if k not in WALL_CLOCK_STATISTICS}
-    return PlanResult(True, make_plan(task, l2, path, seed, planner, recorded), stats)
+    return result_in_units(PlanResult(True, make_plan(task, l2, path, seed, planner, recorded), stats), units)

@@ -10,6 +10,7 @@ import numpy as np
 from hidex.plan import Plan
 from hidex.robots import make_robot
 from hidex.scenario.model import Scenario
+from hidex.scenario.working_units import in_working_units, plan_in_units
 from hidex.scene import Scene
 from hidex.search.level1 import L1Node, Level1, refine
 from hidex.search.level2 import L2Node, Level2, level1_features
@@ -102,12 +103,32 @@ def plan_scenario(
     settings: SearchSettings | None = None,
     progress: Callable[[Level1], None] | None = None,
 ) -> PlanResult:
-    """Plan ``scenario`` with ``seed``.
+    """Plan ``scenario`` with ``seed``, in the planner's working unit; the plan is in the scenario's.
 
     ``time_limit`` (s, default 30) caps the whole search; once a solution exists the search
     improves it for the scenario's ``planner.mcts.improve_rollouts`` Level-1 rollouts (with
     ``reference_improve_by_time``: until its ``max_time`` seconds, as the reference does).
     """
+    working = in_working_units(scenario)
+    return result_in_units(_plan_working(working, seed, time_limit, settings, progress), scenario.units)
+
+
+def result_in_units(result: PlanResult, units: str) -> PlanResult:
+    """A result planned in the working unit, its plan and length statistics in ``units``."""
+    plan = None if result.plan is None else plan_in_units(result.plan, units)
+    if plan is result.plan:
+        return result
+    stats = dict(result.statistics, grasp_centroid_distance=plan.statistics.get("grasp_centroid_distance"))
+    return PlanResult(result.solved, plan, stats, result.failure)
+
+
+def _plan_working(
+    scenario: Scenario,
+    seed: int,
+    time_limit: float | None,
+    settings: SearchSettings | None,
+    progress: Callable[[Level1], None] | None,
+) -> PlanResult:
     settings = settings or SearchSettings()
     rng = np.random.default_rng(seed)
     scene = Scene.from_scenario(scenario)

@@ -13,6 +13,7 @@ from hidex.contact.modes import cs_modes
 from hidex.plan import Plan
 from hidex.robots import make_robot
 from hidex.scenario.model import Scenario
+from hidex.scenario.working_units import in_working_units, length_in, plan_in_units
 from hidex.scene import Scene
 from hidex.search.level2 import Level2
 from hidex.search.level3 import history_of
@@ -35,8 +36,14 @@ def verify_plan(plan: Plan, scenario: Scenario, settings: SearchSettings | None 
     if plan.robot != scenario.robot.kind or plan.finger_count != scenario.robot.finger_count:
         problems.append(f"plan is for robot {plan.robot} with {plan.finger_count} fingers, scenario has "
                         f"{scenario.robot.kind} with {scenario.robot.finger_count}")
+    if plan.units != scenario.units:
+        problems.append(f"plan lengths are in '{plan.units}', scenario '{scenario.name}' is in '{scenario.units}'")
     if problems:
         return problems
+    # checked where the planner works, with its absolute tolerances (hidex.scenario.working_units)
+    units, unit_label = scenario.units, ("" if scenario.units == "unitless" else f" {scenario.units}")
+    scenario = in_working_units(scenario)
+    plan = plan_in_units(plan, scenario.units)
     scene = Scene.from_scenario(scenario)
     task = Task(scenario, scene, make_robot(scenario), np.random.default_rng(0))
     metric = task.metric
@@ -58,7 +65,8 @@ def verify_plan(plan: Plan, scenario: Scenario, settings: SearchSettings | None 
         for pose in path:
             c = scene.contacts(pose)
             if len(c) and c.distances.min() < -PENETRATION:
-                problems.append(f"step {t}: the object penetrates the environment by {-c.distances.min():.4f}")
+                depth = length_in(-c.distances.min(), scenario.units, units)
+                problems.append(f"step {t}: the object penetrates the environment by {depth:.4g}{unit_label}")
                 break
         prev = step.pose
     goal_distance = metric(plan.steps[-1].pose, scenario.goal.pose)
