@@ -129,8 +129,9 @@ class Integrator:
         self.length = characteristic_length
         self.s = settings
         self._memo: dict[bytes, Contacts] = {}
-        # Planar motion (``plane_normal`` n): twists keep v ⊥ n and ω ∥ n. For an object turned only
-        # about n its body frame sees the same n, so the body-twist projector is constant.
+        # Planar motion (``plane_normal`` n, object frame): body twists keep v ⊥ n and ω ∥ n. An
+        # object turned only about the plane's normal sees it fixed in its frame, so the projector
+        # is constant.
         self._planar: np.ndarray | None = None
         if plane_normal is not None:
             n = np.asarray(plane_normal, dtype=float) / np.linalg.norm(plane_normal)

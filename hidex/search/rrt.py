@@ -22,7 +22,7 @@ import numpy as np
 
 from hidex.contact.modes import CsMode, all_sticking, mode_from_velocity, sliding_modes_of, with_cs
 from hidex.geometry.pose import relative_twist, steer
-from hidex.geometry.rotation import quat_normalize
+from hidex.geometry.rotation import quat_mul, quat_normalize
 from hidex.mechanics.projection import project_velocity
 from hidex.scene.types import Contacts
 from hidex.search.fingers import FingerSet, distinct, relocating, staying
@@ -155,13 +155,15 @@ class RRT:
         out[:3] = rng.random(3) * (smp.position_upper - smp.position_lower) + smp.position_lower
         plane = self.task.plane_normal
         if plane is not None:
-            # The robot moves the object in its plane only: turn about the normal, stay in the
-            # start's plane.
+            # The robot moves the object in its plane only: stay in the start's plane, turned
+            # from the start's orientation about the normal (a start turned out of the plane,
+            # e.g. a cube yawed 45° on the DDHand's table, keeps that turn, as its motions do).
             n = plane / np.linalg.norm(plane)
-            out[:3] -= n * float(n @ (out[:3] - self.nodes[0].pose[:3]))
+            start = self.nodes[0].pose
+            out[:3] -= n * float(n @ (out[:3] - start[:3]))
             angle = rng.uniform(-1.0, 1.0) * math.pi
-            out[3:6] = n * math.sin(angle / 2)
-            out[6] = math.cos(angle / 2)
+            turn = np.concatenate((n * math.sin(angle / 2), [math.cos(angle / 2)]))
+            out[3:] = quat_mul(turn, start[3:])
             return out
         if smp.so3:
             while True:

@@ -16,6 +16,7 @@ from scipy.optimize import nnls
 
 from hidex.contact.modes import CsMode, cs_modes, has_sliding, mode_from_velocity, with_cs
 from hidex.geometry.pose import PoseMetric, limit_step, world_wrench_in_object
+from hidex.geometry.rotation import quat_to_rot
 from hidex.geometry.shapes import face_edge_distance
 from hidex.mechanics.constraints import Generators, environment_generators, sticking_generators
 from hidex.mechanics.forces import (
@@ -73,9 +74,12 @@ class Task:
         # ask with twists of one refinement step (check_twist), else the RRT accepts, e.g., a block
         # carried through the air that Level 2 then rejects.
         self.check_step = recheck
-        self.plane_normal = None if free_motion else robot.motion_plane_normal
+        self.plane_normal = None if free_motion else robot.motion_plane_normal  # world frame
+        # Every planar motion turns the start about the normal, so in the object's frame the normal
+        # is the start's view of it, whatever the start's own turn (a cube yawed on the table).
+        body_normal = None if self.plane_normal is None else quat_to_rot(scenario.start[3:]).T @ self.plane_normal
         self.integrator = Integrator(scene.contacts, self.metric, opts.characteristic_length, integration,
-                                     self.plane_normal)
+                                     body_normal)
         self.characteristic_length = opts.characteristic_length
         self.surface_points, self.surface_normals = self._candidate_points()
         self.n_fingers = robot.finger_count
