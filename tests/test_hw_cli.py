@@ -86,6 +86,9 @@ def test_sigint_is_a_controlled_stop_with_exit_130(plans, tmp_path, capsys):
         (["--robot", "ddhand", "--plan", "{notjson}"], "not JSON"),
         (["--robot", "ddhand", "passage_6", "--plan", "{ddhand}"], "its robot is 'delta_array'"),
         (["--robot", "ddhand"], "give a SCENARIO"),
+        # refused before planning (it took 8 s of planning to say so)
+        (["--robot", "delta_array", "occluded_grasp"], "scenario 'occluded_grasp' is for the ddhand (--robot ddhand)"),
+        (["--robot", "ddhand", "pick_card"], "scenario 'pick_card' has free sphere fingertips"),
         (["--robot", "ddhand", "occluded_grasp", "--seed", "-1"], "--seed: must be ≥ 0, got -1"),
         (["--robot", "ddhand", "occluded_grasp", "--time-limit", "0"], "--time-limit: must be > 0, got 0"),
         (["--robot", "ddhand", "--plan", "{ddhand}", "--trials", "1", "--trial-seed", "-2"], "--trial-seed: must be ≥ 0"),

@@ -127,6 +127,12 @@ def run(args: argparse.Namespace) -> int:
     injection = parse_injection(args.inject_fault) if args.inject_fault else None
     config = default_config(args.robot) if args.rig is None else load_rig(args.rig, args.robot)
     scenario, plan_for = _scenario_and_planner(args)
+    if args.plan is None and scenario.robot.kind != args.robot:  # before planning, which would be in vain
+        if scenario.robot.kind not in ROBOT_KINDS:
+            return fail(f"--robot {args.robot}: scenario '{scenario.name}' has free sphere fingertips, "
+                        "which plan (hidex-plan) but drive no robot")
+        return fail(f"--robot {args.robot}: scenario '{scenario.name}' is for the {scenario.robot.kind} "
+                    f"(--robot {scenario.robot.kind})")
     robot = calibrated_robot(scenario, config.calibration)  # what the host believes
     truth = make_robot(scenario)  # what the simulation moves: the scenario's nominal robot
     grip = None if args.no_grip else config.grip
