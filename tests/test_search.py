@@ -253,3 +253,13 @@ def test_every_reference_task_solves_on_three_seeds(name):
         result = plan_scenario(scenario, seed=seed, time_limit=30)
         assert result.solved, f"{name} seed {seed}: {result.failure}"
         assert verify_plan(result.plan, scenario) == [], f"{name} seed {seed}"
+
+
+def test_a_failed_search_names_a_start_no_finger_reaches():
+    far = load("occluded_grasp", overrides={"robot.ddhand.hand_pose": [-1, 0, 30, 0, 0, 0, 1]})
+    result = plan_scenario(far, seed=0, time_limit=0.5)
+    assert not result.solved
+    assert result.failure == ("no solution within 0.5 s; no finger reaches any of the object's 22 surface "
+                              "points at the start pose")
+    near = plan_scenario(load("occluded_grasp"), seed=0, time_limit=0.05)  # reachable, just no time
+    assert near.failure == "no solution within 0.05 s"

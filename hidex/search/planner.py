@@ -59,6 +59,14 @@ def _finalise(l1: Level1, leaf: L1Node) -> tuple[Level2, list[L2Node]] | None:
     return None if path is None else (l2, path)
 
 
+def unreachable_start(task: Task) -> str:
+    """A clause for a failed search whose object no finger can touch at the start pose (a robot
+    placed out of reach, a workspace beside the object): the likely cause, else nothing."""
+    if task.reach(np.asarray(task.scenario.start, dtype=float)).any():
+        return ""
+    return f"; no finger reaches any of the object's {task.n_points} surface points at the start pose"
+
+
 def statistics_of(l1: Level1, leaf: L1Node, final: tuple[Level2, list[L2Node]] | None, clock: Clock,
                 seed: int) -> dict:
     task = l1.task
@@ -151,7 +159,7 @@ def _plan_working(
         if bad:
             final, failure = None, bad[0].reason
     elif clock.first_solution is None:
-        failure = f"no solution within {clock.limit:g} s"
+        failure = f"no solution within {clock.limit:g} s{unreachable_start(task)}"
     else:
         failure = "the final Level-2 search found no complete contact sequence"
     stats = statistics_of(l1, leaf, final, clock, seed)
