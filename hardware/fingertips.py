@@ -132,7 +132,7 @@ def grip_depths(plan: Plan, robot: RobotModel, grip: Grip | None, friction: floa
         for k, (contact, force) in enumerate(zip(st.fingers, st.forces)):
             if contact is None:
                 continue
-            pressing = min(max(_normal_force(st.pose, contact, force), floors[k]), grip.max_force)
+            pressing = min(max(normal_force(st.pose, contact, force), floors[k]), grip.max_force)
             depths[t, k] = pressing / grip.stiffness / metres - overlap
     return depths
 
@@ -151,12 +151,12 @@ def holding_depths(plan: Plan, robot: RobotModel, grip: Grip | None) -> np.ndarr
             continue
         for k, (contact, force) in enumerate(zip(plan.steps[t - 1].fingers, st.holding_forces)):
             if contact is not None and force is not None:
-                pressing = min(_normal_force(st.pose, contact, force), grip.max_force)
+                pressing = min(normal_force(st.pose, contact, force), grip.max_force)
                 depths[t, k] = pressing / grip.stiffness / metres - overlap
     return depths
 
 
-def _normal_force(pose: np.ndarray, contact: FingerContact, force: np.ndarray | None) -> float:
+def normal_force(pose: np.ndarray, contact: FingerContact, force: np.ndarray | None) -> float:
     """The part of a world-frame finger force along the contact's inward normal at ``pose``."""
     return 0.0 if force is None else float(np.dot(force, rotate_vectors(pose, contact.normal)))
 

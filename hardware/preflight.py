@@ -5,7 +5,7 @@ moving object, reachability of every waypoint, then on the retimed samples — p
 velocity and acceleration limits, the workspace (every sample's fingertips must be
 IK-feasible, which catches a joint-space curve leaving the reachable set between
 waypoints), the fingertip path deviation, the set-point decimation of a chunked link, and
-the link budget.
+the link budget. Finger forces beyond the grip are warned of (``force_warnings``).
 """
 
 from __future__ import annotations
@@ -15,8 +15,8 @@ import math
 import numpy as np
 
 from hidex.errors import HidexError
-from hidex.hardware.config import ChunkStream, RobotConfig
-from hidex.hardware.fingertips import OBJECT_MOTION, FingertipPath
+from hidex.hardware.config import ChunkStream, Grip, RobotConfig
+from hidex.hardware.fingertips import OBJECT_MOTION, FingertipPath, normal_force
 from hidex.hardware.retiming import POSITION_TOLERANCE, Kinematics, KinematicLimits, RetimingReport, Trajectory
 from hidex.plan import Plan
 from hidex.robots.base import RobotModel, SceneQueries
@@ -47,6 +47,33 @@ def check_identity(plan: Plan, scenario: Scenario, robot_kind: str) -> None:
     ):
         raise PreflightError(f"scenario {scenario.name}: DDHand scale {scenario.robot.scale:g} does not match "
                              f"units '{plan.units}'")
+
+
+def force_warnings(plan: Plan, grip: Grip | None) -> list[str]:
+    """Fingers planned to press harder than the grip can (commanded at ``grip.max_force`` instead).
+
+    A warning, not a refusal: the planned forces are one balance among those the statics allow,
+    and another within the cap may exist (a reference-folder occluded_grasp plan asks 2.4 N of a
+    finger and still reaches its goal in physics); where none does, the object slips mid-run.
+    """
+    if grip is None:  # fingers go onto the planned points and press with no force at all
+        return []
+    over: dict[int, list[tuple[int, float]]] = {}  # finger -> (step, force) beyond the grip
+    for t, step in enumerate(plan.steps):
+        holding = zip(plan.steps[t - 1].fingers, step.holding_forces) if t > 0 and step.holding_forces else ()
+        for pairs in (zip(step.fingers, step.forces), holding):
+            for k, (contact, force) in enumerate(pairs):
+                f = 0.0 if contact is None else normal_force(step.pose, contact, force)
+                if f > grip.max_force * (1 + RATE_TOLERANCE):
+                    over.setdefault(k, []).append((t, f))
+    out = []
+    for k, hits in sorted(over.items()):
+        steps = sorted({t for t, _ in hits})
+        where = f"step {steps[0]}" if len(steps) == 1 else f"{len(steps)} steps from step {steps[0]}"
+        out.append(f"finger {k + 1} is planned to press with up to {max(f for _, f in hits):.3g} N ({where}), the "
+                   f"grip with at most {grip.max_force:g} N (rig grip.max_force): the object may slip; "
+                   f"planner.max_finger_force: {grip.max_force:g} in the scenario plans within it")
+    return out
 
 
 def joint_waypoints(path: FingertipPath, robot: Kinematics) -> np.ndarray:

@@ -32,6 +32,7 @@ class PreparedRun:
     link_load: LinkLoad
     interpolation_error: float | None  # chunked links only
     fingertips: FingertipPath | None = None
+    warnings: tuple[str, ...] = ()  # what may go wrong although every check passed (preflight.force_warnings)
 
     def timeline(self) -> tuple[list[tuple[float, np.ndarray]], list[float]]:
         """(time, object pose) of every object-motion waypoint, and the time each plan step is reached."""
@@ -56,6 +57,7 @@ class PreparedRun:
             "link_load": {"nominal": self.link_load.nominal, "worst": self.link_load.worst,
                           "streams": list(self.link_load.lines)},
             "interpolation_error": self.interpolation_error,
+            "warnings": list(self.warnings),
             "limits": {k: v.tolist() for k, v in asdict(self.limits).items()},
         }
 
@@ -105,7 +107,7 @@ def prepare_plan(
     lower, upper = robot.joint_limits()
     run = prepare_joint_path(joints, config, lower, upper, tuple(robot.joint_names), robot)
     return PreparedRun(run.trajectory, run.limits, run.retiming, run.joint_names, run.link_load,
-                       run.interpolation_error, path)
+                       run.interpolation_error, path, tuple(preflight.force_warnings(plan, grip)))
 
 
 def approach(run: PreparedRun, measured: np.ndarray, config: RobotConfig, kinematics: Kinematics | None) -> Trajectory:

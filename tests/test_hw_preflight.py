@@ -158,3 +158,27 @@ def None_robot():
     from hidex.geometry.pose import transform_points
 
     return SimpleNamespace(fingertip_positions=lambda pose, p, n: transform_points(pose, np.nan_to_num(p)))
+
+
+def test_a_finger_planned_beyond_the_grip_is_warned_of_naming_step_force_and_remedy():
+    scenario, robot, plan = ddhand_plan()
+    cfg = default_config("ddhand")  # the grip presses with at most 1 N
+    scene = Scene.from_scenario(scenario)
+    inward = [f.normal for f in plan.steps[1].fingers]  # object frame = world here (identity pose)
+    plan.steps[1].forces = [1.5 * inward[0], 0.4 * inward[1]]
+    plan.steps[2].holding_forces = [None, 1.2 * inward[1]]  # finger 1 relocates into step 2, finger 2 holds
+    warnings = prepare_plan(plan, scenario, robot, cfg, scene, cfg.grip).warnings
+    assert warnings == (
+        "finger 1 is planned to press with up to 1.5 N (step 1), the grip with at most 1 N (rig grip.max_force): "
+        "the object may slip; planner.max_finger_force: 1 in the scenario plans within it",
+        "finger 2 is planned to press with up to 1.2 N (step 2), the grip with at most 1 N (rig grip.max_force): "
+        "the object may slip; planner.max_finger_force: 1 in the scenario plans within it",
+    )
+    plan.steps[3].forces = [1.1 * inward[0], None]
+    assert prepare_plan(plan, scenario, robot, cfg, scene, cfg.grip).warnings[0].startswith(
+        "finger 1 is planned to press with up to 1.5 N (2 steps from step 1)")
+    plan.steps[3].forces = [None, None]
+    assert prepare_plan(plan, scenario, robot, cfg, scene).warnings == ()  # no grip: no force commanded
+    plan.steps[1].forces = [0.9 * inward[0], 0.4 * inward[1]]
+    plan.steps[2].holding_forces = None
+    assert prepare_plan(plan, scenario, robot, cfg, scene, cfg.grip).warnings == ()

@@ -152,6 +152,8 @@ def run(args: argparse.Namespace) -> int:
             print(f"error: no plan for {scenario.name}: {plan}", file=sys.stderr)
             return EXIT_FAULT
     prepared = prepare_plan(plan, scenario, robot, config, Scene.from_scenario(scenario), grip)
+    for warning in prepared.warnings:
+        print(f"warning: {warning}", file=sys.stderr)
     log_path = args.log or Path("runs") / f"{args.robot}-{scenario.name}-{time.strftime('%Y%m%d-%H%M%S')}.mcap"
     with RunLog(log_path, config.control_rate_hz, config.log_decimation, prepared.joint_names) as log:
         log.info({"scenario": scenario.name, "robot": args.robot, "mode": "hardware" if args.hardware else "sim",
@@ -235,6 +237,7 @@ def _output(report: RunReport, prepared: PreparedRun, log_path: Path, as_json: b
     out["path_deviation_m"] = prepared.retiming.max_deviation_m
     out["retiming_s"] = prepared.retiming.compute_s
     out["bus_load_worst"] = prepared.link_load.worst
+    out["warnings"] = list(prepared.warnings)
     if as_json:
         print(json.dumps(out, default=lambda o: dataclasses.asdict(o) if dataclasses.is_dataclass(o) else str(o)))
     else:
