@@ -24,6 +24,7 @@ from hidex.scenario.model import METRES_PER_UNIT, DDHand, Scenario
 
 LIMIT_TOLERANCE = POSITION_TOLERANCE  # absolute, joint units: what retiming keeps to
 RATE_TOLERANCE = 1e-6  # relative, on velocity and acceleration limits
+FORCE_TOLERANCE = 1e-6  # relative, on the grip's largest force
 
 
 class PreflightError(HidexError):
@@ -64,7 +65,7 @@ def force_warnings(plan: Plan, grip: Grip | None) -> list[str]:
         for pairs in (zip(step.fingers, step.forces), holding):
             for k, (contact, force) in enumerate(pairs):
                 f = 0.0 if contact is None else normal_force(step.pose, contact, force)
-                if f > grip.max_force * (1 + RATE_TOLERANCE):
+                if f > grip.max_force * (1 + FORCE_TOLERANCE):
                     over.setdefault(k, []).append((t, f))
     out = []
     for k, hits in sorted(over.items()):

@@ -6,7 +6,7 @@ from collections.abc import Mapping
 
 from hidex.errors import ScenarioError
 from hidex.scenario.model import FreeSpheres, Scenario
-from hidex.scenario.working_units import in_working_units, length_in
+from hidex.scenario.working_units import in_working_units, length_in, unit_label
 
 PENETRATION_LIMIT = 0.05  # the planner aborts deeper than this (algorithm.md Appendix A), working units
 
@@ -32,7 +32,7 @@ def check_scenario(scenario: Scenario, file: str, fields: Mapping[str, str] | No
     working = in_working_units(scenario)
     depth, part = start_penetration(working)
     if depth > PENETRATION_LIMIT:
-        unit = "" if scenario.units == "unitless" else f" {scenario.units}"
+        unit = unit_label(scenario.units)
         raise ScenarioError(
             file,
             fields.get("start", "start"),

@@ -65,6 +65,11 @@ def length_in(value: float, from_units: str, to_units: str) -> float:
     return float(value) if k is None else k.scalar(value)
 
 
+def unit_label(units: str) -> str:
+    """What follows a length in a message: " mm", or nothing for unitless lengths."""
+    return "" if units == "unitless" else f" {units}"
+
+
 def pose_in(pose: np.ndarray, from_units: str, to_units: str) -> np.ndarray:
     """A pose (or an (M, 7) array of poses) with its position converted between units."""
     k = _conversion(from_units, to_units)

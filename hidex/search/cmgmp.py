@@ -32,7 +32,9 @@ from hidex.search.fingers import FingerSet
 from hidex.search.level1 import refine
 from hidex.search.level2 import L2Node, Level2, level1_features
 from hidex.search.level3 import check_steps, history_of, make_plan
-from hidex.search.planner import DEFAULT_TIME_LIMIT, WALL_CLOCK_STATISTICS, PlanResult, result_in_units, statistics_of, unreachable_start
+from hidex.search.planner import (
+    DEFAULT_TIME_LIMIT, WALL_CLOCK_STATISTICS, PlanResult, result_in_units, statistics_of, unreachable_start,
+)
 from hidex.search.rrt import RELOCATION_SAMPLES, RRT
 from hidex.search.states import Clock, ObjectState, SearchSettings
 from hidex.search.task import Task

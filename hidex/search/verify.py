@@ -13,7 +13,7 @@ from hidex.contact.modes import cs_modes
 from hidex.plan import Plan
 from hidex.robots import make_robot
 from hidex.scenario.model import Scenario
-from hidex.scenario.working_units import in_working_units, length_in, plan_in_units
+from hidex.scenario.working_units import in_working_units, length_in, plan_in_units, unit_label
 from hidex.scene import Scene
 from hidex.search.level2 import Level2
 from hidex.search.level3 import history_of
@@ -41,7 +41,7 @@ def verify_plan(plan: Plan, scenario: Scenario, settings: SearchSettings | None 
     if problems:
         return problems
     # checked where the planner works, with its absolute tolerances (hidex.scenario.working_units)
-    units, unit_label = scenario.units, ("" if scenario.units == "unitless" else f" {scenario.units}")
+    units = scenario.units
     scenario = in_working_units(scenario)
     plan = plan_in_units(plan, scenario.units)
     scene = Scene.from_scenario(scenario)
@@ -66,7 +66,7 @@ def verify_plan(plan: Plan, scenario: Scenario, settings: SearchSettings | None 
             c = scene.contacts(pose)
             if len(c) and c.distances.min() < -PENETRATION:
                 depth = length_in(-c.distances.min(), scenario.units, units)
-                problems.append(f"step {t}: the object penetrates the environment by {depth:.4g}{unit_label}")
+                problems.append(f"step {t}: the object penetrates the environment by {depth:.4g}{unit_label(units)}")
                 break
         prev = step.pose
     goal_distance = metric(plan.steps[-1].pose, scenario.goal.pose)
