@@ -112,3 +112,12 @@ def test_length_in():
     assert length_in(34, "mm", "cm") == 3.4
     assert length_in(3.4, "cm", "mm") == 34
     assert length_in(0.7, "unitless", "cm") == 0.7
+
+
+def test_verify_measures_penetration_in_the_scenarios_unit():
+    scenario = load(IN_MM)
+    plan = plan_scenario(scenario, seed=0, time_limit=20).plan
+    sunk = plan.steps[1]
+    sunk.path = sunk.path.copy()
+    sunk.path[:, 2] -= 1.0  # 1 mm further into the table (it rests 1 µm in): twice the planner's 0.05 cm
+    assert any("step 1: the object penetrates the environment by 1.001 mm" in p for p in verify_plan(plan, scenario))
