@@ -42,6 +42,20 @@ def test_ddhand_plan_runs_in_simulation_and_reports(plans, tmp_path, capsys):
     assert {"/plan", "/scene", "/tf", "/joint_targets", "/feedback", "/events", "/run/report"} <= topics.keys()
 
 
+def test_a_finger_planned_beyond_the_grip_is_warned_of_on_stderr_and_in_the_report(plans, tmp_path, capsys):
+    _, _, plan = ddhand_plan()
+    plan.steps[1].forces = [1.5 * plan.steps[1].fingers[0].normal, None]  # the DDHand grips with at most 1 N
+    plan.write(tmp_path / "strong.json")
+    code, report, err = run_json(capsys, "--robot", "ddhand", "--plan", str(tmp_path / "strong.json"),
+                                 "--log", str(tmp_path / "run.mcap"))
+    assert code == 0, err
+    assert err.startswith("warning: finger 1 is planned to press with up to 1.5 N (step 1)")
+    assert report["warnings"] == [err.removeprefix("warning: ").strip()]
+    code, report, err = run_json(capsys, "--robot", "ddhand", "--plan", str(plans / "ddhand.json"),
+                                 "--log", str(tmp_path / "run2.mcap"))
+    assert report["warnings"] == [] and "warning" not in err
+
+
 def test_delta_plan_runs_in_simulation(plans, tmp_path, capsys):
     code, report, err = run_json(capsys, "--robot", "delta_array", "--plan", str(plans / "delta.json"),
                                  "--log", str(tmp_path / "run.mcap"))
