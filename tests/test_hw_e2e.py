@@ -1,6 +1,5 @@
 """End to end: joint trajectories through the virtual CAN FD bus and a pty serial pair, and whole plans."""
 
-import dataclasses
 
 import numpy as np
 import pytest

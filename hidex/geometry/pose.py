@@ -13,7 +13,6 @@ import math
 import numpy as np
 
 from hidex.geometry.rotation import (
-    axis_angle_to_quat,
     quat_conj,
     quat_mul,
     quat_normalize,
