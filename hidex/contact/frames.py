@@ -99,8 +99,3 @@ def normal_rows(points: np.ndarray, normals: np.ndarray) -> np.ndarray:
     n = np.asarray(normals, dtype=float).reshape(-1, 3)
     n = n / np.linalg.norm(n, axis=1, keepdims=True)
     return np.hstack((n, np.cross(p, n)))
-
-
-def contact_wrench_basis(points: np.ndarray, normals: np.ndarray) -> np.ndarray:
-    """Maps (k, 6, 3): a contact-frame force f_c at contact i gives the object wrench J_iᵀ f_c."""
-    return np.transpose(contact_jacobians(points, normals), (0, 2, 1))

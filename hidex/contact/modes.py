@@ -113,11 +113,6 @@ def all_sticking(cs: CsMode) -> FullMode:
     return tuple(cs) + (0,) * (2 * len(cs))
 
 
-def cs_part(mode: tuple[int, ...], k: int) -> CsMode:
-    """The cs entries of a full (3k) or cs-only (k) mode."""
-    return tuple(mode[:k])
-
-
 def is_full(mode: tuple[int, ...], k: int) -> bool:
     return len(mode) == 3 * k and k > 0
 

@@ -41,12 +41,6 @@ def pose_frame(pose: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return quat_to_rot(pose[3:7]), np.asarray(pose[:3], dtype=float)
 
 
-def to_world(pose: np.ndarray, points: np.ndarray) -> np.ndarray:
-    """Object-frame points (…, 3) in the world frame at ``pose``."""
-    R, t = pose_frame(pose)
-    return points @ R.T + t
-
-
 def as_batch(points: np.ndarray, normals: np.ndarray, fingers: int) -> tuple[np.ndarray, np.ndarray]:
     """Validate and reshape a batch of assignments to (B, fingers, 3) float arrays."""
     points = np.asarray(points, dtype=float)
