@@ -48,6 +48,19 @@ def check_can_budget(config: RobotConfig) -> LinkLoad:
     return check_can_load(can_traffic(config.control_rate_hz, stream), timing, stream.max_bus_load)
 
 
+def open_bus(link: CanLink) -> can.BusABC:
+    """The python-can bus of ``link``; one that cannot be opened is a bus-off fault naming it."""
+    try:
+        return can.Bus(interface=link.interface, channel=link.channel, fd=link.fd, **link.options)
+    except (can.CanError, OSError, ValueError, ImportError) as exc:
+        raise F.ExecutionFault(F.BUS_OFF, f"cannot open CAN {link.interface}:{link.channel}: {exc}") from None
+
+
+def probe(link: CanLink) -> None:
+    """Open and close the bus, so that a missing interface shows before anything is planned."""
+    open_bus(link).shutdown()
+
+
 class DDHandCanDriver:
     def __init__(self, config: RobotConfig, bus_factory: Callable[[], can.BusABC] | None = None):
         assert isinstance(config.link, CanLink) and isinstance(config.stream, CanStream)
@@ -75,14 +88,7 @@ class DDHandCanDriver:
 
     # ---- lifetime ------------------------------------------------------------------------
     def __enter__(self) -> "DDHandCanDriver":
-        try:
-            if self._factory is not None:
-                self.bus = self._factory()
-            else:
-                self.bus = can.Bus(interface=self.link.interface, channel=self.link.channel, fd=self.link.fd,
-                                   **self.link.options)
-        except (can.CanError, OSError, ValueError, ImportError) as exc:
-            raise F.ExecutionFault(F.BUS_OFF, f"cannot open CAN {self.link.interface}:{self.link.channel}: {exc}") from None
+        self.bus = self._factory() if self._factory is not None else open_bus(self.link)
         return self
 
     def __exit__(self, *exc) -> None:

@@ -10,6 +10,7 @@ feedback flowing (and the modules' watchdogs fed) between chunks.
 
 from __future__ import annotations
 
+import os
 import time
 
 import numpy as np
@@ -68,6 +69,13 @@ class _Module:
         self.last_reply = time.monotonic()
         self.chunks_sent = 0
         self.crc_baseline: int | None = None
+
+
+def probe(link: SerialLink) -> None:
+    """A port given as a device path must exist, so that a missing adapter shows before anything is
+    planned. The port is not opened here: opening toggles DTR, which can reset a board on the line."""
+    if "://" not in link.port and not os.path.exists(link.port):
+        raise F.ExecutionFault(F.BUS_OFF, f"cannot open serial port {link.port!r}: no such device")
 
 
 class DeltaSerialDriver:

@@ -7,6 +7,7 @@ import sys
 
 import pytest
 
+from hidex.cli import run as run_module
 from hidex.cli.run import main
 from test_hw_support import ddhand_plan, delta_plan, read_log
 
@@ -119,6 +120,24 @@ def test_bad_input_exits_2_with_one_line(plans, tmp_path, capsys, args, message)
     err = capsys.readouterr().err
     assert code == 2
     assert err.startswith("error: ") and err.count("\n") == 1 and message in err
+
+
+@pytest.mark.parametrize("rig, robot, scenario, message", [
+    ("robot: ddhand\ncan: {interface: socketcan, channel: hidex-no-such-can}\n", "ddhand", "occluded_grasp",
+     "--hardware: cannot open CAN socketcan:hidex-no-such-can: "),
+    ("robot: delta_array\nserial: {port: /dev/hidex-no-such-port}\n", "delta_array", "passage_6",
+     "--hardware: cannot open serial port '/dev/hidex-no-such-port': no such device; nothing was planned or moved"),
+])
+def test_a_missing_link_is_refused_before_planning(tmp_path, capsys, monkeypatch, rig, robot, scenario, message):
+    (tmp_path / "rig.yaml").write_text(rig)
+
+    def planned(args):
+        raise AssertionError("the scenario was loaded and planned before the link was tried")
+
+    monkeypatch.setattr(run_module, "_scenario_and_planner", planned)
+    code = main(["--robot", robot, scenario, "--hardware", "--rig", str(tmp_path / "rig.yaml")])
+    err = capsys.readouterr().err
+    assert code == 2 and err.startswith("error: " + message) and err.count("\n") == 1
 
 
 def test_console_script(plans, tmp_path):

@@ -33,10 +33,11 @@ from hidex.calibration.adapter import calibrated_robot
 from hidex.cli.common import check_planner_options, fail, load_plan, run_cli
 from hidex.hardware.progress import ProgressBar
 from hidex.errors import HidexError
+from hidex.hardware import can_driver, serial_driver
 from hidex.hardware.can_driver import DDHandCanDriver
 from hidex.hardware.config import JOINT_UNITS, ROBOT_KINDS, RobotConfig, default_config, load_rig
 from hidex.hardware.executor import Executor, RunReport
-from hidex.hardware.faults import INJECTABLE, INTERRUPTED, Injection, parse_injection
+from hidex.hardware.faults import INJECTABLE, INTERRUPTED, ExecutionFault, Injection, parse_injection
 from hidex.hardware.prepare import PreparedRun, approach, prepare_plan
 from hidex.hardware.run_log import RunLog
 from hidex.hardware.serial_driver import DeltaSerialDriver
@@ -126,6 +127,11 @@ def run(args: argparse.Namespace) -> int:
         rehearsal = Rehearsal(args.rehearse, attempts, spread, args.trial_seed)
     injection = parse_injection(args.inject_fault) if args.inject_fault else None
     config = default_config(args.robot) if args.rig is None else load_rig(args.rig, args.robot)
+    if args.hardware:  # the link first: a missing adapter need not wait for the planner
+        try:
+            (can_driver.probe if config.kind == "ddhand" else serial_driver.probe)(config.link)
+        except ExecutionFault as fault:
+            return fail(f"--hardware: {fault.message}; nothing was planned or moved")
     scenario, plan_for = _scenario_and_planner(args)
     if args.plan is None and scenario.robot.kind != args.robot:  # before planning, which would be in vain
         if scenario.robot.kind not in ROBOT_KINDS:
