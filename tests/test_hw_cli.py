@@ -108,6 +108,7 @@ def test_sigint_is_a_controlled_stop_with_exit_130(plans, tmp_path, capsys):
         (["--robot", "ddhand", "occluded_grasp", "--time-limit", "0"], "--time-limit: must be > 0, got 0"),
         (["--robot", "ddhand", "--plan", "{ddhand}", "--trials", "1", "--trial-seed", "-2"], "--trial-seed: must be ≥ 0"),
         (["--robot", "ddhand", "--plan", "{ddhand}", "--render", "keyframes.txt"], "the file must end in .png"),
+        (["--robot", "ddhand", "--plan", "{ddhand}", "--log", "{notjson}/run.mcap"], "/run.mcap: cannot write it ("),
     ],
 )
 def test_bad_input_exits_2_with_one_line(plans, tmp_path, capsys, args, message):

@@ -241,6 +241,19 @@ def test_cli_exit_codes_for_no_solution_and_bad_input(tmp_path):
     assert missing.returncode == 2 and "no such plan file" in missing.stderr
 
 
+def test_an_output_file_that_cannot_be_written_is_refused_before_planning(tmp_path, capsys):
+    from hidex.cli.plan import main as plan_main
+
+    (tmp_path / "a_file").write_text("")
+    for option, name in (("--out", "plan.json"), ("--render", "keyframes.png")):
+        target = tmp_path / "a_file" / name  # its folder is a file
+        assert plan_main(["occluded_grasp", option, str(target)]) == 2
+        err = capsys.readouterr().err
+        assert err.startswith(f"error: {option} {target}: cannot write it (") and err.count("\n") == 1
+    assert plan_main(["pick_card", "--seed", "1", "--out", str(tmp_path / "new" / "plan.json")]) == 0
+    assert (tmp_path / "new" / "plan.json").is_file()
+
+
 SOLVE = ["pick_card", "bookshelf", "peg_out_hole", "block_flip", "occluded_grasp", "cube_reorient", "flip_pinch",
          "peg_in_hole_side", "peg_in_hole_upward", "passage_2", "passage_6", "planar_reorient_5", "planar_reorient_6"]
 

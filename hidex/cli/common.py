@@ -37,6 +37,22 @@ def add_scenario_argument(parser: argparse.ArgumentParser, required: bool = True
     )
 
 
+def check_writable(path: Path | None, option: str) -> None:
+    """An output file the command will write, tried before any work: its folder made, the file
+    creatable (a plan planned for minutes is not lost to a folder it cannot write into)."""
+    if path is None:
+        return
+    existed = path.exists()
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        with open(path, "a"):
+            pass
+    except OSError as exc:
+        raise HidexError(f"{option} {path}: cannot write it ({exc.strerror or exc})") from None
+    if not existed:
+        path.unlink()
+
+
 def load_scenario(args: argparse.Namespace, overrides: Mapping[str, Any] | None = None) -> Scenario:
     return load(args.scenario, assets=args.assets, overrides=overrides)
 

@@ -18,7 +18,9 @@ import time
 from collections.abc import Sequence
 from pathlib import Path
 
-from hidex.cli.common import add_scenario_argument, check_planner_options, fail, load_plan, load_scenario, run_cli
+from hidex.cli.common import (
+    add_scenario_argument, check_planner_options, check_writable, fail, load_plan, load_scenario, run_cli,
+)
 from hidex.plan import Plan
 from hidex.scenario import Scenario, list_scenarios
 from hidex.search import PlanResult, SearchSettings, plan_scenario
@@ -71,6 +73,8 @@ def plan(args: argparse.Namespace, scenario: Scenario) -> int:
         from hidex.sim.render import check_image_path
 
         check_image_path(args.render)
+    check_writable(args.out, "--out")
+    check_writable(args.render, "--render")
     seed = scenario.planner.seed if args.seed is None else args.seed
     settings = SearchSettings(enumerate_sliding=args.sliding, level1_selection=args.selection)
     progress = ProgressLine() if sys.stderr.isatty() else None

@@ -30,7 +30,7 @@ from collections.abc import Sequence
 from pathlib import Path
 
 from hidex.calibration.adapter import calibrated_robot
-from hidex.cli.common import check_planner_options, fail, load_plan, run_cli
+from hidex.cli.common import check_planner_options, check_writable, fail, load_plan, run_cli
 from hidex.hardware.progress import ProgressBar
 from hidex.errors import HidexError
 from hidex.hardware import can_driver, serial_driver
@@ -111,6 +111,8 @@ def run(args: argparse.Namespace) -> int:
         check_image_path(args.render)
     if args.video is not None:
         check_video_path(args.video)
+    for path, option in ((args.log, "--log"), (args.render, "--render"), (args.video, "--video")):
+        check_writable(path, option)
     if args.trials < 0:
         return fail(f"--trials: expected a count ≥ 0, got {args.trials}")
     if args.trials and not physics:
