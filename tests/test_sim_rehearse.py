@@ -154,13 +154,16 @@ def test_a_sweep_rehearsal_without_any_plan_counts_no_plan_and_names_the_attempt
 
 
 def test_on_hardware_a_failing_rehearsal_refuses_before_the_bus_is_opened(tmp_path, capsys):
-    """The rig's link is socketcan can0, absent here: the refusal comes first, so nothing is opened."""
+    """The shipped rig on a virtual CAN bus (its socketcan can0 is absent here, and a missing link is
+    refused before anything else): the rehearsal's refusal comes before the run, so no log is written."""
     from hidex.cli.run import main
     from test_hw_support import ddhand_plan
 
     _, _, plan = ddhand_plan()  # lifts the peg 1 cm and slides it: short of the goal
     plan.write(tmp_path / "ddhand.json")
-    rig = Path(__file__).parents[1] / "calibration/rigs/ddhand.yaml"
+    shipped = (Path(__file__).parents[1] / "calibration/rigs/ddhand.yaml").read_text()
+    rig = tmp_path / "rig.yaml"
+    rig.write_text(shipped.replace("interface: socketcan", "interface: virtual"))
     code = main(["--robot", "ddhand", "--plan", str(tmp_path / "ddhand.json"), "--hardware", "--rig", str(rig),
                  "--rehearse", "0", "--log", str(tmp_path / "r.mcap")])
     err = capsys.readouterr().err
