@@ -276,3 +276,39 @@ def test_a_failed_search_names_a_start_no_finger_reaches():
                               "points at the start pose")
     near = plan_scenario(load("occluded_grasp"), seed=0, time_limit=0.05)  # reachable, just no time
     assert near.failure == "no solution within 0.05 s"
+
+
+HEAVY_SLIDE = """
+format: hidex/1
+name: heavy_slide
+units: cm
+object:
+  shape: {box: {size: [2, 2, 2]}}
+  surface_points: {sample: {count: 60, seed: 0}, disabled_normals: [[0, 0, 1]]}
+  weight: [0, 0, -2, 0, 0, 0]
+environment:
+  - {name: table, box: {size: [20, 20, 1]}, pose: [0, 0, -0.5, 0, 0, 0, 1]}
+friction: {environment: 0.4, robot: 0.8}
+dynamics: quasistatic
+robot:
+  ddhand: {hand_pose: [0, 0, 8.3, 0, 0, 0, 1], scale: 100}
+start: [-1, 0, 1, 0, 0, 0, 1]
+goal: {pose: [1, 0, 1, 0, 0, 0, 1], tolerance: 0.3}
+planner:
+  rrt:
+    sampling: {position_lower: [-1.5, 0, 1], position_upper: [1.5, 0, 1], so3: false, axis: [0, 1, 0]}
+"""
+
+
+def test_hidex_plan_warns_of_fingers_asked_beyond_the_robots_grip(tmp_path, capsys):
+    """A 2 N cube dragged by the DDHand, whose grip presses with at most 1 N: told at planning time."""
+    from hidex.cli.plan import main as plan_main
+
+    (tmp_path / "heavy.yaml").write_text(HEAVY_SLIDE)
+    assert plan_main([str(tmp_path / "heavy.yaml"), "--seed", "0"]) == 0
+    err = capsys.readouterr().err
+    assert err.startswith("warning: finger 1 is planned to press with up to 1.96 N")
+    assert "planner.max_finger_force: 1 in the scenario" in err
+    (tmp_path / "bounded.yaml").write_text(HEAVY_SLIDE + "  max_finger_force: 1\n")
+    assert plan_main([str(tmp_path / "bounded.yaml"), "--seed", "0"]) == 0
+    assert "warning" not in capsys.readouterr().err

@@ -84,6 +84,8 @@ def plan(args: argparse.Namespace, scenario: Scenario) -> int:
     finally:
         if progress is not None:
             progress.close()
+    for warning in grip_warnings(result.plan):
+        print(f"warning: {warning}", file=sys.stderr)
     if result.plan is not None and args.out is not None:
         write_plan(result.plan, scenario, args.out)
     if result.plan is not None and args.render is not None:
@@ -95,6 +97,17 @@ def plan(args: argparse.Namespace, scenario: Scenario) -> int:
     else:
         print(describe(scenario, result))
     return 0 if result.solved else 1
+
+
+def grip_warnings(plan_: Plan | None) -> list[str]:
+    """For a robot's plan: fingers asked to press beyond the default rig's grip, which hidex-run
+    warns of too, told here while the scenario is still being written."""
+    from hidex.hardware.config import ROBOT_KINDS, default_config
+    from hidex.hardware.preflight import force_warnings
+
+    if plan_ is None or plan_.robot not in ROBOT_KINDS:
+        return []
+    return force_warnings(plan_, default_config(plan_.robot).grip)
 
 
 def write_plan(plan_: Plan, scenario: Scenario, path: Path) -> None:
