@@ -84,6 +84,12 @@ def fail(message: str) -> int:
     return EXIT_BAD_INPUT
 
 
+def warn(messages: Sequence[str]) -> None:
+    """One ``warning:`` line on stderr per message: what may go wrong, though nothing refused the work."""
+    for message in messages:
+        print(f"warning: {message}", file=sys.stderr)
+
+
 def run_cli(
     parser: argparse.ArgumentParser, run: Callable[[argparse.Namespace], int], argv: Sequence[str] | None = None
 ) -> int:

@@ -19,7 +19,7 @@ from collections.abc import Sequence
 from pathlib import Path
 
 from hidex.cli.common import (
-    add_scenario_argument, check_planner_options, check_writable, fail, load_plan, load_scenario, run_cli,
+    add_scenario_argument, check_planner_options, check_writable, fail, load_plan, load_scenario, run_cli, warn,
 )
 from hidex.plan import Plan
 from hidex.scenario import Scenario, list_scenarios
@@ -84,8 +84,7 @@ def plan(args: argparse.Namespace, scenario: Scenario) -> int:
     finally:
         if progress is not None:
             progress.close()
-    for warning in grip_warnings(result.plan):
-        print(f"warning: {warning}", file=sys.stderr)
+    warn(grip_warnings(result.plan))
     if result.plan is not None and args.out is not None:
         write_plan(result.plan, scenario, args.out)
     if result.plan is not None and args.render is not None:

@@ -30,7 +30,7 @@ from collections.abc import Sequence
 from pathlib import Path
 
 from hidex.calibration.adapter import calibrated_robot
-from hidex.cli.common import check_planner_options, check_writable, fail, load_plan, run_cli
+from hidex.cli.common import check_planner_options, check_writable, fail, load_plan, run_cli, warn
 from hidex.hardware.progress import ProgressBar
 from hidex.errors import HidexError
 from hidex.hardware import can_driver, serial_driver
@@ -160,8 +160,7 @@ def run(args: argparse.Namespace) -> int:
             print(f"error: no plan for {scenario.name}: {plan}", file=sys.stderr)
             return EXIT_FAULT
     prepared = prepare_plan(plan, scenario, robot, config, Scene.from_scenario(scenario), grip)
-    for warning in prepared.warnings:
-        print(f"warning: {warning}", file=sys.stderr)
+    warn(prepared.warnings)
     log_path = args.log or Path("runs") / f"{args.robot}-{scenario.name}-{time.strftime('%Y%m%d-%H%M%S')}.mcap"
     with RunLog(log_path, config.control_rate_hz, config.log_decimation, prepared.joint_names) as log:
         log.info({"scenario": scenario.name, "robot": args.robot, "mode": "hardware" if args.hardware else "sim",
