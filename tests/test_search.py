@@ -312,3 +312,45 @@ def test_hidex_plan_warns_of_fingers_asked_beyond_the_robots_grip(tmp_path, caps
     (tmp_path / "bounded.yaml").write_text(HEAVY_SLIDE + "  max_finger_force: 1\n")
     assert plan_main([str(tmp_path / "bounded.yaml"), "--seed", "0"]) == 0
     assert "warning" not in capsys.readouterr().err
+
+
+def test_a_stopped_search_returns_the_best_plan_found_so_far():
+    """Anytime: stopped as soon as a first solution exists, the plan is that one, and it verifies."""
+    scenario = load("occluded_grasp")
+    full = plan_scenario(scenario, seed=0, time_limit=30)
+    found = []
+
+    def watch(l1) -> None:  # called after every Level-1 rollout
+        if l1.clock.first_solution is not None:
+            found.append(True)
+
+    result = plan_scenario(scenario, seed=0, time_limit=30, progress=watch, stop=lambda: bool(found))
+    assert result.solved and verify_plan(result.plan, scenario) == []
+    assert result.statistics["nodes_in_tree"] < full.statistics["nodes_in_tree"]  # it did stop early
+    never = plan_scenario(scenario, seed=0, time_limit=30, stop=lambda: True)
+    assert not never.solved and never.failure.startswith("stopped after ") and "before a first solution" in never.failure
+
+
+def test_hidex_plan_stops_on_the_first_ctrl_c_and_aborts_on_the_second(monkeypatch, capsys):
+    import signal
+
+    from hidex.cli import plan as plan_cli
+
+    def interrupted_search(scenario, stop, **kwargs):
+        def ctrl_c_now() -> bool:
+            if not stop():
+                signal.raise_signal(signal.SIGINT)  # the first Ctrl-C: a request, no exception
+            return stop()
+
+        return plan_scenario(scenario, stop=ctrl_c_now, **kwargs)
+
+    monkeypatch.setattr(plan_cli, "plan_scenario", interrupted_search)
+    assert plan_cli.main(["pick_card"]) == 130  # stopped before a first solution
+    captured = capsys.readouterr()
+    assert "stopping: keeping the best plan found so far" in captured.err
+    assert "stopped after" in captured.out and "before a first solution" in captured.out
+    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler  # restored
+    with plan_cli.InterruptStops():
+        signal.raise_signal(signal.SIGINT)
+        with pytest.raises(KeyboardInterrupt):
+            signal.raise_signal(signal.SIGINT)

@@ -19,6 +19,7 @@ from hidex.scenario import Scenario, load
 from hidex.scenario.shipped import shipped_names
 
 EXIT_BAD_INPUT = 2
+EXIT_INTERRUPTED = 130  # Ctrl-C, as a shell reports SIGINT
 
 
 def add_scenario_argument(parser: argparse.ArgumentParser, required: bool = True) -> None:
@@ -101,7 +102,7 @@ def run_cli(
         fail(str(exc))
         return exc.exit_code
     except KeyboardInterrupt:
-        return 130
+        return EXIT_INTERRUPTED
     except BrokenPipeError:  # the reader went away (e.g. ``| head``): stop quietly
         sys.stderr.close()
         return 0

@@ -13,13 +13,15 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import signal
 import sys
 import time
 from collections.abc import Sequence
 from pathlib import Path
 
 from hidex.cli.common import (
-    add_scenario_argument, check_planner_options, check_writable, fail, load_plan, load_scenario, run_cli, warn,
+    EXIT_INTERRUPTED, add_scenario_argument, check_planner_options, check_writable, fail, load_plan, load_scenario,
+    run_cli, warn,
 )
 from hidex.plan import Plan
 from hidex.scenario import Scenario, list_scenarios
@@ -79,8 +81,9 @@ def plan(args: argparse.Namespace, scenario: Scenario) -> int:
     settings = SearchSettings(enumerate_sliding=args.sliding, level1_selection=args.selection)
     progress = ProgressLine() if sys.stderr.isatty() else None
     try:
-        result = plan_scenario(scenario, seed=seed, time_limit=args.time_limit, settings=settings,
-                               progress=progress)
+        with InterruptStops() as interrupted:
+            result = plan_scenario(scenario, seed=seed, time_limit=args.time_limit, settings=settings,
+                                   progress=progress, stop=interrupted)
     finally:
         if progress is not None:
             progress.close()
@@ -95,7 +98,31 @@ def plan(args: argparse.Namespace, scenario: Scenario) -> int:
         print(json.dumps(_json_safe(result.statistics)))
     else:
         print(describe(scenario, result))
-    return 0 if result.solved else 1
+    if result.solved:
+        return 0
+    return EXIT_INTERRUPTED if interrupted() else 1
+
+
+class InterruptStops:
+    """While planning, the first Ctrl-C stops the search where it is and keeps the best plan found
+    so far (an anytime planner's answer); a second one aborts as usual."""
+
+    def __enter__(self) -> "InterruptStops":
+        self.requested = False
+        self._previous = signal.signal(signal.SIGINT, self._interrupt)
+        return self
+
+    def __exit__(self, *exc) -> None:
+        signal.signal(signal.SIGINT, self._previous)
+
+    def __call__(self) -> bool:
+        return self.requested
+
+    def _interrupt(self, signum, frame) -> None:
+        if self.requested:
+            raise KeyboardInterrupt
+        self.requested = True
+        print("\nstopping: keeping the best plan found so far (Ctrl-C again to abort)", file=sys.stderr)
 
 
 def grip_warnings(plan_: Plan | None) -> list[str]:

@@ -30,7 +30,9 @@ from collections.abc import Sequence
 from pathlib import Path
 
 from hidex.calibration.adapter import calibrated_robot
-from hidex.cli.common import check_planner_options, check_writable, fail, load_plan, run_cli, warn
+from hidex.cli.common import (
+    EXIT_INTERRUPTED, check_planner_options, check_writable, fail, load_plan, run_cli, warn,
+)
 from hidex.hardware.progress import ProgressBar
 from hidex.errors import HidexError
 from hidex.hardware import can_driver, serial_driver
@@ -53,7 +55,7 @@ from hidex.sim.render import check_image_path, check_video_path, run_keyframes, 
 from hidex.sim.simulation import simulate
 from hidex.sim.rehearse import DEFAULT_ATTEMPTS, PlanFor, Rehearsal, planner, rehearse, simulated
 
-EXIT_FAULT, EXIT_INTERRUPTED = 1, 130
+EXIT_FAULT = 1
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -110,15 +110,18 @@ def plan_scenario(
     time_limit: float | None = None,
     settings: SearchSettings | None = None,
     progress: Callable[[Level1], None] | None = None,
+    stop: Callable[[], bool] | None = None,
 ) -> PlanResult:
     """Plan ``scenario`` with ``seed``, in the planner's working unit; the plan is in the scenario's.
 
     ``time_limit`` (s, default 30) caps the whole search; once a solution exists the search
     improves it for the scenario's ``planner.mcts.improve_rollouts`` Level-1 rollouts (with
     ``reference_improve_by_time``: until its ``max_time`` seconds, as the reference does).
+    ``stop``, asked as the search goes, ends it early with the best plan found so far
+    (anytime: ``hidex-plan``'s first Ctrl-C).
     """
     working = in_working_units(scenario)
-    return result_in_units(_plan_working(working, seed, time_limit, settings, progress), scenario.units)
+    return result_in_units(_plan_working(working, seed, time_limit, settings, progress, stop), scenario.units)
 
 
 def result_in_units(result: PlanResult, units: str) -> PlanResult:
@@ -136,13 +139,14 @@ def _plan_working(
     time_limit: float | None,
     settings: SearchSettings | None,
     progress: Callable[[Level1], None] | None,
+    stop: Callable[[], bool] | None,
 ) -> PlanResult:
     settings = settings or SearchSettings()
     rng = np.random.default_rng(seed)
     scene = Scene.from_scenario(scenario)
     robot = make_robot(scenario)
     mcts = scenario.planner.mcts
-    clock = Clock(limit=DEFAULT_TIME_LIMIT if time_limit is None else time_limit)
+    clock = Clock(limit=DEFAULT_TIME_LIMIT if time_limit is None else time_limit, stop=stop)
     if settings.reference_improve_by_time:
         clock.improve_until = mcts.max_time
     else:
@@ -158,6 +162,8 @@ def _plan_working(
         bad = [c for c in check_steps(l2, path) if not c.ok]
         if bad:
             final, failure = None, bad[0].reason
+    elif clock.first_solution is None and clock.stopped:
+        failure = f"stopped after {clock.elapsed():.3g} s, before a first solution"
     elif clock.first_solution is None:
         failure = f"no solution within {clock.limit:g} s{unreachable_start(task)}"
     else:

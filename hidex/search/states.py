@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -89,6 +90,11 @@ class Clock:
     improve_rollouts: float = math.inf
     first_solution: float | None = None
     rollouts_after_first: int = 0
+    stop: Callable[[], bool] | None = None  # asked with the budgets: True ends the search where it is
+
+    @property
+    def stopped(self) -> bool:
+        return self.stop is not None and self.stop()
 
     def elapsed(self) -> float:
         return time.perf_counter() - self.start
@@ -103,6 +109,8 @@ class Clock:
         self.improve_until = self.improve_rollouts = math.inf
 
     def out_of_time(self) -> bool:
+        if self.stopped:
+            return True
         e = self.elapsed()
         if e > self.limit:
             return True
