@@ -354,3 +354,15 @@ def test_hidex_plan_stops_on_the_first_ctrl_c_and_aborts_on_the_second(monkeypat
         signal.raise_signal(signal.SIGINT)
         with pytest.raises(KeyboardInterrupt):
             signal.raise_signal(signal.SIGINT)
+
+
+def test_hidex_plan_runs_from_a_thread_without_its_ctrl_c_handler(tmp_path):
+    import threading
+
+    from hidex.cli.plan import main as plan_main
+
+    codes = []
+    worker = threading.Thread(target=lambda: codes.append(plan_main(["pick_card", "--seed", "1"])))
+    worker.start()
+    worker.join(60)
+    assert codes == [0]

@@ -15,6 +15,7 @@ import json
 import math
 import signal
 import sys
+import threading
 import time
 from collections.abc import Sequence
 from pathlib import Path
@@ -109,11 +110,16 @@ class InterruptStops:
 
     def __enter__(self) -> "InterruptStops":
         self.requested = False
-        self._previous = signal.signal(signal.SIGINT, self._interrupt)
+        # Only the main thread may set handlers; elsewhere (main() called from a thread) Ctrl-C
+        # keeps its usual meaning.
+        self._installed = threading.current_thread() is threading.main_thread()
+        if self._installed:
+            self._previous = signal.signal(signal.SIGINT, self._interrupt)
         return self
 
     def __exit__(self, *exc) -> None:
-        signal.signal(signal.SIGINT, self._previous)
+        if self._installed:
+            signal.signal(signal.SIGINT, self._previous)
 
     def __call__(self) -> bool:
         return self.requested
