@@ -143,7 +143,7 @@ def grip_warnings(plan_: Plan | None) -> list[str]:
 
 
 def write_plan(plan_: Plan, scenario: Scenario, path: Path) -> None:
-    path.parent.mkdir(parents=True, exist_ok=True)
+    """The plan as JSON or as a Foxglove scene (``check_writable`` made its folder)."""
     if path.suffix == ".mcap":
         from hidex.hardware.run_log import write_plan_scene
 

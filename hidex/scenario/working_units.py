@@ -79,8 +79,10 @@ def pose_in(pose: np.ndarray, from_units: str, to_units: str) -> np.ndarray:
 def contacts_in(contacts: list[dict], from_units: str, to_units: str) -> list[dict]:
     """A contact list as the plan file and ``hidex-inspect`` write it (point, normal, distance), converted."""
     k = _conversion(from_units, to_units)
-    if k is None:
-        return contacts
+    return contacts if k is None else _contacts(contacts, k)
+
+
+def _contacts(contacts: list[dict], k: _Length) -> list[dict]:
     return [{**c, "point": k(c["point"]).tolist(), "distance": k.scalar(c["distance"])} for c in contacts]
 
 
@@ -168,14 +170,14 @@ def plan_in_units(plan: Plan, units: str) -> Plan:
     statistics = dict(plan.statistics)
     if (statistics.get("grasp_centroid_distance") or -1.0) > 0:
         statistics["grasp_centroid_distance"] = k.scalar(statistics["grasp_centroid_distance"])
-    return replace(plan, units=units, steps=[_step(s, k, plan.units, units) for s in plan.steps], statistics=statistics)
+    return replace(plan, units=units, steps=[_step(s, k) for s in plan.steps], statistics=statistics)
 
 
-def _step(step: PlanStep, k: _Length, plan_units: str, units: str) -> PlanStep:
+def _step(step: PlanStep, k: _Length) -> PlanStep:
     return replace(
         step,
         pose=k.pose(step.pose),
-        env_contacts=contacts_in(step.env_contacts, plan_units, units),
+        env_contacts=_contacts(step.env_contacts, k),
         fingers=[None if f is None else FingerContact(k(f.point), f.normal) for f in step.fingers],
         fingertips=[None if p is None else k(p) for p in step.fingertips],
         path=k.pose(step.path),

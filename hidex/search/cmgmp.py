@@ -33,7 +33,7 @@ from hidex.search.level1 import refine
 from hidex.search.level2 import L2Node, Level2, level1_features
 from hidex.search.level3 import check_steps, history_of, make_plan
 from hidex.search.planner import (
-    DEFAULT_TIME_LIMIT, WALL_CLOCK_STATISTICS, PlanResult, result_in_units, statistics_of, unreachable_start,
+    DEFAULT_TIME_LIMIT, WALL_CLOCK_STATISTICS, PlanResult, no_first_solution, result_in_units, statistics_of,
 )
 from hidex.search.rrt import RELOCATION_SAMPLES, RRT
 from hidex.search.states import Clock, ObjectState, SearchSettings
@@ -181,7 +181,7 @@ def plan_cmgmp(
     stats = statistics_of(view, _Leaf(value), None if found is None else (l2, path), clock, seed)
     stats["rejected_paths"] = search.rejected_paths
     if found is None:
-        return PlanResult(False, None, stats, f"no solution within {clock.limit:g} s{unreachable_start(task)}")
+        return PlanResult(False, None, stats, no_first_solution(task, clock))
     planner = {"algorithm": "cmgmp", "seed": seed, "time_limit_s": clock.limit, "settings": asdict(settings)}
     recorded = {k: v for k, v in stats.items() if k not in WALL_CLOCK_STATISTICS}
     return result_in_units(PlanResult(True, make_plan(task, l2, path, seed, planner, recorded), stats), units)

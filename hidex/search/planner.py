@@ -59,12 +59,16 @@ def _finalise(l1: Level1, leaf: L1Node) -> tuple[Level2, list[L2Node]] | None:
     return None if path is None else (l2, path)
 
 
-def unreachable_start(task: Task) -> str:
-    """A clause for a failed search whose object no finger can touch at the start pose (a robot
-    placed out of reach, a workspace beside the object): the likely cause, else nothing."""
-    if task.reach(np.asarray(task.scenario.start, dtype=float)).any():
-        return ""
-    return f"; no finger reaches any of the object's {task.n_points} surface points at the start pose"
+def no_first_solution(task: Task, clock: Clock) -> str:
+    """Why a search ended without any solution: stopped, or out of time, naming the likely cause
+    when no finger can touch the object at the start pose (a robot out of reach, a workspace
+    beside the object)."""
+    if clock.stopped:
+        return f"stopped after {clock.elapsed():.3g} s, before a first solution"
+    failure = f"no solution within {clock.limit:g} s"
+    if not task.reach(np.asarray(task.scenario.start, dtype=float)).any():
+        failure += f"; no finger reaches any of the object's {task.n_points} surface points at the start pose"
+    return failure
 
 
 def statistics_of(l1: Level1, leaf: L1Node, final: tuple[Level2, list[L2Node]] | None, clock: Clock,
@@ -162,10 +166,8 @@ def _plan_working(
         bad = [c for c in check_steps(l2, path) if not c.ok]
         if bad:
             final, failure = None, bad[0].reason
-    elif clock.first_solution is None and clock.stopped:
-        failure = f"stopped after {clock.elapsed():.3g} s, before a first solution"
     elif clock.first_solution is None:
-        failure = f"no solution within {clock.limit:g} s{unreachable_start(task)}"
+        failure = no_first_solution(task, clock)
     else:
         failure = "the final Level-2 search found no complete contact sequence"
     stats = statistics_of(l1, leaf, final, clock, seed)
