@@ -1,12 +1,12 @@
 # The inhand_3 hand with the reference's cylinder mesh (paper Table II; radius 1 and length 3 in
-# the file despite its name). Mesh and points are read in place from ${assets} (the reference
-# inhand/assets folder: pass --assets DIR or set HIDEX_ASSETS).
+# the file despite its name). Mesh and points come from ${assets}: the shipped
+# scenarios/assets/ycb folder (or --assets DIR, or HIDEX_ASSETS).
 # Scale 0.6 is our choice (the reference records only the banana's): it fits the object to
 # this hand's workspace boxes; every finger's box holds surface points at start and goal.
 format: hidex/1
 extends: inhand_3.yaml
 name: inhand_3_cylinder
-description: Flip a cylinder mesh 180 degrees about y inside the 3-finger hand (needs --assets).
+description: Flip a cylinder mesh 180 degrees about y inside the 3-finger hand.
 
 object:
   shape: {mesh: {file: "${assets}/cylindar_l_2_r_1.stl", scale: 0.6}}

@@ -1,11 +1,11 @@
-# The inhand_5 hand with the YCB banana (paper Table II). Mesh and points are read in place from
-# ${assets} (the reference inhand/assets folder: pass --assets DIR or set HIDEX_ASSETS).
+# The inhand_5 hand with the YCB banana (paper Table II). Mesh and points come from
+# ${assets}: the shipped scenarios/assets/ycb folder (or --assets DIR, or HIDEX_ASSETS).
 # Scale 0.75 is our choice (the reference records only the banana's): it fits the object to
 # this hand's workspace boxes; every finger's box holds surface points at start and goal.
 format: hidex/1
 extends: inhand_5.yaml
 name: inhand_5_banana
-description: Flip the YCB banana 180 degrees about y inside the 5-finger hand (needs --assets).
+description: Flip the YCB banana 180 degrees about y inside the 5-finger hand.
 
 object:
   shape: {mesh: {file: "${assets}/banana.stl", scale: 0.75}}

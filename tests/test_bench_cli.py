@@ -45,10 +45,10 @@ def test_bad_input_is_one_line_and_exit_2(argv, message, capsys, tmp_path):
     assert message in err and len(err.strip().splitlines()) == 1 and "Traceback" not in err
 
 
-def test_table2_needs_the_ycb_assets(monkeypatch, capsys, tmp_path):
+def test_table2_refuses_an_assets_folder_that_does_not_exist(monkeypatch, capsys, tmp_path):
     monkeypatch.delenv("HIDEX_ASSETS", raising=False)
-    assert main(["table2", "--out", str(tmp_path)]) == 2
-    assert "--assets DIR or set HIDEX_ASSETS" in capsys.readouterr().err
+    assert main(["table2", "--assets", str(tmp_path / "nowhere"), "--out", str(tmp_path)]) == 2
+    assert "nowhere: no such folder" in capsys.readouterr().err
 
 
 def test_bad_grid_is_an_argparse_error(capsys):

@@ -12,6 +12,7 @@ import yaml
 from hidex.cli.plan import main
 from hidex.errors import ScenarioError
 from hidex.scenario import load
+from hidex.scenario.shipped import shipped_assets
 from tests.conftest import REFERENCE_DATA, YCB_ASSETS
 
 BASE = {
@@ -181,12 +182,20 @@ def test_bad_csv_row_names_the_row(tmp_path, capsys):
     assert "object.surface_points.file: points.csv: row 2: not a number" in line
 
 
-def test_assets_placeholder_without_a_folder_says_how_to_set_it(tmp_path, capsys, monkeypatch):
+def test_assets_placeholder_without_a_folder_means_the_shipped_meshes(tmp_path, monkeypatch):
     monkeypatch.delenv("HIDEX_ASSETS", raising=False)
-    doc = edited(object__shape={"mesh": {"file": "${assets}/banana.stl"}})
-    line = validate(write(tmp_path, doc), capsys)
-    assert "object.shape.mesh.file: uses ${assets} but no assets folder is set" in line
-    assert "--assets" in line and "HIDEX_ASSETS" in line
+    doc = edited(
+        object__shape={"mesh": {"file": "${assets}/apple.stl"}},
+        object__surface_points={"file": "${assets}/apple.csv", "coordinates": "unit_shape"},
+        environment=[],
+    )
+    assert load(write(tmp_path, doc)).object.shape.path == shipped_assets() / "apple.stl"
+
+
+def test_an_assets_folder_that_does_not_exist_is_named(tmp_path, capsys):
+    doc = edited(object__shape={"mesh": {"file": "${assets}/apple.stl"}})
+    line = validate(write(tmp_path, doc), capsys, "--assets", str(tmp_path / "nowhere"))
+    assert "object.shape.mesh.file: the assets folder" in line and "nowhere does not exist" in line
 
 
 @pytest.mark.parametrize("relative", [False, True], ids=["absolute", "relative"])

@@ -27,6 +27,7 @@ from hidex.bench.experiments import (
 from hidex.bench.report import SPREAD, fig5_summary, format_fig5, format_table, plot_fig5, summarise, write_json
 from hidex.cli.common import check_planner_options, fail, run_cli
 from hidex.errors import HidexError
+from hidex.scenario.fields import assets_folder
 
 EXPERIMENTS = ("table1", "table2", "table3", "fig5")
 DEFAULT_RUNS = {"table1": 100, "table2": 100, "table3": 100, "fig5": 10}  # the paper's counts
@@ -74,7 +75,7 @@ def build_parser() -> argparse.ArgumentParser:
                            help="time cap of the baseline runs (CMGMP, per-timestep Level 2); default 60")
         if name in ("table2", "table3"):
             p.add_argument("--assets", type=Path, metavar="DIR",
-                           help="folder of the YCB meshes and point files (default: $HIDEX_ASSETS)")
+                           help="folder of the YCB meshes and point files (default: $HIDEX_ASSETS, else the shipped ones)")
         if name == "table2":
             p.add_argument("--objects", metavar="A,B", help="only these scenarios (default: all of Table II)")
         if name == "fig5":
@@ -89,12 +90,10 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def _assets(args: argparse.Namespace) -> str:
-    assets = args.assets or (Path(os.environ["HIDEX_ASSETS"]) if os.environ.get("HIDEX_ASSETS") else None)
-    if assets is None:
-        raise HidexError(f"{args.command} reads the YCB meshes: pass --assets DIR or set HIDEX_ASSETS")
-    if not assets.expanduser().is_dir():
+    assets = assets_folder(args.assets)
+    if not assets.is_dir():
         raise HidexError(f"--assets {assets}: no such folder")
-    return str(assets.expanduser().resolve())
+    return str(assets)
 
 
 def _objects(text: str | None) -> tuple[str, ...] | None:

@@ -34,7 +34,7 @@ def add_scenario_argument(parser: argparse.ArgumentParser, required: bool = True
         "--assets",
         metavar="DIR",
         type=Path,
-        help="folder that ${assets} in scenario paths refers to (default: $HIDEX_ASSETS)",
+        help="folder that ${assets} in scenario paths refers to (default: $HIDEX_ASSETS, else the shipped YCB meshes)",
     )
 
 

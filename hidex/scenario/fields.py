@@ -23,6 +23,7 @@ import numpy as np
 
 from hidex.errors import ScenarioError
 from hidex.geometry.pose import as_pose
+from hidex.scenario.shipped import shipped_assets
 
 ASSETS_ENV = "HIDEX_ASSETS"
 _PLACEHOLDER = re.compile(r"\$\{([^}]*)\}")
@@ -239,16 +240,21 @@ class Field:
         return path
 
     def _assets_folder(self) -> Path:
-        folder = self.ctx.assets or (Path(os.environ[ASSETS_ENV]) if os.environ.get(ASSETS_ENV) else None)
-        if folder is None:
-            raise self.error(
-                f"uses ${{assets}} but no assets folder is set: pass --assets DIR "
-                f"or set the {ASSETS_ENV} environment variable"
-            )
-        folder = folder.expanduser()
+        """``--assets``, else ``HIDEX_ASSETS``, else the shipped YCB folder."""
+        folder = assets_folder(self.ctx.assets)
         if not folder.is_dir():
             raise self.error(f"the assets folder {folder} does not exist")
-        return folder.resolve()  # a relative folder is the user's, not the document's
+        return folder
+
+
+def assets_folder(given: Path | None = None) -> Path:
+    """The folder ``${assets}`` stands for: ``given`` (``--assets``), else ``$HIDEX_ASSETS``, else the
+    shipped YCB meshes and point files. Relative folders are the user's, not a document's."""
+    if given is None and os.environ.get(ASSETS_ENV):
+        given = Path(os.environ[ASSETS_ENV])
+    if given is None:
+        return shipped_assets()
+    return given.expanduser().resolve()
 
 
 def _g(v: float) -> str:

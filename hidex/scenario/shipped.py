@@ -27,6 +27,12 @@ def shipped_folder() -> Path:
     return root
 
 
+def shipped_assets() -> Path:
+    """The folder ``${assets}`` means when neither ``--assets`` nor ``HIDEX_ASSETS`` names one: the
+    YCB meshes and candidate-point files the shipped scenarios use (package data)."""
+    return shipped_folder() / "assets" / "ycb"
+
+
 def shipped_names() -> list[str]:
     return sorted(p.stem for p in shipped_folder().glob("*.yaml"))
 
