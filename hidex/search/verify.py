@@ -17,12 +17,46 @@ from hidex.scenario.working_units import in_working_units, length_in, plan_in_un
 from hidex.scene import Scene
 from hidex.search.level2 import Level2
 from hidex.search.level3 import history_of
+from hidex.search.margins import Margins, StepMargin
 from hidex.search.states import ObjectState, SearchSettings
 from hidex.search.task import Task
 
 CONTINUITY = 0.5  # largest pose-metric jump between consecutive dense poses (snapping included)
 PENETRATION = 0.05  # the planner's penetration-abort depth
 SAME_POINT = 1e-9
+
+
+def replayed_level2(task: Task, plan: Plan, settings: SearchSettings | None = None) -> Level2:
+    """A Level 2 over the plan's own poses, with contacts and modes recomputed from the scene
+    (``plan`` in the task's working units): the questions the planner asked, asked again."""
+    traj = []
+    for step in plan.steps:
+        c = task.contacts(step.pose)
+        modes = cs_modes(c)
+        index = modes.index(tuple(step.env_mode)) if step.env_mode is not None and tuple(step.env_mode) in modes else -1
+        traj.append(ObjectState(step.pose, c, modes, index, step.path))
+    return Level2(task, traj, settings or SearchSettings())
+
+
+def finger_indices(task: Task, plan: Plan) -> tuple[list[tuple[int, ...]], list[str]]:
+    """Each step's finger set as candidate-point indices, and a problem line per finger that is
+    on no candidate point (its index is then its nearest point's)."""
+    problems, out = [], []
+    for t, step in enumerate(plan.steps):
+        f = []
+        for k, fc in enumerate(step.fingers):
+            if fc is None:
+                f.append(-1)
+                continue
+            d = np.linalg.norm(task.surface_points - fc.point, axis=1) + np.linalg.norm(
+                task.surface_normals - fc.normal, axis=1
+            )
+            i = int(np.argmin(d))
+            if d[i] > SAME_POINT:
+                problems.append(f"step {t}: finger {k} is not on a surface point of the object")
+            f.append(i)
+        out.append(tuple(f))
+    return out, problems
 
 
 def verify_plan(plan: Plan, scenario: Scenario, settings: SearchSettings | None = None) -> list[str]:
@@ -74,32 +108,13 @@ def verify_plan(plan: Plan, scenario: Scenario, settings: SearchSettings | None 
         problems.append(f"the last pose is {goal_distance:.3f} from the goal (tolerance {scenario.goal.tolerance})")
 
     # fingers: on candidate surface points
-    fingers_per_step = []
-    for t, step in enumerate(plan.steps):
-        f = []
-        for k, fc in enumerate(step.fingers):
-            if fc is None:
-                f.append(-1)
-                continue
-            d = np.linalg.norm(task.surface_points - fc.point, axis=1) + np.linalg.norm(
-                task.surface_normals - fc.normal, axis=1
-            )
-            i = int(np.argmin(d))
-            if d[i] > SAME_POINT:
-                problems.append(f"step {t}: finger {k} is not on a surface point of the object")
-            f.append(i)
-        fingers_per_step.append(tuple(f))
+    fingers_per_step, off_surface = finger_indices(task, plan)
+    problems += off_surface
     if problems:
         return problems
 
     # mechanics, reach, collision and relocations, from recomputed contacts and modes
-    traj = []
-    for step in plan.steps:
-        c = scene.contacts(step.pose)
-        modes = cs_modes(c)
-        index = modes.index(tuple(step.env_mode)) if step.env_mode is not None and tuple(step.env_mode) in modes else -1
-        traj.append(ObjectState(step.pose, c, modes, index, step.path))
-    l2 = Level2(task, traj, settings or SearchSettings())
+    l2 = replayed_level2(task, plan, settings)
     for t, f in enumerate(fingers_per_step):
         if not task.robot_feasible(f, traj[t].pose):
             problems.append(f"step {t}: fingers {f} unreachable or colliding")
@@ -110,3 +125,15 @@ def verify_plan(plan: Plan, scenario: Scenario, settings: SearchSettings | None 
         if f != before and not l2.transition_valid(before, f, t, free):
             problems.append(f"step {t}: relocation {before} → {f} is infeasible")
     return problems
+
+
+def plan_step_margins(plan: Plan, scenario: Scenario, with_wrench: bool = True) -> list[StepMargin]:
+    """The robustness margins of every step of a plan (``hidex.search.margins``), re-derived
+    from the scenario like ``verify_plan``; the plan must be on the scenario's surface points."""
+    scenario = in_working_units(scenario)
+    plan = plan_in_units(plan, scenario.units)
+    task = Task(scenario, Scene.from_scenario(scenario), make_robot(scenario), np.random.default_rng(0))
+    fingers, off_surface = finger_indices(task, plan)
+    if off_surface:
+        raise ValueError(off_surface[0])
+    return Margins(replayed_level2(task, plan), with_wrench).along(fingers, task.initial_fingers)
