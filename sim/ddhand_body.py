@@ -55,10 +55,11 @@ class ServoGains:
     link_mass: float = 0.002  # kg per link: light, the servo carries the rest
     linkage_torque_limit: float = 2.0  # N·m the fingertip orientation linkage (joint C) can hold
     rod_radius: float | None = None  # m, the rod's radius in the physics (default: the model's r_tip)
-    # The rod's collision body: 0, pybullet's cylinder (1–4 contact points by pose, so the cover
-    # presses 1–4× stiffness × depth); n > 0, a chain of n spheres (stiffness × depth × the
-    # fraction of the rod on the face: the grip's force model; docs/simulation.md, Grip accuracy)
-    rod_spheres: int = 0
+    # The rod's collision body: n > 0, a chain of n spheres (stiffness × depth × the fraction of the
+    # rod on the face: the grip's force model, so a held finger presses what it is commanded, as a
+    # rig's does); 0, pybullet's cylinder (1–4 contact points by pose: it presses up to 2.7× its
+    # command; docs/simulation.md, Grip accuracy)
+    rod_spheres: int = 9
     contact_stiffness: float = 300.0  # N/m of the rod's compliant cover: per contact point (cylinder), the whole rod (spheres)
     contact_damping: float = 1.0  # N·s/m, likewise
 

@@ -42,12 +42,12 @@ DELTA_TASKS = ("passage_2", "passage_6", "planar_reorient_5", "planar_reorient_6
 
 
 def run_one(task: str, seed: int, time_limit: float, plan_dir: Path | None, saved_only: bool = False,
-            rod_spheres: int = 0, trials: int = 0, spread: Perturbation = Perturbation(),
+            rod_spheres: int | None = None, trials: int = 0, spread: Perturbation = Perturbation(),
             rehearsal: Rehearsal | None = None, workers: int = 1) -> dict:
     """One seed of one task, end to end; a dict row of the table (never raises for a failed run).
 
     ``saved_only``: execute the plan saved in ``plan_dir`` only, never plan. ``rod_spheres``: the
-    DDHand's rods as that many spheres (``ServoGains.rod_spheres``; 0: cylinders). ``trials``:
+    DDHand's rods as that many spheres (0: cylinders; None: ``ServoGains``' default chain). ``trials``:
     that many more runs in worlds drawn with ``spread`` (row ``robustness``). ``rehearsal``:
     the plan is the one ``hidex.sim.rehearse`` chooses (row ``rehearsal``). ``workers``: worlds
     simulated at once, in the rehearsal and the trials.
@@ -79,7 +79,8 @@ def run_one(task: str, seed: int, time_limit: float, plan_dir: Path | None, save
     robot = make_robot(scenario)
     config = default_config(scenario.robot.kind)
     settings = SimSettings()
-    settings = dataclasses.replace(settings, hand=dataclasses.replace(settings.hand, rod_spheres=rod_spheres))
+    if rod_spheres is not None:
+        settings = dataclasses.replace(settings, hand=dataclasses.replace(settings.hand, rod_spheres=rod_spheres))
     if rehearsal is not None:
         checked = rehearse(plan_for, simulated(scenario, config, robot, config.grip, settings=settings), seed,
                            rehearsal, workers)
@@ -159,8 +160,9 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--saved-only", action="store_true", help="execute the plans saved in --plan-dir only, never plan")
     p.add_argument("--jobs", type=int, default=1, help="runs in parallel (processes)")
     p.add_argument("--json", type=Path, help="also write every run's row here")
-    p.add_argument("--rod-spheres", type=int, default=0, metavar="N",
-                   help="DDHand rods as N spheres, the linear cover (default 0: cylinders; docs/simulation.md)")
+    p.add_argument("--rod-spheres", type=int, default=None, metavar="N",
+                   help="DDHand rods as N spheres (default: the simulation's 9; 0: pybullet cylinders, which "
+                        "over-press; docs/simulation.md)")
     add_trial_arguments(p)
     p.add_argument("--rehearse", type=int, metavar="N",
                    help="choose each seed's plan as hidex-run --rehearse N does (then the trials are held out)")
@@ -171,7 +173,7 @@ def main(argv: list[str] | None = None) -> int:
         p.error("--saved-only needs --plan-dir")
     if args.plan_dir is not None and args.plan_dir.exists() and not args.plan_dir.is_dir():
         p.error(f"--plan-dir {args.plan_dir} is a file, not a folder")
-    if args.rod_spheres < 0:
+    if args.rod_spheres is not None and args.rod_spheres < 0:
         p.error("--rod-spheres must be 0 (cylinders) or a positive count")
     if args.trials < 0:
         p.error("--trials must be a count ≥ 0")

@@ -127,8 +127,8 @@ def test_the_host_watchdog_of_a_simulation_allows_for_physics_slower_than_real_t
 @pytest.mark.parametrize("pressing", [(0.7, 0.36), (0.3, 0.3)])
 def test_a_rod_pressed_into_a_face_presses_with_the_grip_models_force_whatever_its_contact_manifold(pressing):
     # flip_pinch seed 8's grasp: finger 1 on the plate's top face, finger 2 on its +x face. With a
-    # cylinder rod (the default) pybullet's manifold has 4 points on the top face and 1 on the side,
-    # so the same cover presses 3.1x and 0.9x the commanded force (2.2 N for 0.71 N); the chain is linear
+    # cylinder rod pybullet's manifold has 4 points on the top face and 1 on the side, so the same
+    # cover presses 3.1x and 0.9x the commanded force (2.2 N for 0.71 N); the default chain is linear
     from hidex.hardware.config import default_config
     from hidex.sim.ddhand_body import ServoGains
 
@@ -141,8 +141,8 @@ def test_a_rod_pressed_into_a_face_presses_with_the_grip_models_force_whatever_i
     tips = (robot.fingertip_positions(s.start, points, normals) + depth[:, None] * normals) * s.metres_per_unit
     ik = robot.inverse_kinematics(tips[None])
     assert ik.ok[0]
-    chain = SimSettings(hand=ServoGains(rod_spheres=9))
-    with Simulation(s, robot, 12_000.0, chain) as sim:
+    assert ServoGains().rod_spheres == 9  # the faithful rod is the default
+    with Simulation(s, robot, 12_000.0, SimSettings()) as sim:
         sim.dynamics.reset(ik.joints[0])
         sim.dynamics.step(np.repeat(ik.joints[0][None], 1800, axis=0))  # 0.15 s
         forces = sim.body.normal_forces(sim.world.object)
