@@ -64,3 +64,40 @@ def test_a_seed_reproduces_its_plan_when_improvement_would_have_outlasted_max_ti
     a, b = (plan_scenario(scenario, seed=0, time_limit=30) for _ in range(2))
     assert not a.statistics["time_limit_hit"]
     assert json.dumps(a.plan.to_json()) == json.dumps(b.plan.to_json())
+
+
+def test_the_rollout_budget_ends_a_search_that_finds_nothing():
+    clock = Clock(rollout_budget=3)
+    for _ in range(3):
+        assert clock.may_start_rollout()
+        clock.start_rollout()
+    assert not clock.may_start_rollout() and clock.budget_spent
+    clock.solution_found()
+    assert clock.may_start_rollout() and not clock.budget_spent  # after a solution, improve_rollouts rules
+    assert clock.first_solution_rollout == 3
+
+
+def test_an_unreachable_task_stops_after_its_rollouts_not_its_time_limit():
+    """The hand 20 cm above the table: no finger ever reaches the plate, and the search gives up
+    after planner.mcts.max_rollouts rollouts, far inside the wall-time cap."""
+    scenario = load("occluded_grasp", overrides={"robot.ddhand.hand_pose": [-1, 0, 28.3, 0, 0, 0, 1],
+                                                 "planner.mcts.max_rollouts": 3})
+    result = plan_scenario(scenario, seed=0, time_limit=120)
+    assert not result.solved and result.statistics["rollouts"] == 3
+    assert result.failure.startswith("no solution within 3 rollouts (planner.mcts.max_rollouts)")
+    assert not result.statistics["time_limit_hit"]
+
+
+def test_a_slow_machine_plans_the_same_plan(monkeypatch):
+    """Budgets count work, so a machine 20 times slower (its clock seen running 20× faster)
+    makes the same plan, byte for byte, as long as the wall-time cap is not reached."""
+    import hidex.search.states as states
+
+    scenario = load("pick_card")
+    fast = plan_scenario(scenario, seed=2, time_limit=600)
+    real = states.time.perf_counter
+    origin = real()
+    monkeypatch.setattr(states.time, "perf_counter", lambda: origin + 20.0 * (real() - origin))
+    slow = plan_scenario(scenario, seed=2, time_limit=600)
+    assert slow.statistics["planning_time_s"] > 5 * fast.statistics["planning_time_s"]
+    assert json.dumps(fast.plan.to_json()) == json.dumps(slow.plan.to_json())

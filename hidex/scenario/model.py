@@ -149,6 +149,7 @@ class RRTOptions:
 class MCTSOptions:
     max_time: float = 5.0  # the reference's improvement budget in seconds (``reference_improve_by_time``)
     improve_rollouts: int = 8  # Level-1 rollouts that improve a found solution (reproducible, unlike seconds)
+    max_rollouts: int = 200  # Level-1 rollouts before a first solution: the search's work budget
     l1_first_iterations: int = 10
     l1_iterations: int = 1
     l2_first_iterations: int = 10

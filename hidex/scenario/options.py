@@ -67,6 +67,7 @@ LIMITS: dict[str, Callable[[Field], None]] = {
     "rrt.weight_rotation": _non_negative,
     "mcts.max_time": _positive,
     "mcts.improve_rollouts": _non_negative_int,
+    "mcts.max_rollouts": _positive_int,
     "mcts.l1_first_iterations": _positive_int,
     "mcts.l1_iterations": _positive_int,
     "mcts.l2_first_iterations": _positive_int,

@@ -174,7 +174,7 @@ def plan_cmgmp(
     search = CmgmpSearch(task, settings)
     found = search.search()
     if found is not None:
-        clock.first_solution = clock.elapsed()
+        clock.solution_found()
     traj, l2, path = found if found is not None else (None, None, None)
     value = search.reward(traj, l2, path) if found is not None else 0.0
     view = _SearchView(task, search.rrt, len(search.rrt.nodes))

@@ -188,7 +188,7 @@ class Level1:
     # ---- grow and search (§8.4) ----
     def grow(self, start: L1Node, budget: int) -> None:
         for _ in range(budget):
-            if self.clock.out_of_time():
+            if self.clock.out_of_time() or not self.clock.may_start_rollout():
                 return
             self.clock.start_rollout()
             n = start
@@ -205,8 +205,8 @@ class Level1:
                         break
                 n = self._best_pose_child(n)[0]
             r = self.evaluate(n)
-            if r > 0 and self.clock.first_solution is None:
-                self.clock.first_solution = self.clock.elapsed()
+            if r > 0:
+                self.clock.solution_found()
             self.best_reward = max(self.best_reward, r)
             m: L1Node | None = n
             while m is not None:
@@ -223,7 +223,8 @@ class Level1:
         while not self.terminal(cur):
             self.grow(cur, mcts.l1_first_iterations if first else mcts.l1_iterations)
             first = False
-            while self.s.persist_until_time_limit and self.best_reward <= 0 and not self.clock.out_of_time():
+            while (self.s.persist_until_time_limit and self.best_reward <= 0 and not self.clock.out_of_time()
+                   and self.clock.may_start_rollout()):
                 self.grow(self.root, mcts.l1_first_iterations)
             if not cur.children:
                 break

@@ -65,7 +65,10 @@ def no_first_solution(task: Task, clock: Clock) -> str:
     beside the object)."""
     if clock.stopped:
         return f"stopped after {clock.elapsed():.3g} s, before a first solution"
-    failure = f"no solution within {clock.limit:g} s"
+    if clock.budget_spent:
+        failure = f"no solution within {clock.rollouts} rollouts (planner.mcts.max_rollouts)"
+    else:
+        failure = f"no solution within {clock.limit:g} s"
     if not task.reach(np.asarray(task.scenario.start, dtype=float)).any():
         failure += f"; no finger reaches any of the object's {task.n_points} surface points at the start pose"
     return failure
@@ -89,6 +92,8 @@ def statistics_of(l1: Level1, leaf: L1Node, final: tuple[Level2, list[L2Node]] |
         "reward": float(leaf.value) if final is not None else 0.0,
         "seed": seed,
         "time_limit_hit": clock.elapsed() > clock.limit,
+        "rollouts": clock.rollouts,
+        "first_solution_rollout": clock.first_solution_rollout,
     }
     if final is None:
         return stats
@@ -150,7 +155,8 @@ def _plan_working(
     scene = Scene.from_scenario(scenario)
     robot = make_robot(scenario)
     mcts = scenario.planner.mcts
-    clock = Clock(limit=DEFAULT_TIME_LIMIT if time_limit is None else time_limit, stop=stop)
+    clock = Clock(limit=DEFAULT_TIME_LIMIT if time_limit is None else time_limit, stop=stop,
+                  rollout_budget=mcts.max_rollouts)
     if settings.reference_improve_by_time:
         clock.improve_until = mcts.max_time
     else:

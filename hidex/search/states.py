@@ -78,17 +78,21 @@ class SearchSettings:
 class Clock:
     """Budget bookkeeping of one planner run.
 
-    ``limit`` caps the whole search in wall time. Once a solution exists the search keeps
-    improving it for ``improve_rollouts`` more Level-1 rollouts — a count, not seconds, so a
-    seed reproduces its plan whatever the machine's load — or, with the reference's rule
-    (``reference_improve_by_time``), until ``improve_until`` seconds (the scenario's ``max_time``).
+    The search is budgeted in work, so a seed gives the same plan on an idle and on a loaded
+    machine: at most ``rollout_budget`` Level-1 rollouts before a first solution, then
+    ``improve_rollouts`` more that improve it (or, with the reference's rule,
+    ``reference_improve_by_time``, until ``improve_until`` seconds). ``limit`` is a wall-time
+    safety cap that a normal run does not reach; ``time_limit_hit`` says when it was.
     """
 
     start: float = field(default_factory=time.perf_counter)
     limit: float = math.inf
     improve_until: float = math.inf
     improve_rollouts: float = math.inf
+    rollout_budget: float = math.inf
     first_solution: float | None = None
+    first_solution_rollout: int | None = None
+    rollouts: int = 0
     rollouts_after_first: int = 0
     stop: Callable[[], bool] | None = None  # asked with the budgets: True ends the search where it is
 
@@ -99,10 +103,26 @@ class Clock:
     def elapsed(self) -> float:
         return time.perf_counter() - self.start
 
+    def may_start_rollout(self) -> bool:
+        """Whether the work budget allows another Level-1 rollout before a first solution."""
+        return self.first_solution is not None or self.rollouts < self.rollout_budget
+
+    @property
+    def budget_spent(self) -> bool:
+        """The search ended without a solution because its rollout budget ran out."""
+        return self.first_solution is None and self.rollouts >= self.rollout_budget
+
     def start_rollout(self) -> None:
-        """Count a Level-1 rollout against the improvement budget (only after the first solution)."""
+        """Count a Level-1 rollout (and, after the first solution, against the improvement budget)."""
+        self.rollouts += 1
         if self.first_solution is not None:
             self.rollouts_after_first += 1
+
+    def solution_found(self) -> None:
+        """Record the first solution's time and rollout (later ones change nothing)."""
+        if self.first_solution is None:
+            self.first_solution = self.elapsed()
+            self.first_solution_rollout = self.rollouts
 
     def stop_improving_limits(self) -> None:
         """Lift the improvement budgets: the final extraction belongs to the answer; only ``limit`` applies."""
