@@ -2,32 +2,27 @@
 
 The paper's Level 3 outputs, per step, the robot positions and optimal contact forces as
 the control u(t); the reference only checks feasibility. Here each step gets the
-fingertip reference points from the robot model and the minimum-norm contact forces
-(``mechanics.forces.optimal_forces``) of the fingers on the object, in the world frame —
-inside ``CONTROL_CONE`` of every friction cone and within the scenario's
-``max_finger_force`` where the step allows it; and where fingers relocate, the forces the
-fingers that stay must press with meanwhile (the relocation check's balance).
+fingertip reference points from the robot model and the most interior contact forces of the
+fingers on the object (``mechanics.interior.interior_forces``: the least fraction of friction
+on every sticking contact, within the scenario's ``max_finger_force``), in the world frame;
+and where fingers relocate, the forces the fingers that stay press with meanwhile (the
+relocation check's balance).
 """
 
 from __future__ import annotations
 
-import dataclasses
 from dataclasses import dataclass
 
 import numpy as np
 
 from hidex.geometry.pose import rotate_vectors
 from hidex.mechanics.forces import ForceProblem, optimal_forces
+from hidex.mechanics.interior import interior_forces
 from hidex.plan import FingerContact, Plan, PlanStep
 from hidex.search.fingers import FingerSet, is_free, relocating, staying
 from hidex.search.level2 import L2Node, Level2
 from hidex.search.states import ObjectState
 from hidex.search.task import Task
-
-
-# The controls' contact forces stay inside this fraction of every friction cone where they can: a
-# force on the cone's boundary slips at the first disturbance in open-loop execution.
-CONTROL_CONE = 0.8
 
 
 @dataclass(frozen=True)
@@ -85,9 +80,7 @@ def _finger_forces(task: Task, fingers: FingerSet, state: ObjectState, mode: tup
     pts, nrm, owner = task.robot.point_contacts(state.pose, a.points, a.normals)
     problem = ForceProblem(state.contacts, mode, pts, nrm, task.external_wrench(state.pose), task.mu_env,
                            task.mu_robot, task.sliding_twist(mode, twist, len(state.contacts)))
-    inner = dataclasses.replace(problem, mu_env=CONTROL_CONE * task.mu_env, mu_robot=CONTROL_CONE * task.mu_robot)
-    bounded = (np.asarray(owner), task.max_finger_force)
-    forces = optimal_forces(inner, *bounded) or optimal_forces(problem, *bounded) or optimal_forces(problem)
+    forces = interior_forces(problem, np.asarray(owner), task.max_finger_force) or optimal_forces(problem)
     if forces is None:
         return out
     world = rotate_vectors(state.pose, forces.robot)

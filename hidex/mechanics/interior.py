@@ -1,0 +1,152 @@
+"""Contact forces with room: the most interior balance of a step, for the plan's controls.
+
+The force checks only ask whether some balance exists; the minimum-norm balance sits on the
+friction cones' edges, where an open-loop execution slips at the first disturbance. The
+controls take instead the balance that uses the smallest fraction u* of friction on every
+sticking contact (the same u* the friction margin reports, ``hidex.mechanics.margins``), a
+little more for numerical room, and of those the one of least norm: fingers press as hard as
+the robot may (``finger_bound``) where that buys friction room, and no harder where it does not.
+
+This runs once per step of a finished plan, so it is written with cvxpy over the true
+(circular) cones; the search's inner checks stay on NNLS and Clarabel directly.
+"""
+
+from __future__ import annotations
+
+import cvxpy as cp
+import numpy as np
+
+from hidex.contact.frames import contact_frames
+from hidex.mechanics.constraints import Generators, cross_rows, environment_generators, sticking_generators
+from hidex.mechanics.forces import ContactForces, ForceProblem
+from hidex.mechanics.margins import friction_margin, quasistatic_holds
+
+ROOM = 0.05  # fraction of μ added to u*: the solution keeps off the shrunk cones' edges by rounding
+BALANCE_RESIDUAL = 1e-6  # relative: a solver answer balancing worse than this is no answer
+
+
+def interior_forces(problem: ForceProblem, fingers_of_points: np.ndarray | None = None,
+                    finger_bound: float = 0.0) -> ContactForces | None:
+    """The least-norm balance inside min(1, u* + ROOM) of every sticking cone, within each
+    finger's normal-force bound (> 0); None when the step balances in no way."""
+    u = _utilisation(problem, fingers_of_points, finger_bound)
+    if u is None:
+        return None
+    return _least_norm(problem, min(1.0, u + ROOM), fingers_of_points, finger_bound)
+
+
+def _sticking(problem: ForceProblem) -> tuple[np.ndarray, np.ndarray]:
+    """Indices of the environment contacts that stick, and of those that slide, in the mode."""
+    k = len(problem.env)
+    cs = np.asarray(problem.mode[:k], dtype=int)
+    if len(problem.mode) == 3 * k:
+        ss = np.asarray(problem.mode[k:], dtype=int).reshape(k, 2)
+    else:
+        ss = np.zeros((k, 2), dtype=int)
+    slides = np.any(ss != 0, axis=1)
+    return np.flatnonzero((cs == 0) & ~slides), np.flatnonzero((cs == 0) & slides)
+
+
+def _finger_rows(problem: ForceProblem, fingers_of_points: np.ndarray | None) -> list[np.ndarray]:
+    """The robot point contacts of each finger (indices into ``robot_points``)."""
+    if fingers_of_points is None or not len(problem.robot_points):
+        return []
+    owner = np.asarray(fingers_of_points)
+    return [np.flatnonzero(owner == f) for f in np.unique(owner)]
+
+
+def _generators(problem: ForceProblem, kappa: float) -> Generators:
+    """The step's generators with a fraction κ of friction on every sticking contact (sliding
+    friction unchanged): environment contacts first, then the robot's point contacts."""
+    env = environment_generators(problem.env, problem.mode, problem.mu_env, kappa * problem.mu_env, problem.twist)
+    robot = sticking_generators(problem.robot_points, problem.robot_normals, kappa * problem.mu_robot)
+    k = len(problem.env)
+    return Generators(np.hstack((env.wrenches, robot.wrenches)), np.vstack((env.forces, robot.forces)),
+                      np.concatenate((env.owner, robot.owner + k)))
+
+
+def _utilisation(problem: ForceProblem, fingers_of_points, finger_bound: float) -> float | None:
+    """The smallest fraction of μ on the (pyramid) cones with which the step balances; None if none."""
+    full = _generators(problem, 1.0)
+    groups = _groups(problem, full, fingers_of_points) if finger_bound > 0 and fingers_of_points is not None else []
+    holds = quasistatic_holds(_generators(problem, 0.0).wrenches, full.wrenches, problem.external_wrench, groups,
+                              finger_bound)
+    if not holds(1.0):
+        return None
+    return 1.0 - friction_margin(holds)
+
+
+def _groups(problem: ForceProblem, gens: Generators, fingers_of_points) -> list[np.ndarray]:
+    """Each finger's generator columns (a finger's normal force is their sum: unit normal parts)."""
+    k = len(problem.env)
+    robot = gens.owner >= k
+    finger = np.full(len(gens.owner), -1)
+    finger[robot] = np.asarray(fingers_of_points)[gens.owner[robot] - k]
+    return [np.flatnonzero(finger == f) for f in np.unique(finger[robot])]
+
+
+def _least_norm(problem: ForceProblem, kappa: float, fingers_of_points, finger_bound: float) -> ContactForces | None:
+    """min Σ‖f‖² over the balances inside κ of every circular sticking cone (sliding friction as in
+    the checks' generators), each finger's normal force at most ``finger_bound`` (> 0)."""
+    k = len(problem.env)
+    stick, slide = _sticking(problem)
+    points = np.vstack((problem.env.points[stick], problem.robot_points))
+    normals = np.vstack((problem.env.normals[stick], problem.robot_normals))
+    mu = np.concatenate((np.full(len(stick), problem.mu_env), np.full(len(problem.robot_points), problem.mu_robot)))
+    m = len(points)
+    constraints, wrenches, objective = [], [], 0
+    if m:
+        frames = contact_frames(normals)  # columns t1, t2, n: a contact's force is R_i @ (f_t1, f_t2, f_n)
+        local = cp.Variable((m, 3))
+        # the wrench of all sticking contacts is linear in the stacked local forces
+        G = np.zeros((6, 3 * m))
+        for i in range(m):
+            G[:3, 3 * i : 3 * i + 3] = frames[i]
+            G[3:, 3 * i : 3 * i + 3] = cross_rows(np.repeat(points[i : i + 1], 3, axis=0), frames[i].T).T
+        wrenches.append(G @ cp.vec(local, order="C"))
+        constraints += [cp.norm(local[:, :2], axis=1) <= kappa * cp.multiply(mu, local[:, 2]), local[:, 2] >= 0]
+        for rows in _finger_rows(problem, fingers_of_points):
+            if finger_bound > 0:
+                constraints.append(cp.sum(local[len(stick) + rows, 2]) <= finger_bound)
+        objective = cp.sum_squares(local)
+    sliding = None
+    if len(slide):
+        sliding = environment_generators(problem.env, _only(problem.mode, k, slide), problem.mu_env,
+                                         twist=problem.twist)
+        lam = cp.Variable(len(sliding))
+        wrenches.append(sliding.wrenches @ lam)
+        constraints.append(lam >= 0)
+        objective = objective + cp.sum_squares(sliding.forces.T @ lam)
+    if not wrenches:
+        return None
+    constraints.append(cp.sum(wrenches) == -problem.external_wrench)
+    program = cp.Problem(cp.Minimize(objective), constraints)
+    try:
+        program.solve(solver=cp.CLARABEL)
+    except cp.error.SolverError:
+        return None
+    if program.status not in (cp.OPTIMAL, cp.OPTIMAL_INACCURATE):
+        return None
+    env_forces, robot_forces = np.zeros((k, 3)), np.zeros((len(problem.robot_points), 3))
+    total = np.zeros(6)
+    if m:
+        world = np.einsum("mij,mj->mi", frames, np.asarray(local.value))
+        env_forces[stick] = world[: len(stick)]
+        robot_forces[:] = world[len(stick):]
+        total += np.concatenate((world.sum(axis=0), cross_rows(points, world).sum(axis=0)))
+    if sliding is not None:
+        weights = np.maximum(np.asarray(lam.value), 0.0)
+        env_forces += sliding.contact_forces(weights, k)
+        total += sliding.wrenches @ weights
+    residual = float(np.linalg.norm(total + problem.external_wrench))
+    if residual > BALANCE_RESIDUAL * (1.0 + float(np.linalg.norm(problem.external_wrench))):
+        return None
+    return ContactForces(env_forces, robot_forces, residual)
+
+
+def _only(mode: tuple[int, ...], k: int, keep: np.ndarray) -> tuple[int, ...]:
+    """``mode`` with every environment contact but ``keep`` separating (so only they carry load)."""
+    cs = [1] * k
+    for i in keep:
+        cs[int(i)] = 0
+    return tuple(cs) + tuple(mode[k:]) if len(mode) == 3 * k else tuple(cs)

@@ -1,0 +1,73 @@
+"""Level 3's contact forces with room: a pinch, a push, the finger bound, and steps that cannot balance."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from hidex.mechanics.forces import ForceProblem, optimal_forces
+from hidex.mechanics.interior import ROOM, interior_forces
+from hidex.scene.types import Contacts
+
+NO_CONTACTS = Contacts(np.zeros((0, 3)), np.zeros((0, 3)), np.zeros(0), np.zeros(0, dtype=int))
+WEIGHT = np.array([0, 0, -1.0, 0, 0, 0])
+PINCH_POINTS = np.array([[-1.0, 0, 0], [1.0, 0, 0]])
+PINCH_NORMALS = np.array([[1.0, 0, 0], [-1.0, 0, 0]])
+
+
+def pinch(mu: float = 0.8) -> ForceProblem:
+    return ForceProblem(NO_CONTACTS, (), PINCH_POINTS, PINCH_NORMALS, WEIGHT, 0.4, mu)
+
+
+def utilisation(force: np.ndarray, normal: np.ndarray, mu: float) -> float:
+    fn = float(force @ normal)
+    return float(np.linalg.norm(force - fn * normal)) / (mu * fn)
+
+
+def wrench_of(points, forces) -> np.ndarray:
+    return np.concatenate((forces.sum(axis=0), np.cross(points, forces).sum(axis=0)))
+
+
+def test_a_pinch_squeezes_to_the_bound_where_minimum_norm_sits_on_the_cone():
+    owner = np.array([0, 1])
+    least = optimal_forces(pinch(), owner, 2.0)
+    assert utilisation(least.robot[0], PINCH_NORMALS[0], 0.8) == pytest.approx(1.0, abs=1e-4)
+    room = interior_forces(pinch(), owner, 2.0)
+    assert np.allclose(wrench_of(PINCH_POINTS, room.robot) + WEIGHT, 0, atol=1e-6)
+    normal_forces = np.einsum("ij,ij->i", room.robot, PINCH_NORMALS)
+    assert np.all(normal_forces <= 2.0 + 1e-6)
+    # the pyramid's best is a squeeze to the bound (u* = 0.5 / (2 · 0.8) in the worst pyramid
+    # direction, up to √2 better); the circular cone at u* + ROOM then needs less squeeze
+    for k in range(2):
+        assert utilisation(room.robot[k], PINCH_NORMALS[k], 0.8) <= 0.5 / (2.0 * 0.8) + ROOM + 1e-4
+
+
+@settings(max_examples=20, deadline=None)
+@given(st.floats(0.3, 1.5), st.floats(0.8, 3.0))
+def test_every_interior_balance_keeps_its_bound_and_balances(mu, bound):
+    owner = np.array([0, 1])
+    room = interior_forces(pinch(mu), owner, bound)
+    if 2 * mu * bound < 1.0 - 1e-9:  # even squeezing at the bound cannot hold the weight
+        assert room is None
+        return
+    assert room is not None
+    assert np.allclose(wrench_of(PINCH_POINTS, room.robot) + WEIGHT, 0, atol=1e-6)
+    assert np.all(np.einsum("ij,ij->i", room.robot, PINCH_NORMALS) <= bound + 1e-6)
+    assert all(utilisation(room.robot[k], PINCH_NORMALS[k], mu) <= 1.0 + 1e-6 for k in range(2))
+
+
+def test_a_block_resting_on_the_table_needs_no_finger():
+    table = Contacts(np.array([[x, y, -0.5] for x in (-0.5, 0.5) for y in (-0.5, 0.5)]), np.array([[0, 0, 1.0]] * 4),
+                     np.zeros(4), np.zeros(4, dtype=int))
+    problem = ForceProblem(table, (0, 0, 0, 0), np.array([[-0.5, 0, 0]]), np.array([[1.0, 0, 0]]), WEIGHT, 0.4, 0.8)
+    room = interior_forces(problem, np.array([0]), 2.0)
+    # no friction is needed (u* = 0): the finger carries at most a sliver the least norm spreads onto it
+    assert np.linalg.norm(room.robot) < 0.01
+    assert room.env[:, 2].sum() == pytest.approx(1.0, abs=0.01)
+
+
+def test_a_weight_nothing_can_hold_has_no_forces():
+    lifted = ForceProblem(NO_CONTACTS, (), PINCH_POINTS[:1], PINCH_NORMALS[:1], WEIGHT, 0.4, 0.8)
+    assert interior_forces(lifted, np.array([0]), 2.0) is None
