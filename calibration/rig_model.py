@@ -6,7 +6,7 @@ map, the scenario's hand pose, the model's default delta frames.
 
 Joint map. The drive frame is what the device reads and accepts (wire-protocol.md): for every
 joint ``drive = sign · model + zero_offset``, model angles/heights being those of the robot
-model (robots.md §2.5, §3.3). Calibration measures ``sign`` and ``zero_offset``; the host
+model (docs/robots.md). Calibration measures ``sign`` and ``zero_offset``; the host
 converts, so a drive whose encoder zero moved needs no re-flashing.
 """
 
@@ -58,7 +58,7 @@ class JointMap:
 
 @dataclass(frozen=True)
 class FingertipGeometry:
-    """DDHand rod geometry (robots.md §2.3), metres: contact point → linkage end offsets, rod size."""
+    """DDHand rod geometry (docs/robots.md, Constants), metres: contact point → linkage end offsets, rod size."""
 
     end_offset_x: float = 0.01564
     end_offset_z: float = 0.02863

@@ -1,4 +1,6 @@
-"""Bus and serial-line budget arithmetic (robots.md §4): refuse a stream the link cannot carry.
+"""Bus and serial-line budget arithmetic: refuse a stream the link cannot carry.
+
+The budgets themselves: docs/robots.md, "Rates and link budgets".
 
 Frame lengths follow ISO 11898-1 for 11-bit identifiers. Classic CAN: 47 + 8·n bits
 including the 3-bit interframe space, plus at most ⌊(34 + 8·n − 1)/4⌋ stuff bits. CAN FD

@@ -4,7 +4,7 @@ Defaults are the robot configuration the stack ships with; a rig file (``--rig R
 overrides any of them and names the real link. Position limits are not here: they come
 from the robot model (``RobotModel.joint_limits``), the single source shared with the
 planner. Velocity, acceleration and jerk limits of the real motors are not published
-(robots.md §6); the defaults are conservative guesses for quasi-static manipulation and
+(docs/robots.md, Still unknown); the defaults are conservative guesses for quasi-static manipulation and
 are meant to be measured and set per rig. A rig file also carries the rig's calibration
 (joint zeros, hand pose or delta frames, fingertip geometry, when and how it was measured):
 ``hidex.calibration`` reads it into ``RobotConfig.calibration`` and writes it.

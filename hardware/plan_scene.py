@@ -16,7 +16,7 @@ from hidex.hardware import foxglove as fg
 from hidex.plan import Plan
 from hidex.scenario.model import DDHand, DeltaArray, FreeSpheres, Scenario
 
-DDHAND_TIP_RADIUS_M = 0.002  # robots.md §2.3, r_tip of the scalable model
+DDHAND_TIP_RADIUS_M = 0.002  # docs/robots.md (Constants): the DDHand's rod radius r_tip
 ENV_COLOR = fg.color(0.6, 0.6, 0.65, 0.6)
 OBJECT_COLOR = fg.color(0.85, 0.35, 0.2, 0.9)
 FINGER_COLOR = fg.color(0.15, 0.45, 0.9, 1.0)

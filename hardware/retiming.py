@@ -1,6 +1,6 @@
 """Jerk-limited time parametrisation of a joint path with ruckig, sampled at the control rate.
 
-The community ruckig has no local waypoints and ignores position limits (library-probe §4),
+The community ruckig has no local waypoints and ignores position limits (docs/benchmarks.md, Library measurements),
 so a path is a chain of state-to-state segments, one per pair of waypoints, each
 time-synchronised across joints (phase-synchronised, i.e. a straight joint-space line,
 whenever the boundary velocities allow). Interior waypoints are passed with velocities

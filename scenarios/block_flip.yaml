@@ -1,6 +1,6 @@
 # Scenario 4 of the paper, "block flipping" (Fig. 3, Table I): the reference task reorient in our
 # format. Like the reference folder it uses one fingertip and quasidynamic mechanics (the paper's
-# Table I text says two fingertips and quasi-static; scenarios.md §3.4).
+# Table I text says two fingertips and quasi-static; docs/tasks.md).
 format: hidex/1
 name: block_flip
 description: Push a cube along the table and tip it 90 degrees over an edge with one fingertip.

@@ -1,5 +1,5 @@
 # DDHand cube re-orientation (most likely the "cube re-orientation" keyframes of the paper's Fig. 6;
-# scenarios.md §3.7): the reference task ddhand_push_reorient in our format. Lengths in cm.
+# docs/tasks.md): the reference task ddhand_push_reorient in our format. Lengths in cm.
 format: hidex/1
 name: cube_reorient
 description: Tip a cube 90 degrees about y on the table with the DDHand.

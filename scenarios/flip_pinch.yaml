@@ -1,5 +1,5 @@
 # DDHand flip-and-pinch: the reference task ddhand_flip_pinch in our format (not named in the
-# paper's figures; scenarios.md §3.8). Lengths in cm. Quasidynamic: the plate may be tossed over.
+# paper's figures; docs/tasks.md). Lengths in cm. Quasidynamic: the plate may be tossed over.
 format: hidex/1
 name: flip_pinch
 description: Flip a flat plate 180 degrees about y in place with the DDHand and pinch it.

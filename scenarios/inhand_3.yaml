@@ -1,5 +1,5 @@
 # In-hand reorientation (paper §V-C, Table II) with the reference's 3-finger hand: three finger
-# workspaces 120° apart around the z axis, z in [0, 2] (robots.md §1). No palm, no environment.
+# workspaces 120° apart around the z axis, z in [0, 2] (docs/tasks.md). No palm, no environment.
 # The object sits at the middle of the workspace height (z = 1); the reference yaml's start
 # z = 0.1 belongs to its 4-finger hand.
 format: hidex/1

@@ -1,5 +1,5 @@
 # In-hand reorientation (paper §V-C, Table II) with the reference's active 4-finger hand: one
-# finger per side of a ±0.75 cage, z in [-0.625, 0.625] (robots.md §1). No environment (the
+# finger per side of a ±0.75 cage, z in [-0.625, 0.625] (docs/tasks.md). No environment (the
 # reference parks a dummy block at z = -1000).
 format: hidex/1
 name: inhand_4

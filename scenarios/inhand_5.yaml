@@ -1,5 +1,5 @@
 # In-hand reorientation (paper §V-C, Table II) with the reference's 5-finger hand: four fingers
-# side by side on the +y side (x from -3 to 3) and a thumb on the -y side (robots.md §1).
+# side by side on the +y side (x from -3 to 3) and a thumb on the -y side (docs/tasks.md).
 # No environment.
 format: hidex/1
 name: inhand_5

@@ -1,7 +1,7 @@
 """The pybullet mock robots and the simulated runs (docs/simulation.md).
 
 pybullet's C module prints its build time on stderr when it is first imported; a command's
-stderr carries its own errors only (architecture.md), so the package imports it once here with
+stderr carries its own errors only (one line each, README), so the package imports it once here with
 file descriptor 2 pointed at /dev/null. Python-level errors of the import still show.
 """
 

@@ -15,7 +15,7 @@ joints:                         # drive angle = sign * model angle + zero_offset
   upper: [1.3610, 1.5318, 1.3610, 1.5318]       # they narrow the model's own (here: equal to them)
 hand:
   pose: [-0.01, 0.0, 0.083, 0.0, 0.0, 0.0, 1.0]   # hand frame in the planner world, metres (occluded_grasp mounting)
-  fingertip:                    # robots.md 2.3, metres
+  fingertip:                    # docs/robots.md (Constants), metres
     end_offset_x: 0.01564
     end_offset_z: 0.02863
     tip_radius: 0.002

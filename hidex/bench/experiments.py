@@ -1,4 +1,4 @@
-"""The paper's experiments as lists of runs, and the tables they fill (paper §V, scenarios.md §3.5, §4).
+"""The paper's experiments as lists of runs, and the tables they fill (paper §V; docs/tasks.md, docs/benchmarks.md).
 
 A table is a list of columns (one group and variant of runs each, with the paper's
 values for it) and a list of metric rows. The run lists follow the paper's protocol;

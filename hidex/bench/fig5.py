@@ -1,6 +1,6 @@
 """Paper Fig. 5: robot-contact planning time vs search-space size on a straight cube slide.
 
-The experiment of algorithm.md §9.7, built directly as a fixed object trajectory: a
+The experiment of docs/algorithm.md §9.7, built directly as a fixed object trajectory: a
 unit cube slides along +y through T poses y_k = −T·0.5/2 + 0.5·k, pushed by one point
 finger (radius 0.2) that may touch N candidate surface points, quasistatic, μ_env 0.4,
 μ_mnp 0.8, weight (0, 0, −0.1). The search space is N^T finger choices.

@@ -3,7 +3,7 @@
 Spread is the interquartile range (25th–75th percentile), printed as ``median [q25–q75]``;
 the JSON also carries p10/p90, mean and sd. Metrics are taken over solved runs; the
 success rate over all runs of the cell. A grasp centroid distance of −1 means the
-scenario disables the grasp measure (§11) and is left out.
+scenario disables the grasp measure (docs/algorithm.md §11) and is left out.
 """
 
 from __future__ import annotations

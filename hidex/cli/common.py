@@ -2,7 +2,7 @@
 
 A command is written as ``def run(args) -> int`` around an argparse parser and started with
 ``run_cli``; any ``HidexError`` it raises becomes one ``error: …`` line on stderr and
-exit code 2 (no traceback), as architecture.md's command-line contract requires.
+exit code 2 (no traceback), as the README promises (bad input: exit 2, one line naming the file and field).
 """
 
 from __future__ import annotations

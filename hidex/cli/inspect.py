@@ -4,7 +4,9 @@
 
 Contacts are printed in the world frame with normals pointing into the object and signed
 distances (positive = separated, negative = penetrating); modes list 0 = contacting,
-1 = separating per contact, in the contacts' order (architecture.md's JSON shape).
+1 = separating per contact, in the contacts' order. ``--json`` prints
+``{"pose": […], "contacts": [{"point", "normal", "distance"}, …], "cs_modes": […], "full_modes": […]}``
+(``full_modes`` only with ``--sliding``).
 """
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""Contact frames and contact Jacobians, vectorised over contacts (algorithm.md §4.1).
+"""Contact frames and contact Jacobians, vectorised over contacts (docs/algorithm.md §4.1).
 
 A contact (p, n) in the object frame gets the frame R_c, the minimal rotation taking +z
 onto n. Its Jacobian J_c maps a body twist ξ = [v; ω] to the velocity of the object

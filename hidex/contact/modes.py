@@ -1,4 +1,4 @@
-"""Contact modes of the object's environment contacts (algorithm.md §4.2–§4.3).
+"""Contact modes of the object's environment contacts (docs/algorithm.md §4.2–§4.3).
 
 - A **cs mode** is a tuple of k entries, 0 = contacting (maintained), 1 = separating.
 - A **full mode** is a tuple of 3k entries: the cs mode, then per contact the signs

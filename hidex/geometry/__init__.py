@@ -1,4 +1,4 @@
-"""Poses, rotations, the pose metric and shapes (algorithm.md §2)."""
+"""Poses, rotations, the pose metric and shapes (docs/algorithm.md §2)."""
 
 from hidex.geometry.pose import (
     PoseMetric,

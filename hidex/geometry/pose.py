@@ -1,4 +1,4 @@
-"""SE(3) poses, twists and the planner's pose metric (algorithm.md §2).
+"""SE(3) poses, twists and the planner's pose metric (docs/algorithm.md §2).
 
 A pose is a 7-vector ``[x, y, z, qx, qy, qz, qw]`` (scalar last). A twist is
 ``[v; w]`` (linear first) in the body frame. These functions sit in the
@@ -82,7 +82,7 @@ def inverse_transform_points(x: np.ndarray, points: np.ndarray) -> np.ndarray:
 
 
 def relative_twist(x: np.ndarray, x_goal: np.ndarray) -> np.ndarray:
-    """The reference's "special twist" Δ(x, x_goal) (algorithm.md §2.1).
+    """The reference's "special twist" Δ(x, x_goal) (docs/algorithm.md §2.1).
 
     ``[t_b; θ a]`` where ``T_b = T(x)^-1 T(x_goal)``, ``t_b`` its translation and
     ``(θ, a)`` its axis-angle. Not the SE(3) logarithm: the integrator only uses it
@@ -163,7 +163,7 @@ def rotation_angle(q1: np.ndarray, q2: np.ndarray) -> float:
 
 
 class PoseMetric:
-    """The weighted distance d = (L·w_t)‖Δp‖ + w_a·θ (algorithm.md §2.3)."""
+    """The weighted distance d = (L·w_t)‖Δp‖ + w_a·θ (docs/algorithm.md §2.3)."""
 
     __slots__ = ("translation_weight", "rotation_weight")
 
@@ -207,7 +207,7 @@ def slerp(q1: np.ndarray, q2: np.ndarray, fraction: float) -> np.ndarray:
 def steer(
     x_near: np.ndarray, x_rand: np.ndarray, max_translation: float, max_rotation: float
 ) -> np.ndarray:
-    """Move from ``x_near`` toward ``x_rand`` by at most the given step (algorithm.md §2.4)."""
+    """Move from ``x_near`` toward ``x_rand`` by at most the given step (docs/algorithm.md §2.4)."""
     out = np.empty(7)
     dp = x_rand[:3] - x_near[:3]
     dist = math.sqrt(float(dp @ dp))
@@ -221,7 +221,7 @@ def steer(
 
 
 def limit_step(xi: np.ndarray, h: float, characteristic_length: float) -> np.ndarray:
-    """Scale a twist so its weighted norm ‖[L v; w]‖ is at most ``h`` (algorithm.md §2.5)."""
+    """Scale a twist so its weighted norm ‖[L v; w]‖ is at most ``h`` (docs/algorithm.md §2.5)."""
     L = characteristic_length
     weighted = np.concatenate((L * xi[:3], xi[3:]))
     norm = float(np.linalg.norm(weighted))

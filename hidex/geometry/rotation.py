@@ -104,7 +104,7 @@ def quat_to_axis_angle(q: np.ndarray) -> tuple[np.ndarray, float]:
 
 
 def rotation_to_align_z(n: np.ndarray) -> np.ndarray:
-    """The minimal rotation taking +z onto unit vector ``n`` (contact frames, algorithm.md §4.1)."""
+    """The minimal rotation taking +z onto unit vector ``n`` (contact frames, docs/algorithm.md §4.1)."""
     n = np.asarray(n, dtype=float)
     n = n / math.sqrt(float(n @ n))
     axis = np.array([-n[1], n[0], 0.0])  # e3 × n

@@ -1,4 +1,4 @@
-"""Mode constraints: the velocity rows and the friction-cone generators of a contact mode (§4.4).
+"""Mode constraints: the velocity rows and the friction-cone generators of a contact mode (docs/algorithm.md §4.4).
 
 Velocities: a mode turns each contact into equality rows A ξ = 0 and inequality rows
 G ξ ≥ 0 on the body twist. Forces: each contact that carries load contributes a cone of

@@ -1,4 +1,4 @@
-"""Force checks: quasistatic, quasidynamic, force closure, none (algorithm.md §6.2–§6.4).
+"""Force checks: quasistatic, quasidynamic, force closure, none (docs/algorithm.md §6.2–§6.4).
 
 Every contact force lives in a cone written by its generators (``constraints``), so the
 object wrench is W λ with λ ≥ 0. Then

@@ -1,4 +1,4 @@
-"""Projected forward integration of the object along a contact mode (algorithm.md §5).
+"""Projected forward integration of the object along a contact mode (docs/algorithm.md §5).
 
 From a start pose, repeatedly project the twist toward the target onto the mode's
 velocity cone, take a limited step, re-detect contacts, correct drift back onto held
@@ -33,7 +33,7 @@ CONTACT_MEMO = 8192  # contact sets remembered per integrator (by exact pose) be
 
 @dataclass(frozen=True)
 class IntegrationSettings:
-    """The reference's integration constants (Appendix A), in scenario units."""
+    """The reference's integration constants (docs/algorithm.md §5.1, Appendix A), in scenario units."""
 
     step: float = 0.04  # initial weighted step h
     max_steps: int = 150

@@ -1,4 +1,4 @@
-"""Projection of a desired twist onto a contact mode's velocity cone (algorithm.md §4.5).
+"""Projection of a desired twist onto a contact mode's velocity cone (docs/algorithm.md §4.5).
 
 ξ = argmin ½‖ξ - ξ*‖² s.t. A ξ = 0, G ξ ≥ 0 — the Euclidean projection onto the cone
 K = {ξ ∈ null(A) : G ξ ≥ 0}. By Moreau's decomposition the projection is

@@ -3,7 +3,7 @@
 An assignment is object-frame contact points and inward unit normals, (n, 3) each, or a batch
 (B, n, 3). A finger is *active* (touching the object) when its point is finite and its normal
 is longer than 0.5 — the reference's DDHand rule, which also covers the NaN/zero encoding of
-free fingers used everywhere else (robots.md §0).
+free fingers used everywhere else (docs/robots.md, Conventions).
 """
 
 from __future__ import annotations

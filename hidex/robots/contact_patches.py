@@ -1,6 +1,6 @@
 """Fingertip contact models: one finger contact → the frictional point contacts of the force checks.
 
-A *patch* (robots.md §1, algorithm.md §6.4) is three point contacts on a circle of radius r
+A *patch* (docs/algorithm.md §6.4) is three point contacts on a circle of radius r
 in the contact's tangent plane at 0°, 120° and 240°, all with the finger's normal; it gives a
 fingertip torsional and tilting resistance. The tangent frame is the minimal rotation taking
 +z onto the normal (``hidex.geometry.rotation.rotation_to_align_z``), vectorised here because

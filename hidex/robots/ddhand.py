@@ -1,4 +1,4 @@
-"""The fixed two-finger Direct-Drive Hand (robots.md §2): planner checks and execution IK/FK.
+"""The fixed two-finger Direct-Drive Hand (docs/robots.md, DDHand): planner checks and execution IK/FK.
 
 Units. Planner-side methods work in scenario units; ``scale`` s is scenario units per metre,
 so hand-frame coordinates are divided by s before the finger kinematics (metres) and the
@@ -19,8 +19,8 @@ relocation paths, executed on the hand, cross (push_reorient rows 25–48, occlu
 20–91 of output.csv), so the execution IK checks the per-finger limits only.
 
 Free fingers. In the planner a free finger is unconstrained (the reference). For execution a
-finger with no target (a NaN row) is sent to its park point, the default linkage end point
-(robots.md §2.4).
+finger with no target (a NaN row) is sent to its park point, ``DDHandGeometry.park_contact``
+(not the reference's rest, which puts the rods inside occluded_grasp's block; docs/robots.md).
 """
 
 from __future__ import annotations
@@ -149,7 +149,7 @@ class DDHandModel:
         )
 
     def _bodies(self, world_points: np.ndarray, world_normals: np.ndarray, scene: SceneQueries, pose, check_object):
-        """Which fingers' collision bodies (robots.md §2.9) hit the scene, for world contacts/normals (k, 3).
+        """Which fingers' collision bodies (docs/robots.md, DDHand) hit the scene, for world contacts/normals (k, 3).
 
         The body is tangent to the object at the contact. A rod whose axis is slightly out of the
         contact's tangent plane (a hand yawed by a calibration, |axis·n| ≤ ``ROD_TILT_TOLERANCE``)
@@ -264,7 +264,7 @@ class DDHandModel:
         scene: SceneQueries,
         free_position: np.ndarray | None = None,
     ) -> np.ndarray | None:
-        """World waypoints of the rod contact point (scenario units), robots.md §2.10.
+        """World waypoints of the rod contact point (scenario units), docs/robots.md (DDHand: Relocation).
 
         Contact to contact: lift off along the outward normal by ``relocation_distance``, then
         either straight across to the target's lift-off point or walk around the object at
@@ -372,7 +372,7 @@ class DDHandModel:
     def calibration_fingertips(self, start_pose: np.ndarray) -> np.ndarray:
         """World fingertips (2, 3) of the calibration row: finger 1 at ``calibration_location``, finger 2 parked (NaN).
 
-        The location is an object-frame offset at the start pose (robots.md §2.10), despite
+        The location is an object-frame offset at the start pose (docs/robots.md, DDHand), despite
         the reference YAML's "world frame" comment.
         """
         if self.spec.calibration_location is None:

@@ -1,4 +1,4 @@
-"""DDHand finger kinematics in the hand frame, in metres (robots.md §2.3–§2.7).
+"""DDHand finger kinematics in the hand frame, in metres (docs/robots.md: DDHand, Constants).
 
 Frames. The hand frame H has x from finger 1 (−x) to finger 2 (+x), z up; the fingers reach
 toward −z and move in the x–z plane. Each finger has its own base frame at (∓l0/2, 0) in H;

@@ -1,4 +1,4 @@
-"""An array of linear delta robots, one sphere fingertip each (robots.md §3).
+"""An array of linear delta robots, one sphere fingertip each (docs/robots.md).
 
 Workspace. Robot i's fingertip works in a vertical cylinder (``workspace_radius`` R,
 ``workspace_height`` H) standing on its ``location``. Unlike the reference, which tests the

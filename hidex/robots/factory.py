@@ -11,7 +11,7 @@ from hidex.robots.delta_array import DeltaArrayModel
 from hidex.robots.free_spheres import FreeSpheresModel
 from hidex.scenario.model import DDHand, DeltaArray, FreeSpheres, RobotSpec, Scenario, SurfacePoints
 
-# The shipped delta-array tasks are in centimetres (robots.md §3.1).
+# The shipped delta-array tasks are in centimetres (docs/tasks.md).
 DELTA_METRES_PER_UNIT = 0.01
 
 

@@ -1,4 +1,4 @@
-"""Free sphere fingertips (robots.md §1): N independent fingertips with optional workspace boxes.
+"""Free sphere fingertips (docs/robots.md): N independent fingertips with optional workspace boxes.
 
 Workspace. As in the reference, a finger's optional box [xmin, xmax, ymin, ymax, zmin, zmax]
 (world, bounds inclusive) constrains its *contact point*, not the sphere centre.

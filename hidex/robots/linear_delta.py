@@ -1,4 +1,4 @@
-"""Closed-form kinematics of one linear (prismatic) delta robot, in metres (robots.md §3.3).
+"""Closed-form kinematics of one linear (prismatic) delta robot, in metres (docs/robots.md, Delta array).
 
 Three vertical rails at α = 90°, −30°, 210° around the robot axis carry carriages at heights
 h_k; a leg of length L joins each carriage to the platform. With base and platform triangle
@@ -135,7 +135,7 @@ def platform_heights_covering(
 def default_rig(geometry: LinearDeltaGeometry, radius: float, height: float) -> DeltaRig:
     """The on-axis rig with zero fingertip length whose cylinder bottom sits mid-way in the covering range.
 
-    The real world↔robot transform and fingertip length are UNKNOWN (robots.md §3.3); this
+    The real world↔robot transform and fingertip length are UNKNOWN (docs/robots.md, Still unknown); this
     default is only chosen so that the whole workspace cylinder is reachable with margin.
     """
     lo, hi = platform_heights_covering(geometry, radius, height)

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 # Lift-off distances tried, as fractions of the relocation distance, longest first: a finger
-# leaving the object backs off as far as it can up to the full distance (robots.md §2.10).
+# leaving the object backs off as far as it can up to the full distance (docs/robots.md, DDHand: Relocation).
 LIFT_FRACTIONS = np.linspace(1.0, 0.1, 10)
 # A finger resting off the object (parked, or held where a release left it) keeps this fraction of
 # its body radius clear of everything: the object in physics is never exactly where the plan has it.

@@ -3,7 +3,7 @@
 Convention (kept identical for the planner and execution): the fingertip sphere of radius r
 sits *outside* the object, tangent to it at the contact point, so its centre — the point the
 robot drives — is p + r·(outward normal) = p − r·n with n the inward normal. (The reference
-centres the sphere on the contact point itself, robots.md §1.) The sphere is collided with
+centres the sphere on the contact point itself, docs/robots.md.) The sphere is collided with
 the environment and the object; it is queried with a radius shrunk by ``TOUCH_TOLERANCE`` so
 the intended touch at p is not a collision.
 """

@@ -1,4 +1,4 @@
-"""Greedy walk over an object's surface points around an axis (DDHand relocations, robots.md §2.10).
+"""Greedy walk over an object's surface points around an axis (DDHand relocations, docs/robots.md).
 
 A finger that relocates while staying near the object moves *around* it: from the current
 surface point it jumps to the nearest surface point that lies strictly further along the

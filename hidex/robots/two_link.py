@@ -1,4 +1,4 @@
-"""Closed-form kinematics of a planar 2-link finger with absolute link angles (robots.md §2.5).
+"""Closed-form kinematics of a planar 2-link finger with absolute link angles (docs/robots.md, DDHand).
 
 Both motors sit at the base, so the joint variables are the *absolute* angles θ1 (proximal
 link, length a) and θ2 (distal link, length b), counter-clockwise from the base frame's +x.

@@ -8,7 +8,7 @@ from hidex.errors import ScenarioError
 from hidex.scenario.model import FreeSpheres, Scenario
 from hidex.scenario.working_units import in_working_units, length_in, unit_label
 
-PENETRATION_LIMIT = 0.05  # the planner aborts deeper than this (algorithm.md Appendix A), working units
+PENETRATION_LIMIT = 0.05  # the planner aborts deeper than this (docs/algorithm.md §3), working units
 
 
 def check_scenario(scenario: Scenario, file: str, fields: Mapping[str, str] | None = None) -> None:

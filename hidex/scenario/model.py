@@ -55,7 +55,7 @@ class Friction:
 
 @dataclass(frozen=True)
 class FreeSpheres:
-    """Free sphere fingertips (robots.md §1)."""
+    """Free sphere fingertips (docs/robots.md)."""
 
     count: int
     radius: float
@@ -75,7 +75,7 @@ class FreeSpheres:
 
 @dataclass(frozen=True)
 class DDHand:
-    """The 2-finger direct-drive hand (robots.md §2). Locations are object-frame offsets at the start pose."""
+    """The 2-finger direct-drive hand (docs/robots.md). Locations are object-frame offsets at the start pose."""
 
     hand_pose: np.ndarray  # (7,) world pose of the hand frame
     finger_type: Literal["horizontal", "vertical"] = "horizontal"
@@ -92,7 +92,7 @@ class DDHand:
 
 @dataclass(frozen=True)
 class DeltaArray:
-    """An array of linear delta robots, one fingertip each (robots.md §3)."""
+    """An array of linear delta robots, one fingertip each (docs/robots.md, Delta array)."""
 
     locations: np.ndarray  # (N, 3) world position of the bottom centre of each workspace cylinder
     finger_radius: float
@@ -159,7 +159,7 @@ class MCTSOptions:
 
 @dataclass(frozen=True)
 class PlannerOptions:
-    """Every planner option of the reference, with its default (algorithm.md Appendix A/B)."""
+    """Every planner option of the reference, with its default (docs/scenario-format.md, Planner)."""
 
     rrt: RRTOptions
     mcts: MCTSOptions = field(default_factory=MCTSOptions)

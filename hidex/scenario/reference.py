@@ -1,6 +1,6 @@
 """Reference-style task folders (``setup.yaml`` + assets) → the same ``Scenario`` model.
 
-Semantics follow scenarios.md §1. Where we differ from the reference, on purpose:
+Semantics: docs/tasks.md, Reference task folders. Where we differ from the reference, on purpose:
 
 * ``maximum_surface_contact_points`` keeps a seeded uniform random subset (numpy, seed 0,
   file order kept); the reference erases random entries one at a time with C ``rand()``

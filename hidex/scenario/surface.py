@@ -1,7 +1,7 @@
 """Candidate robot-contact points: reading, scaling, filtering and seeded subsampling.
 
 Shared by both loaders so a reference task folder and our format give the same points
-for the same inputs (scenarios.md §1.1).
+for the same inputs (docs/tasks.md, Reference task folders).
 """
 
 from __future__ import annotations

@@ -1,6 +1,6 @@
 """The planner's working unit: scenarios written in metres or millimetres are planned in centimetres.
 
-The planner's tolerances are absolute lengths (algorithm.md §3: a projection succeeds within
+The planner's tolerances are absolute lengths (docs/algorithm.md §3: a projection succeeds within
 0.02, the search aborts at 0.05 of penetration; touch bands, clearances and step sizes
 likewise), tuned on the reference's tasks, which are in centimetres (the robot tasks) or
 unitless objects about one unit across. In metres those tolerances would be centimetres wide,

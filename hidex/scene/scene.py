@@ -34,14 +34,14 @@ from hidex.scene.robot_queries import BoxStack, point_distances, rods_collide, s
 from hidex.scene.types import Contacts
 
 RELATIVE_TOLERANCE = 1e-6  # merge / collision tolerance, times the object's bounding radius
-MAX_TOUCH_DISTANCE = 0.02  # the planner's projection tolerance (algorithm.md §3); the band must stay below
+MAX_TOUCH_DISTANCE = 0.02  # the planner's projection tolerance (docs/algorithm.md §3); the band must stay below
 TOUCH_FRACTION = 0.01  # default band: 1 % of the object's thinnest extent, at most 0.01
 
 
 def default_touch_distance(shape: Shape) -> float:
     """The touch band for an object: 0.01, or 1 % of its thinnest extent for small objects.
 
-    The planner's thresholds are absolute (algorithm.md §3: projection succeeds within
+    The planner's thresholds are absolute (docs/algorithm.md §3: projection succeeds within
     0.02) and the shipped objects are 0.5–20 units across, where 0.01 is the top of the
     suggested 0.005–0.01·L band. A small object would see a fixed 0.01 band reach
     across a sizeable part of itself, so the band shrinks with its thinnest side.

@@ -66,7 +66,7 @@ class Contacts:
         return transform_points(pose, self.points), rotate_vectors(pose, self.normals)
 
     def to_json(self, pose: np.ndarray | None = None) -> list[dict]:
-        """The architecture.md contact list; world frame when ``pose`` is given."""
+        """The contact list of plan files and ``hidex-inspect --json``; world frame when ``pose`` is given."""
         points, normals = (self.points, self.normals) if pose is None else self.in_world(pose)
         return [
             {"point": [float(v) for v in p], "normal": [float(v) for v in n], "distance": float(d)}

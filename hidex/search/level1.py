@@ -1,4 +1,4 @@
-"""Level 1: MCTS over object poses and environment contact modes, with the RRT as rollout (§8).
+"""Level 1: MCTS over object poses and environment contact modes, with the RRT as rollout (docs/algorithm.md §8).
 
 Pose nodes choose a contact mode; mode nodes choose among the poses reached so far or
 "explore new" (run the RRT from this pose in this mode), with progressive widening.

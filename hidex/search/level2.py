@@ -1,4 +1,4 @@
-"""Level 2: robot contact relocations along a fixed object trajectory (algorithm.md §9).
+"""Level 2: robot contact relocations along a fixed object trajectory (docs/algorithm.md §9).
 
 State (t, F): from timestep t the fingers touch the surface points F. An action
 (t_c, F') relocates to F' at t_c. Feasibility predicates (kinematics, collision,
@@ -88,7 +88,7 @@ class Level2:
         self.root = L2Node(t=0, fingers=task.initial_fingers)
         self.nodes = 1
 
-    # ---- per-timestep data (§9.5 is_finger_valid, step 1) ----
+    # ---- per-timestep data (§9.5 finger_valid: the pose, the mode and the twist) ----
     def _step(self, t: int) -> _Step:
         s = self.traj[t]
         k = len(s.contacts)

@@ -1,4 +1,4 @@
-"""The "w/o relocation selection" Level 2 of paper Fig. 5 (algorithm.md §9.7).
+"""The "w/o relocation selection" Level 2 of paper Fig. 5 (docs/algorithm.md §9.7).
 
 The common practice HiDex compares against: plan a finger set for *every* timestep. A
 node (t, F) holds the fingers F during the motion from t to t + 1; every action advances

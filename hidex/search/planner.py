@@ -1,4 +1,4 @@
-"""The planner's entry point: scenario in, plan and statistics out (algorithm.md §1.3, §8.7, §11)."""
+"""The planner's entry point: scenario in, plan and statistics out (docs/algorithm.md §1.3, §8.7, §11)."""
 
 from __future__ import annotations
 

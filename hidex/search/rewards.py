@@ -1,4 +1,4 @@
-"""Path features and the reference's reward functions (algorithm.md §10.2–§10.3).
+"""Path features and the reference's reward functions (docs/algorithm.md §10.2–§10.3).
 
 σ(y) = 1/(1 + e^y) is a *decreasing* logistic, so each term rewards small feature
 values (short travel, few states, few finger changes). The coefficients are the

@@ -2,10 +2,10 @@
 
 Each rollout (``search_new_path``) grows the tree from the selected Level-1 state with
 the selected mode, toward the goal, and returns a path of object states when a node
-within the goal tolerance appears (algorithm.md §7). The tree is never cleared: nodes
+within the goal tolerance appears (docs/algorithm.md §7). The tree is never cleared: nodes
 used by a returned path are marked explored so later rollouts grow elsewhere.
 
-Fixes of the reference kept here (algorithm.md §13): the "random node toward the goal"
+Fixes of the reference kept here (docs/algorithm.md §13): the "random node toward the goal"
 branch has a defined reference pose and draws from the subtree (B4, B6); the goal mark is
 set only on a real node (B5); the duplicate test compares with siblings, not with node 0
 (B27); extensions whose projected twists coincide are integrated once (§13.4).

@@ -15,7 +15,7 @@ from hidex.scene.types import Contacts
 
 @dataclass
 class ObjectState:
-    """One state of an object trajectory (algorithm.md §1.2).
+    """One state of an object trajectory (docs/algorithm.md §1.2).
 
     ``mode_index`` indexes ``modes``: the cs mode the object follows to the next state
     (-1 for the last state and for refinement cuts). ``path`` holds the dense poses
@@ -40,7 +40,7 @@ class SearchSettings:
     """Knobs of the search beyond the scenario's planner options; defaults are the improved behaviour.
 
     The ``reference_*`` switches reproduce the reference's behaviour where it differs
-    (algorithm.md §13.1), for comparing against its numbers.
+    (docs/algorithm.md §13.1), for comparing against its numbers.
     """
 
     eta_level1: float = 0.1

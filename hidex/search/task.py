@@ -296,7 +296,7 @@ class Task:
         twist: np.ndarray,
         h_time: float = H_TIME,
     ) -> bool:
-        """Do the task mechanics hold for these robot and environment contacts (§6.2–§6.4)?"""
+        """Do the task mechanics hold for these robot and environment contacts (docs/algorithm.md §6.2–§6.4)?"""
         if self.dynamics == "none":
             return True
         key = (fingers, pose.tobytes(), contacts.points.tobytes(), full_mode, twist.tobytes(), h_time)
