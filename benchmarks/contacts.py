@@ -11,15 +11,15 @@ from __future__ import annotations
 import argparse
 import math
 import time
-from pathlib import Path
 
 import numpy as np
 
 from hidex.geometry import Box, Mesh
 from hidex.scenario.model import EnvironmentPart
+from hidex.scenario.shipped import shipped_assets
 from hidex.scene import Scene
 
-YCB = Path(__file__).resolve().parents[2] / "shared" / "reference-data" / "data" / "inhand" / "assets"
+YCB = shipped_assets()  # the YCB meshes shipped with the in-hand scenarios
 IDENTITY = [0.0, 0.0, 0.0, 1.0]
 
 

@@ -1,10 +1,13 @@
 """Execution-stack benchmark: retiming cost, host loop jitter, device queue depth, link load.
 
-    python -m hidex.hardware.bench [--reference-data DIR] [--repeat N] [--json]
+    python -m hidex.hardware.bench [--reference-data DIR] [--seed N] [--repeat N] [--json]
 
-Uses the saved reference DDHand plans (output.csv linkage end points → the DDHand model's
-joints) and streams each through the simulated drive; the delta array is measured on a
-smooth 6-robot carriage path through the simulated modules on a pty.
+The DDHand is measured on the shipped DDHand scenarios: each is planned with ``--seed``
+(default 0), its plan turned into fingertip and joint waypoints as ``hidex-run`` does, and the
+result retimed and streamed through the simulated drive. With ``--reference-data DIR`` (a copy
+of the reference release's ``data`` folder) the reference's saved DDHand plans are used
+instead (their output.csv linkage end points → the DDHand model's joints). The delta array is
+measured on a smooth 6-robot carriage path through the simulated modules on a pty.
 """
 
 from __future__ import annotations
@@ -20,15 +23,18 @@ import numpy as np
 from hidex.hardware.can_driver import DDHandCanDriver, check_can_budget
 from hidex.hardware.config import default_config
 from hidex.hardware.executor import Executor, Spread
+from hidex.hardware.fingertips import fingertip_path
+from hidex.hardware.preflight import joint_waypoints
 from hidex.hardware.retiming import KinematicLimits, retime
 from hidex.hardware.serial_driver import DeltaSerialDriver, check_serial_budget
 from hidex.robots import make_robot
-from hidex.scenario import load
+from hidex.scenario import list_scenarios, load
+from hidex.scene import Scene
+from hidex.search import plan_scenario
 from hidex.sim.peers.harness import simulated_ddhand, simulated_delta
 
-DEFAULT_DATA = Path(__file__).resolve().parents[2] / "shared" / "reference-data" / "data"
-TASKS = ("ddhand_flip_pinch", "ddhand_occluded_grasp", "ddhand_peg_in_hole_side", "ddhand_peg_in_hole_upward",
-         "ddhand_push_reorient")
+REFERENCE_TASKS = ("ddhand_flip_pinch", "ddhand_occluded_grasp", "ddhand_peg_in_hole_side", "ddhand_peg_in_hole_upward",
+                   "ddhand_push_reorient")
 
 
 def reference_joints(data: Path, task: str, robot) -> np.ndarray:
@@ -39,17 +45,37 @@ def reference_joints(data: Path, task: str, robot) -> np.ndarray:
     return ik.joints
 
 
-def bench_ddhand(data: Path, repeat: int) -> dict:
+def planned_joints(name: str, seed: int, grip):
+    """Joint waypoints of a shipped DDHand scenario's plan as ``hidex-run`` executes it (held fingers
+    gripping), and the scenario's robot model."""
+    scenario = load(name)
+    result = plan_scenario(scenario, seed=seed)
+    if not result.solved:
+        raise SystemExit(f"{name}: no plan with seed {seed}: {result.failure}")
+    robot = make_robot(scenario)
+    path = fingertip_path(result.plan, robot, Scene.from_scenario(scenario), grip, scenario.friction.robot)
+    return joint_waypoints(path, robot), robot
+
+
+def ddhand_paths(data: Path | None, seed: int, grip) -> dict:
+    """(joint waypoints, robot model) per plan: the shipped DDHand scenarios planned with ``seed``,
+    or the reference's saved plans."""
+    if data is not None:
+        robot = make_robot(load("occluded_grasp"))  # end points are hand-frame: any DDHand scenario's model
+        return {task: (reference_joints(data, task, robot), robot) for task in REFERENCE_TASKS}
+    names = [info.name for info in list_scenarios() if info.robot == "ddhand"]
+    return {name: planned_joints(name, seed, grip) for name in names}
+
+
+def bench_ddhand(data: Path | None, seed: int, repeat: int) -> dict:
     cfg = default_config("ddhand")
-    robot = make_robot(load("occluded_grasp"))
-    lower, upper = robot.joint_limits()
+    lower, upper = make_robot(load("occluded_grasp")).joint_limits()  # the same for every DDHand scenario
     limits = KinematicLimits.build(lower, upper, cfg.limits)
     out = {}
-    for task in TASKS:
-        q = reference_joints(data, task, robot)
+    for task, (q, model) in ddhand_paths(data, seed, cfg.grip).items():
         costs = []
         for _ in range(repeat):
-            traj, report = retime(q, limits, cfg.control_rate_hz, robot, cfg.safety.path_deviation_bound_m)
+            traj, report = retime(q, limits, cfg.control_rate_hz, model, cfg.safety.path_deviation_bound_m)
             costs.append(report.compute_s)
         with simulated_ddhand(cfg, lower, upper, traj.positions[0], None, traj.duration) as sim:
             run = Executor(DDHandCanDriver(cfg, sim.bus_factory), traj, cfg, limits).run()
@@ -91,12 +117,14 @@ def bench_delta(repeat: int) -> dict:
 
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(prog="python -m hidex.hardware.bench", description=__doc__.splitlines()[0])
-    p.add_argument("--reference-data", type=Path, default=DEFAULT_DATA)
+    p.add_argument("--reference-data", type=Path, metavar="DIR", default=None,
+                   help="the reference release's data folder: time its saved DDHand plans instead of ours")
+    p.add_argument("--seed", type=int, default=0, help="planner seed of the shipped DDHand scenarios (default 0)")
     p.add_argument("--repeat", type=int, default=5, help="retiming repetitions per plan")
     p.add_argument("--json", action="store_true")
     args = p.parse_args(argv)
     started = time.perf_counter()
-    result = {"ddhand": bench_ddhand(args.reference_data, args.repeat), "delta_array": bench_delta(args.repeat)}
+    result = {"ddhand": bench_ddhand(args.reference_data, args.seed, args.repeat), "delta_array": bench_delta(args.repeat)}
     result["bench_wall_s"] = time.perf_counter() - started
     text = json.dumps(result, indent=None if args.json else 1,
                       default=lambda o: dataclasses.asdict(o) if dataclasses.is_dataclass(o) else o)
