@@ -25,6 +25,19 @@ from hidex.search.states import ObjectState
 from hidex.search.task import Task
 
 
+# Without a finger force bound (planner.max_finger_force 0) the controls squeeze with at most this
+# many object weights per finger: friction room is bought with squeeze, and an unbounded squeeze
+# would buy it with forces no robot presses.
+SQUEEZE_WEIGHTS = 2.0
+
+
+def squeeze_bound(task: Task) -> float:
+    """The most one finger presses in the controls: the scenario's bound, else SQUEEZE_WEIGHTS weights."""
+    if task.max_finger_force > 0:
+        return task.max_finger_force
+    return SQUEEZE_WEIGHTS * float(np.linalg.norm(task.scenario.object.weight[:3]))
+
+
 @dataclass(frozen=True)
 class StepCheck:
     t: int
@@ -80,7 +93,7 @@ def _finger_forces(task: Task, fingers: FingerSet, state: ObjectState, mode: tup
     pts, nrm, owner = task.robot.point_contacts(state.pose, a.points, a.normals)
     problem = ForceProblem(state.contacts, mode, pts, nrm, task.external_wrench(state.pose), task.mu_env,
                            task.mu_robot, task.sliding_twist(mode, twist, len(state.contacts)))
-    forces = interior_forces(problem, np.asarray(owner), task.max_finger_force) or optimal_forces(problem)
+    forces = interior_forces(problem, np.asarray(owner), squeeze_bound(task)) or optimal_forces(problem)
     if forces is None:
         return out
     world = rotate_vectors(state.pose, forces.robot)
