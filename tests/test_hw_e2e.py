@@ -10,6 +10,7 @@ from hidex.hardware.prepare import prepare_plan
 from hidex.hardware.retiming import retime
 from hidex.scene.scene import Scene
 from test_hw_support import (
+    DDHAND_PLANS,
     DDHAND_TASKS,
     EndPointHand,
     ddhand_limits,
@@ -17,6 +18,7 @@ from test_hw_support import (
     delta_joint_path,
     delta_limits,
     delta_plan,
+    planned_joint_path,
     read_log,
     reference_joint_path,
     run_ddhand,
@@ -25,8 +27,8 @@ from test_hw_support import (
 
 
 @pytest.fixture(scope="module")
-def ddhand_short(reference_data):
-    q = reference_joint_path(reference_data, "ddhand_peg_in_hole_side")[:20]
+def ddhand_short():
+    q = planned_joint_path("peg_in_hole_side")[:20]
     lim = ddhand_limits()
     traj, _ = retime(q, lim, 12_000, EndPointHand(), 0.5e-3)
     return traj, lim
@@ -114,14 +116,23 @@ def test_a_planned_delta_push_with_an_arriving_finger_runs_end_to_end():
     assert report.fault is None and report.deadline_misses == 0
 
 
-@pytest.mark.slow
-@pytest.mark.parametrize("task", DDHAND_TASKS)
-def test_every_reference_ddhand_plan_streams_without_underruns(reference_data, task):
-    q = reference_joint_path(reference_data, task)
+def assert_streams_without_underruns(q: np.ndarray) -> None:
     lim = ddhand_limits()
     traj, _ = retime(q, lim, 12_000, EndPointHand(), 0.5e-3)
     report, peer = run_ddhand(traj, lim)
     assert report.fault is None and report.deadline_misses == 0 and peer.tick == len(traj.positions)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", DDHAND_PLANS)
+def test_every_planned_ddhand_path_streams_without_underruns(name):
+    assert_streams_without_underruns(planned_joint_path(name))
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("task", DDHAND_TASKS)
+def test_every_reference_ddhand_plan_streams_without_underruns(reference_data, task):
+    assert_streams_without_underruns(reference_joint_path(reference_data, task))
 
 
 def _contacts(step):

@@ -13,8 +13,8 @@ from test_hw_support import (
     ddhand_limits,
     delta_joint_path,
     delta_limits,
+    planned_joint_path,
     read_log,
-    reference_joint_path,
     run_ddhand,
     run_delta,
 )
@@ -32,8 +32,8 @@ DETECTED = {
 
 
 @pytest.fixture(scope="module")
-def ddhand_traj(reference_data):
-    q = reference_joint_path(reference_data, "ddhand_peg_in_hole_side")[:20]
+def ddhand_traj():
+    q = planned_joint_path("peg_in_hole_side")[:20]
     lim = ddhand_limits()
     return retime(q, lim, 12_000, EndPointHand(), 0.5e-3)[0], lim
 

@@ -20,14 +20,14 @@ from test_hw_support import (
     delta_joint_path,
     delta_limits,
     plan_step,
-    reference_joint_path,
+    planned_joint_path,
     run_ddhand,
 )
 
 
-def test_a_plan_over_a_joint_limit_is_rejected_before_the_first_frame(reference_data):
+def test_a_plan_over_a_joint_limit_is_rejected_before_the_first_frame():
     hand, lim = EndPointHand(), ddhand_limits()
-    q = reference_joint_path(reference_data, "ddhand_peg_in_hole_side")[:20].copy()
+    q = planned_joint_path("peg_in_hole_side")[:20].copy()
     q[10, 1] = lim.upper[1] + 0.01  # finger 1 distal link past its upper limit
     with pytest.raises(PreflightError, match=r"f1_theta2: waypoint 10 .* outside the position limits"):
         prepare_joint_path(q, default_config("ddhand"), lim.lower, lim.upper, hand.joint_names, hand)
@@ -64,9 +64,9 @@ def test_a_joint_curve_leaving_the_workspace_is_rejected():
         check_samples(folded, lim, hand.joint_names, hand)
 
 
-def test_rejected_plans_never_reach_the_drive(reference_data):
+def test_rejected_plans_never_reach_the_drive():
     hand, lim = EndPointHand(), ddhand_limits()
-    q = reference_joint_path(reference_data, "ddhand_peg_in_hole_side")[:20].copy()
+    q = planned_joint_path("peg_in_hole_side")[:20].copy()
     q[5, 0] = lim.lower[0] - 0.1
     with pytest.raises(PreflightError):
         run = prepare_joint_path(q, default_config("ddhand"), lim.lower, lim.upper, hand.joint_names, hand)
@@ -103,10 +103,10 @@ def test_a_relocation_without_a_feasible_path_is_refused():
         prepare_plan(plan, scenario, robot, default_config("ddhand"), Scene.from_scenario(scenario))
 
 
-def test_a_stream_the_bus_cannot_carry_is_refused_before_retiming(reference_data):
+def test_a_stream_the_bus_cannot_carry_is_refused_before_retiming():
     hand, lim = EndPointHand(), ddhand_limits()
     cfg = dataclasses.replace(default_config("ddhand"), link=CanLink(fd=False))
-    q = reference_joint_path(reference_data, "ddhand_peg_in_hole_side")[:5]
+    q = planned_joint_path("peg_in_hole_side")[:5]
     with pytest.raises(BudgetError, match="classic CAN"):
         prepare_joint_path(q, cfg, lim.lower, lim.upper, hand.joint_names, hand)
 

@@ -8,7 +8,9 @@ from hypothesis import strategies as st
 
 from hidex.hardware import retiming as R
 from hidex.hardware.config import MotionLimits
-from test_hw_support import DDHAND_TASKS, EndPointHand, ddhand_limits, reference_joint_path
+from test_hw_support import (
+    DDHAND_PLANS, DDHAND_TASKS, EndPointHand, ddhand_limits, planned_joint_path, reference_joint_path,
+)
 
 TOL = 1e-6
 
@@ -36,10 +38,8 @@ def planar_deviation(hand, traj, waypoints) -> float:
     return worst
 
 
-@pytest.mark.parametrize("task", DDHAND_TASKS)
-def test_reference_plans_retime_within_limits_rate_and_deviation(reference_data, task):
+def assert_retimes_within_limits_rate_and_deviation(q: np.ndarray) -> None:
     hand, lim = EndPointHand(), ddhand_limits()
-    q = reference_joint_path(reference_data, task)
     traj, report = R.retime(q, lim, 12_000, hand, 0.5e-3)
     assert traj.rate_hz == 12_000 and traj.times[1] == 1 / 12_000
     assert_within_limits(traj, lim)
@@ -52,9 +52,19 @@ def test_reference_plans_retime_within_limits_rate_and_deviation(reference_data,
     assert planar_deviation(hand, traj, q) <= 0.5e-3 + 1e-9
 
 
-def test_chained_segments_do_not_stop_at_every_waypoint(reference_data):
+@pytest.mark.parametrize("name", DDHAND_PLANS)
+def test_planned_paths_retime_within_limits_rate_and_deviation(name):
+    assert_retimes_within_limits_rate_and_deviation(planned_joint_path(name))
+
+
+@pytest.mark.parametrize("task", DDHAND_TASKS)
+def test_reference_plans_retime_within_limits_rate_and_deviation(reference_data, task):
+    assert_retimes_within_limits_rate_and_deviation(reference_joint_path(reference_data, task))
+
+
+def test_chained_segments_do_not_stop_at_every_waypoint():
     hand, lim = EndPointHand(), ddhand_limits()
-    q = reference_joint_path(reference_data, "ddhand_flip_pinch")
+    q = planned_joint_path("flip_pinch")
     traj, report = R.retime(q, lim, 12_000, hand, 0.5e-3)
     keep, _ = R._merge_duplicates(q)
     rest_to_rest = sum(s.duration for s in R._segments(q[keep], np.zeros_like(q[keep]), lim))
@@ -62,10 +72,10 @@ def test_chained_segments_do_not_stop_at_every_waypoint(reference_data):
     assert report.rest_waypoints < 0.2 * len(q)
 
 
-def test_subdivision_repairs_a_path_that_rest_to_rest_cannot_keep(reference_data):
+def test_subdivision_repairs_a_path_that_rest_to_rest_cannot_keep():
     """Long joint-space straight lines bow away from straight fingertip lines; subdivision fixes it."""
     hand, lim = EndPointHand(), ddhand_limits()
-    q = reference_joint_path(reference_data, "ddhand_flip_pinch")[::8]
+    q = planned_joint_path("flip_pinch")[::8]
     loose, _ = R.retime(q, lim, 12_000)
     assert planar_deviation(hand, loose, q) > 0.5e-3
     traj, report = R.retime(q, lim, 12_000, hand, 0.5e-3)

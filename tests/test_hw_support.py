@@ -1,9 +1,12 @@
-"""Shared helpers for the execution-stack tests: a stand-in DDHand kinematics and reference paths.
+"""Shared helpers for the execution-stack tests: a stand-in DDHand kinematics and planned paths.
 
-The stand-in implements the execution half of ``RobotModel`` (robots.md §2.4–2.5) on the
-linkage end points E1, E2 (metres, hand frame): that is what the reference DDHand plans
-store in their first four columns, so their joint paths can be built without the
-planner-side robot model.
+The stand-in implements the execution half of ``RobotModel`` (joint limits, IK, FK) on the
+linkage end points E1, E2 (metres, hand frame). The DDHand paths the tests stream are the
+linkage end points of plans our planner made for shipped scenarios (``tests/data/plans``,
+written by ``tests/data/record_plan_paths.py``), so their joint paths are built without the
+planner-side robot model. The reference planner's DDHand plans store the same four columns
+first in their ``output.csv``; the tests over those run only when ``HIDEX_REFERENCE_DATA``
+names the reference task folders.
 """
 
 from __future__ import annotations
@@ -19,8 +22,10 @@ from hidex.robots.base import IKResult
 LINK_A, LINK_B, HALF_SPACING = 0.050, 0.030, 0.037
 THETA1_MIN = np.deg2rad(-140.0)
 THETA2_RANGE = np.deg2rad([-27.8, 87.8])
+PLANS = Path(__file__).parent / "data" / "plans"
+DDHAND_PLANS = ("peg_in_hole_side", "flip_pinch")  # shipped scenarios with a recorded plan in PLANS
 DDHAND_TASKS = ("ddhand_flip_pinch", "ddhand_occluded_grasp", "ddhand_peg_in_hole_side",
-                "ddhand_peg_in_hole_upward", "ddhand_push_reorient")
+                "ddhand_peg_in_hole_upward", "ddhand_push_reorient")  # the reference planner's DDHand folders
 
 
 class EndPointHand:
@@ -56,18 +61,37 @@ class EndPointHand:
         return out
 
 
-def reference_end_points(reference_data: Path, task: str) -> np.ndarray:
-    """(K, 2, 3) linkage end points of a reference DDHand plan (output.csv columns 1-4), metres."""
-    rows = np.loadtxt(reference_data / "ddhand_tasks" / task / "output.csv", delimiter=",", usecols=(0, 1, 2, 3))
+def _end_points(rows: np.ndarray) -> np.ndarray:
+    """(K, 2, 3) 'fingertips' of EndPointHand from rows [E1x, E1z, E2x, E2z]."""
     tips = np.zeros((len(rows), 2, 3))
-    tips[:, 0, 0], tips[:, 0, 2], tips[:, 1, 0], tips[:, 1, 2] = rows.T
+    tips[:, 0, 0], tips[:, 0, 2], tips[:, 1, 0], tips[:, 1, 2] = np.asarray(rows, dtype=float).T
     return tips
 
 
-def reference_joint_path(reference_data: Path, task: str) -> np.ndarray:
-    ik = EndPointHand().inverse_kinematics(reference_end_points(reference_data, task))
+def _joint_path(tips: np.ndarray) -> np.ndarray:
+    ik = EndPointHand().inverse_kinematics(tips)
     assert ik.ok.all()
     return ik.joints
+
+
+def planned_end_points(name: str) -> np.ndarray:
+    """(K, 2, 3) linkage end points of our recorded DDHand plan of shipped scenario ``name``, metres."""
+    return _end_points(np.loadtxt(PLANS / f"ddhand_{name}.csv", delimiter=",", ndmin=2))
+
+
+def planned_joint_path(name: str) -> np.ndarray:
+    """(K, 4) joint path of our recorded DDHand plan of shipped scenario ``name``."""
+    return _joint_path(planned_end_points(name))
+
+
+def reference_end_points(reference_data: Path, task: str) -> np.ndarray:
+    """(K, 2, 3) linkage end points of a reference DDHand plan (output.csv columns 1-4), metres."""
+    return _end_points(np.loadtxt(reference_data / "ddhand_tasks" / task / "output.csv", delimiter=",",
+                                  usecols=(0, 1, 2, 3)))
+
+
+def reference_joint_path(reference_data: Path, task: str) -> np.ndarray:
+    return _joint_path(reference_end_points(reference_data, task))
 
 
 def ddhand_limits() -> KinematicLimits:
@@ -84,15 +108,23 @@ def delta_joint_path(robots: int = 6, waypoints: int = 12, seed: int = 0) -> np.
     return base + 0.01 * np.sin(2 * np.pi * s + phase) - 0.01 * np.sin(phase)
 
 
-def test_end_point_hand_round_trips_every_reference_plan(reference_data):
+def assert_round_trips(tips: np.ndarray, what: str) -> None:
     hand = EndPointHand()
     lo, hi = hand.joint_limits()
+    ik = hand.inverse_kinematics(tips)
+    assert ik.ok.all(), what
+    assert np.allclose(hand.forward_kinematics(ik.joints), tips, atol=1e-12)
+    assert np.all(ik.joints >= lo) and np.all(ik.joints <= hi), what
+
+
+def test_end_point_hand_round_trips_our_recorded_plans():
+    for name in DDHAND_PLANS:
+        assert_round_trips(planned_end_points(name), name)
+
+
+def test_end_point_hand_round_trips_every_reference_plan(reference_data):
     for task in DDHAND_TASKS:
-        tips = reference_end_points(reference_data, task)
-        ik = hand.inverse_kinematics(tips)
-        assert ik.ok.all(), task
-        assert np.allclose(hand.forward_kinematics(ik.joints), tips, atol=1e-12)
-        assert np.all(ik.joints >= lo) and np.all(ik.joints <= hi), task
+        assert_round_trips(reference_end_points(reference_data, task), task)
 
 
 # ---- synthetic plans for shipped scenarios (execution tests only: no mechanics) -----------

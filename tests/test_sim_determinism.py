@@ -18,7 +18,7 @@ from hidex.robots import make_robot
 from hidex.scenario import load
 from hidex.sim.peers.harness import simulated_ddhand
 from hidex.sim.simulation import Simulation
-from test_hw_support import ddhand_limits, reference_joint_path
+from test_hw_support import ddhand_limits, planned_joint_path
 
 
 def _recorded(recording) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -46,8 +46,8 @@ def test_a_delta_plan_executed_twice_records_the_same_physics():
 
 
 @pytest.fixture(scope="module")
-def hand_trajectory(reference_data):
-    q = reference_joint_path(reference_data, "ddhand_peg_in_hole_side")[:6]
+def hand_trajectory():
+    q = planned_joint_path("peg_in_hole_side")[:25]  # 1.3 s, to past the first relocation
     return retime(q, ddhand_limits(), 12_000)[0]
 
 
