@@ -7,7 +7,7 @@ import subprocess
 import sys
 
 from hidex.scenario.shipped import shipped_names, shipped_path
-from tests.conftest import REFERENCE_DATA, YCB_ASSETS
+from tests.conftest import FOLDERS, YCB_ASSETS
 
 
 def hidex_plan(*args: str, env: dict | None = None) -> subprocess.CompletedProcess:
@@ -35,11 +35,20 @@ def test_validate_prints_a_one_line_summary():
     )
 
 
-def test_validate_a_reference_folder_and_a_ycb_variant_with_assets():
-    assert hidex_plan(str(REFERENCE_DATA / "delta_array_tasks" / "passage"), "--validate").returncode == 0
+def test_validate_a_reference_format_folder_and_a_ycb_variant_with_assets():
+    run = hidex_plan(str(FOLDERS / "delta_push"), "--validate")
+    assert run.returncode == 0, run.stderr
+    assert run.stdout.strip() == (
+        "ok: delta_push: robot delta_array (6 fingers), units cm, object box 6x2x2, "
+        "22 surface points, 1 environment part, quasistatic"
+    )
     run = hidex_plan("inhand_5_hammer", "--validate", "--assets", str(YCB_ASSETS))
     assert run.returncode == 0, run.stderr
     assert "object mesh hammer.stl x0.6, 100 surface points" in run.stdout
+
+
+def test_validate_a_reference_folder(reference_data):
+    assert hidex_plan(str(reference_data / "delta_array_tasks" / "passage"), "--validate").returncode == 0
 
 
 def test_bad_input_exits_2_with_one_line_and_no_traceback(tmp_path):
@@ -51,10 +60,17 @@ def test_bad_input_exits_2_with_one_line_and_no_traceback(tmp_path):
     assert run.stdout == ""
 
 
-def test_missing_assets_folder_is_explained():
-    run = hidex_plan("inhand_4_mug", "--validate")
+def test_the_ycb_variants_validate_with_the_shipped_assets():
+    run = hidex_plan("inhand_4_mug", "--validate")  # no --assets, no HIDEX_ASSETS: ${assets} is the shipped folder
+    assert run.returncode == 0, run.stderr
+    assert "object mesh mug.stl" in run.stdout
+
+
+def test_missing_assets_folder_is_explained(tmp_path):
+    run = hidex_plan("inhand_4_mug", "--validate", env={"HIDEX_ASSETS": str(tmp_path / "nowhere")})
     assert run.returncode == 2
-    assert run.stderr.startswith("error: inhand_4_mug.yaml: object.shape.mesh.file: uses ${assets}")
+    assert run.stderr.startswith("error: inhand_4_mug.yaml: object.shape.mesh.file: the assets folder ")
+    assert run.stderr.endswith(f"{tmp_path / 'nowhere'} does not exist\n")
 
 
 

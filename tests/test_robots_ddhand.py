@@ -14,6 +14,7 @@ from hidex.robots import DDHandModel, DDHandMotorZero, make_robot
 from hidex.robots.ddhand_kinematics import DDHandGeometry
 from hidex.robots.two_link import two_link_fk, two_link_ik, wrap_angle
 from hidex.scenario.model import DDHand, SurfacePoints
+from tests.conftest import FOLDERS
 
 G = DDHandGeometry()
 HAND = np.array([-1.0, 0.0, 8.3, 0.0, 0.0, 0.0, 1.0])  # occluded grasp
@@ -177,7 +178,7 @@ def test_reference_plan_targets_pass_our_limits_and_ik(reference_data):
         degrees = np.degrees(result.joints)
         assert degrees[:, 0::2].min() > -131.0 and degrees[:, 1::2].max() < 79.0
         total += 2 * len(rows)
-    assert total == 1202  # robots.md §2.6
+    assert total == 1202  # the five plans' 601 rows, two fingers each
 
 
 def test_calibration_and_default_rows_reproduce_the_reference(reference_data):
@@ -194,6 +195,13 @@ def test_calibration_and_default_rows_reproduce_the_reference(reference_data):
         assert np.allclose(defaults, rows[1, [[4, 5, 6], [10, 11, 12]]], atol=1e-9)
         assert np.allclose(model.linkage_end_points(defaults[None] / spec.scale), rows[1, :4], atol=1e-9)
         assert model.inverse_kinematics(defaults[None] / spec.scale).ok.all()
+
+
+def test_calibration_is_an_offset_from_the_start_pose():
+    spec, start = ddhand_spec_from_setup(FOLDERS / "ddhand_lift")  # start (-1.5, 0, 0.4999), offset (-1.6, 0, 0.4)
+    assert np.allclose(make_robot(spec).calibration_fingertips(start)[0], [-3.1, 0.0, 0.8999])
+    turned = np.array([*start[:3], 0.0, np.sqrt(0.5), 0.0, np.sqrt(0.5)])  # a quarter turn about y: x → -z
+    assert np.allclose(make_robot(spec).calibration_fingertips(turned)[0], [-1.1, 0.0, 2.0999])
 
 
 def test_occluded_grasp_calibration_is_an_offset_from_the_start_pose(reference_data):

@@ -1,6 +1,8 @@
-"""The robot models against the real ``hidex.scene.Scene`` on reference tasks loaded in place."""
+"""The robot models against the real ``hidex.scene.Scene`` on shipped scenarios and recorded plans."""
 
 from __future__ import annotations
+
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -9,6 +11,7 @@ from hidex.robots import make_robot
 from hidex.scenario import load
 
 scene_module = pytest.importorskip("hidex.scene.scene")
+PLANS = Path(__file__).parent / "data" / "plans"
 
 
 def single_finger_batch(points: np.ndarray, normals: np.ndarray, fingers: int, finger: int):
@@ -18,8 +21,8 @@ def single_finger_batch(points: np.ndarray, normals: np.ndarray, fingers: int, f
     return batch_points, batch_normals
 
 
-def test_ddhand_rods_against_the_occluded_grasp_scene(reference_data):
-    scenario = load(reference_data / "ddhand_tasks" / "ddhand_occluded_grasp")
+def test_ddhand_rods_against_the_occluded_grasp_scene():
+    scenario = load("occluded_grasp")
     robot = make_robot(scenario)
     scene = scene_module.Scene.from_scenario(scenario)
     surface = scenario.object.surface
@@ -39,23 +42,33 @@ def test_ddhand_rods_against_the_occluded_grasp_scene(reference_data):
     assert path is not None and len(path) >= 4
 
 
-def test_delta_reference_fingertips_are_collision_free_in_the_passage_scene(reference_data):
-    folder = reference_data / "delta_array_tasks" / "passage"
-    scenario = load(folder)
+def assert_rows_collision_free(scenario, rows: np.ndarray) -> None:
+    """Rows of per-finger contact point and normal (object frame) then the object pose."""
     robot = make_robot(scenario)
     scene = scene_module.Scene.from_scenario(scenario)
-    rows = np.genfromtxt(folder / "output.csv", delimiter=",", max_rows=20)
     n = robot.finger_count
     for row in rows:
         fingers = row[: 6 * n].reshape(n, 6)
         assert robot.collision_feasibility(row[6 * n :], fingers[:, :3], fingers[:, 3:], scene)
 
 
+def test_delta_planned_fingertips_are_collision_free_in_the_passage_scene():
+    """Our recorded passage_6 plan (tests/data/plans): its step poses and the object paths between them."""
+    rows = np.loadtxt(PLANS / "delta_passage_6.csv", delimiter=",", ndmin=2)
+    assert len(rows) > 20 and np.isnan(rows).any()  # fingers off the object are in it too
+    assert_rows_collision_free(load("passage_6"), rows)
+
+
+def test_delta_reference_fingertips_are_collision_free_in_the_passage_scene(reference_data):
+    folder = reference_data / "delta_array_tasks" / "passage"
+    assert_rows_collision_free(load(folder), np.genfromtxt(folder / "output.csv", delimiter=",", max_rows=20))
+
+
 @pytest.mark.parametrize("name", ["occluded_grasp", "cube_reorient", "flip_pinch", "peg_in_hole_side",
                                   "peg_in_hole_upward", "passage_2", "passage_6", "planar_reorient_5",
                                   "planar_reorient_6"])
 def test_park_points_are_clear_of_the_scene_at_the_start_and_the_goal(name):
-    """Fingers that never touch the object sit at their park points while it moves (robots.md: Park)."""
+    """Fingers that never touch the object sit at their park points while it moves."""
     scenario = load(name)
     robot = make_robot(scenario)
     scene = scene_module.Scene.from_scenario(scenario)

@@ -15,7 +15,7 @@ from hidex.scenario import load
 from hidex.scenario.options import option_names
 from hidex.scenario.shipped import shipped_folder
 from hidex.scenario.surface import disabled_mask, parse_points_csv, subsample_indices
-from tests.conftest import REFERENCE_DATA, REPO
+from tests.conftest import FOLDERS, REPO
 
 
 def test_load_by_name_path_and_relative_path(tmp_path, monkeypatch):
@@ -86,7 +86,7 @@ def test_sampled_points_are_deterministic_and_on_the_surface():
 
 def test_subsampling_is_seeded(tmp_path):
     doc = yaml.safe_load((shipped_folder() / "block_flip.yaml").read_text())
-    points_file = str(REFERENCE_DATA / "reorient" / "assets" / "box_l1.csv")  # 400 points, read in place
+    points_file = str(FOLDERS / "cube" / "assets" / "cube_grid.csv")  # 150 points on the unit cube
     doc["object"]["surface_points"] = {"file": points_file, "coordinates": "unit_shape", "max_count": 50}
     (tmp_path / "a.yaml").write_text(yaml.safe_dump(doc))
     doc["object"]["surface_points"]["subset_seed"] = 1

@@ -1,4 +1,7 @@
-"""The shipped scenarios: all validate, match the reference numbers, and are physically plausible."""
+"""The shipped scenarios: all validate, are physically plausible, and match the reference numbers.
+
+The comparison with the reference planner's task folders runs when ``HIDEX_REFERENCE_DATA`` names them.
+"""
 
 from __future__ import annotations
 
@@ -18,7 +21,7 @@ from hidex.scenario import list_scenarios, load
 from hidex.scenario.model import DDHand, DeltaArray, FreeSpheres
 from hidex.scenario.shipped import shipped_folder, shipped_names
 from hidex.scene.types import Contacts
-from tests.conftest import REFERENCE_DATA, REPO, YCB_ASSETS
+from tests.conftest import REPO, YCB_ASSETS
 
 NAMES = shipped_names()
 EXPECTED = {
@@ -115,8 +118,8 @@ def reference_robot_in_our_convention(name, robot):
 
 
 @pytest.mark.parametrize("name", sorted(PAIRS))
-def test_shipped_scenario_has_the_reference_numbers(shipped, name):
-    ours, theirs = shipped[name], load(REFERENCE_DATA / PAIRS[name])
+def test_shipped_scenario_has_the_reference_numbers(shipped, reference_data, name):
+    ours, theirs = shipped[name], load(reference_data / PAIRS[name])
     # the robot's force bound, the friction margin, the edge clearance and Coulomb sliding have no counterpart
     # in the reference's setups
     ours = dataclasses.replace(ours, planner=dataclasses.replace(ours.planner, max_finger_force=0.0, friction_margin=1.0,
@@ -137,8 +140,8 @@ def test_shipped_scenario_has_the_reference_numbers(shipped, name):
         assert_same(ours.object.surface, theirs.object.surface, "surface")
 
 
-def test_inhand_variants_keep_the_reference_planner(shipped):
-    reference = load(REFERENCE_DATA / "inhand").planner
+def test_inhand_variants_keep_the_reference_planner(shipped, reference_data):
+    reference = load(reference_data / "inhand").planner
     for name in NAMES:
         if name.startswith("inhand_"):
             # The reference's 3-finger hand prunes transitions; ours does not (measured, inhand_3.yaml).

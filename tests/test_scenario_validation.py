@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import copy
+import shutil
 from pathlib import Path
 
 import numpy as np
@@ -13,7 +14,7 @@ from hidex.cli.plan import main
 from hidex.errors import ScenarioError
 from hidex.scenario import load
 from hidex.scenario.shipped import shipped_assets
-from tests.conftest import REFERENCE_DATA, YCB_ASSETS
+from tests.conftest import FOLDERS, YCB_ASSETS
 
 BASE = {
     "format": "hidex/1",
@@ -284,39 +285,41 @@ def test_unknown_shipped_name_suggests_the_closest(capsys):
     assert "error: pick_crd: no such file, folder or shipped scenario; did you mean 'pick_card'?" in capsys.readouterr().err
 
 
-# ---- reference task folders report errors the same way -------------------------------------------
+# ---- reference-format task folders report errors the same way ------------------------------------
 
 
 def reference_copy(tmp_path: Path, task: str, edit) -> Path:
-    """A task folder whose setup.yaml is the reference one after ``edit(text)``; assets read in place."""
+    """A copy of our reference-format folder ``tests/data/folders/<task>`` whose setup.yaml is ``edit(text)``."""
     folder = tmp_path / task
-    folder.mkdir(parents=True)
-    text = edit((REFERENCE_DATA / task / "setup.yaml").read_text())
-    (folder / "setup.yaml").write_text(text.replace('"assets/', f'"{REFERENCE_DATA / task}/assets/'))
+    shutil.copytree(FOLDERS / task, folder)
+    text = (folder / "setup.yaml").read_text()
+    changed = edit(text)
+    assert changed != text, "the edit did not apply"
+    (folder / "setup.yaml").write_text(changed)
     return folder
 
 
 def test_reference_unknown_key_suggests_the_closest(tmp_path, capsys):
-    folder = reference_copy(tmp_path, "pick_card", lambda t: t.replace("transition_pruning:", "transition_prunning:"))
+    folder = reference_copy(tmp_path, "card", lambda t: t.replace("transition_pruning:", "transition_prunning:"))
     line = validate(folder, capsys)
     assert f"{folder / 'setup.yaml'}: transition_prunning: unknown key; did you mean 'transition_pruning'?" in line
 
 
 def test_reference_bad_value_names_the_reference_key(tmp_path, capsys):
-    folder = reference_copy(tmp_path, "pick_card", lambda t: t.replace("shape: [2,2,0.5]", "shape: [2,2,-0.5]"))
-    assert f"{folder / 'setup.yaml'}: box_object.shape[2]: must be > 0, got -0.5" in validate(folder, capsys)
+    folder = reference_copy(tmp_path, "card", lambda t: t.replace("shape: [2,1,0.4]", "shape: [2,1,-0.4]"))
+    assert f"{folder / 'setup.yaml'}: box_object.shape[2]: must be > 0, got -0.4" in validate(folder, capsys)
 
 
 def test_reference_inverted_bounds_name_the_reference_key(tmp_path, capsys):
     folder = reference_copy(
-        tmp_path, "pick_card", lambda t: t.replace("position_lower_bound: [-1,-1,0]", "position_lower_bound: [6,-1,0]")
+        tmp_path, "card", lambda t: t.replace("position_lower_bound: [-1,-1,0]", "position_lower_bound: [6,-1,0]")
     )
     assert "rrt_options.sample.position_lower_bound: x lower bound 6" in validate(folder, capsys)
 
 
 def test_reference_penetration_names_the_start_key(tmp_path, capsys):
     folder = reference_copy(
-        tmp_path, "pick_card", lambda t: t.replace("object_start_pose: [0,0,0.25", "object_start_pose: [0,0,0.1")
+        tmp_path, "card", lambda t: t.replace("object_start_pose: [0,0,0.2", "object_start_pose: [0,0,0.05")
     )
     assert "object_start_pose: the object starts 0.15 deep" in validate(folder, capsys)
 
@@ -326,7 +329,7 @@ def test_reference_inhand_without_workspaces(tmp_path, capsys):
         start = text.index("  workspace_limits:")
         return text[:start] + text[text.index("environment:", start) :]
 
-    folder = reference_copy(tmp_path, "inhand", drop_limits)
+    folder = reference_copy(tmp_path, "prism", drop_limits)
     assert "action_probability_L2: 'inhand' samples contacts inside each finger's workspace" in validate(folder, capsys)
 
 
@@ -335,13 +338,13 @@ def test_folder_without_setup_yaml(tmp_path, capsys):
 
 
 def test_reference_delta_locations_with_a_gap(tmp_path, capsys):
-    folder = reference_copy(tmp_path, "delta_array_tasks/passage", lambda t: t.replace("    robot_5:", "    robot_7:"))
+    folder = reference_copy(tmp_path, "delta_push", lambda t: t.replace("    robot_5:", "    robot_7:"))
     line = validate(folder, capsys)
     assert "delta_array.locations.robot_7: one too many: robot_5 is missing before it" in line
 
 
 def test_reference_workspace_box_beyond_the_finger_count(tmp_path, capsys):
-    folder = reference_copy(tmp_path, "inhand", lambda t: t.replace("number_of_contacts: 4", "number_of_contacts: 3", 1))
+    folder = reference_copy(tmp_path, "prism", lambda t: t.replace("number_of_contacts: 4", "number_of_contacts: 3", 1))
     line = validate(folder, capsys)
     assert "free_sphere_robot.workspace_limits.box_4: one too many: the robot has 3 fingers" in line
 

@@ -52,9 +52,10 @@ def test_mesh_contacts_are_deterministic_and_ordered(banana):
     assert keys == sorted(keys)
 
 
-def test_box_on_a_mesh_table_uses_the_mesh_distance(ycb_assets):
-    # The reference box_halflength_1.stl is a 100-unit cube; use it as an environment mesh.
-    table = EnvironmentPart("mesh-table", Mesh(ycb_assets / "box_halflength_1.stl", 0.01), np.array([0, 0, -0.5] + IDENTITY))
+def test_box_on_a_mesh_table_uses_the_mesh_distance(tmp_path):
+    # A 100-unit cube as an STL (12 triangles), scaled to a unit cube: an environment mesh.
+    trimesh.creation.box(extents=(100.0, 100.0, 100.0)).export(tmp_path / "cube_100.stl")
+    table = EnvironmentPart("mesh-table", Mesh(tmp_path / "cube_100.stl", 0.01), np.array([0, 0, -0.5] + IDENTITY))
     scene = Scene([table], Box((0.4, 0.4, 0.4)))
     pose = np.array([0.1, 0.1, 0.2 - 1e-4] + IDENTITY)
     c = scene.contacts(pose)

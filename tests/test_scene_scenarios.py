@@ -1,4 +1,9 @@
-"""Scenes built from loaded scenarios: the reference tasks start in contact where they should."""
+"""Scenes built from loaded scenarios: the tasks start in contact where they should.
+
+The shipped pick_card, bookshelf and peg_out_hole are the reference planner's tasks of those names
+(their environments and start poses are the same); the reference folders themselves are checked
+too when ``HIDEX_REFERENCE_DATA`` names them.
+"""
 
 from __future__ import annotations
 
@@ -10,9 +15,10 @@ from hidex.scenario import load
 from hidex.scene import Scene, default_touch_distance
 
 
-@pytest.mark.parametrize("task, count", [("peg_out_hole", 4), ("pick_card", 4), ("bookshelf", 4)])
-def test_reference_tasks_start_on_their_support(reference_data, task, count):
-    scenario = load(reference_data / task)
+START_CONTACTS = [("peg_out_hole", 4), ("pick_card", 4), ("bookshelf", 4)]
+
+
+def assert_starts_on_its_support(scenario, count: int) -> None:
     scene = Scene.from_scenario(scenario)
     c = scene.contacts(scenario.start)
     assert len(c) == count
@@ -20,13 +26,30 @@ def test_reference_tasks_start_on_their_support(reference_data, task, count):
     assert scene.max_penetration(scenario.start) == pytest.approx(-c.distances.min())
 
 
-def test_peg_out_of_hole_start_contacts_are_the_floor_corners(reference_data):
-    scenario = load(reference_data / "peg_out_hole")
+@pytest.mark.parametrize("name, count", START_CONTACTS)
+def test_shipped_tasks_start_on_their_support(name, count):
+    assert_starts_on_its_support(load(name), count)
+
+
+@pytest.mark.parametrize("task, count", START_CONTACTS)
+def test_reference_tasks_start_on_their_support(reference_data, task, count):
+    assert_starts_on_its_support(load(reference_data / task), count)
+
+
+def assert_floor_corners(scenario) -> None:
     scene = Scene.from_scenario(scenario)
     c = scene.contacts(scenario.start)
     world = transform_points(scenario.start, c.points)
     np.testing.assert_allclose(world[:, 2], 1e-4 + c.distances, atol=1e-12)  # floor top at z = 1e-4
     assert set(c.parts) == {4}  # block_5, the floor
+
+
+def test_peg_out_of_hole_start_contacts_are_the_floor_corners():
+    assert_floor_corners(load("peg_out_hole"))
+
+
+def test_reference_peg_out_of_hole_start_contacts_are_the_floor_corners(reference_data):
+    assert_floor_corners(load(reference_data / "peg_out_hole"))
 
 
 def test_default_touch_distance_shrinks_for_thin_objects(ycb_assets):
