@@ -1,7 +1,13 @@
-"""The integration fast paths against the slow forms they replaced, bit for bit.
+"""The integration fast paths against the slow forms they replaced, on seeded inputs and on
+contact sets of the peg_out_hole scene.
 
-The planner's plans must not change with these (issue 9), so each fast path is compared
-with exact equality, on seeded inputs and on contact sets of the peg_out_hole scene.
+Discrete answers (``track``'s matches) must be the same. Floating-point results are compared to
+rounding: a fast path computes the same products in another arrangement (``jacobian_normal_rows``
+multiplies (1, 3) by (3, 3) where ``contact_jacobians`` multiplies (3, 3) by (3, 3)), and numpy
+picks matmul kernels (SIMD width, fused multiply-adds) by CPU, so the two agree bit for bit on
+some CPUs and differ in the last bit on others (AVX2 without AVX-512, numpy 2.4). What holds on
+every CPU is same-machine determinism: one seed gives one plan, run twice (``test_search.py``),
+and a memoised integration follows the fresh one exactly (compared exactly below).
 """
 
 from __future__ import annotations
@@ -49,6 +55,23 @@ def frames_closed_form(normals: np.ndarray) -> np.ndarray:
     if np.any(aligned):
         R[aligned] = np.where(z[aligned, None, None] > 0, np.eye(3), np.diag([-1.0, 1.0, -1.0]))
     return R
+
+
+EPS = np.finfo(float).eps
+
+
+def assert_equal_to_rounding(a, b, scale: float = 1.0) -> None:
+    """Equal to within a few units in the last place of ``scale``, the largest term summed.
+
+    The entries are sums of two or three products of a unit normal with points of size at most
+    ``scale``: rearranged or fused, each sum changes by at most ~2 ulp of ``scale``; 16 ulp leaves
+    room and is still 10⁻¹⁵ relative, far below any threshold the planner decides by.
+    """
+    np.testing.assert_allclose(a, b, rtol=0.0, atol=16 * EPS * max(1.0, scale))
+
+
+def _scale(points: np.ndarray) -> float:
+    return float(np.abs(points).max(initial=0.0))
 
 
 def random_normals(rng: np.random.Generator, k: int) -> np.ndarray:
@@ -103,26 +126,29 @@ def test_track_on_scene_contacts(peg_contact_sets):
             assert track(old_set, new_set, 0.1, 0.85) == track_all_pairs(old_set, new_set, 0.1, 0.85)
 
 
-def test_frames_and_jacobian_normal_rows_are_bit_identical(peg_contact_sets):
+def test_frames_and_jacobian_normal_rows_equal_the_full_forms_to_rounding(peg_contact_sets):
     rng = np.random.default_rng(1)
     sets = [(c.points, c.normals) for c in peg_contact_sets]
     for _ in range(2000):
         k = int(rng.integers(0, 12))
         sets.append((rng.normal(scale=rng.choice([0.01, 1.0, 10.0]), size=(k, 3)), random_normals(rng, k)))
     for points, normals in sets:
-        assert np.array_equal(contact_frames(normals), frames_closed_form(normals))
-        assert np.array_equal(jacobian_normal_rows(points, normals), contact_jacobians(points, normals)[:, 2])
+        scale = _scale(points)
+        assert_equal_to_rounding(contact_frames(normals), frames_closed_form(normals))
+        assert_equal_to_rounding(jacobian_normal_rows(points, normals), contact_jacobians(points, normals)[:, 2], scale)
         fresh = Contacts(points, normals, np.zeros(len(points)), np.zeros(len(points), dtype=int))
-        assert np.array_equal(fresh.jacobian_normal_rows, fresh.jacobians[:, 2])
+        assert_equal_to_rounding(fresh.jacobian_normal_rows, fresh.jacobians[:, 2], scale)
 
 
 def test_cs_constraints_and_projection_equal_the_general_path(peg_contact_sets):
     rng = np.random.default_rng(2)
     for c in peg_contact_sets:
         k = len(c)
+        scale = _scale(c.points)
         mode = tuple(int(v) for v in rng.integers(0, 2, k))
         for a, b in zip(cs_velocity_constraints(c, mode), velocity_constraints(c, mode)):
-            assert np.array_equal(a, b)
+            assert a.shape == b.shape  # the same rows kept
+            assert_equal_to_rounding(a, b, scale)
         xi = rng.normal(size=6)
         A, G = velocity_constraints(c, mode)
         P = null_space_projector(A)
@@ -130,8 +156,10 @@ def test_cs_constraints_and_projection_equal_the_general_path(peg_contact_sets):
         if len(G) and not np.all(G @ P @ z >= 0.0):
             lam, _ = nnls(-(G @ P).T, z)
             z = z + (G @ P).T @ lam
-        assert np.array_equal(project_velocity(xi, c, mode), z)
-        assert np.array_equal(project_velocity(xi, c, list(mode)), z)
+        # through an SVD and a least-squares solve, rounding in the rows grows with the conditioning
+        # of these small (at most 12 × 6), well-scaled systems: 1e-12 of the twist's size allows it
+        np.testing.assert_allclose(project_velocity(xi, c, mode), z, rtol=0.0, atol=1e-12 * np.linalg.norm(xi))
+        np.testing.assert_array_equal(project_velocity(xi, c, list(mode)), project_velocity(xi, c, mode))
 
 
 def test_the_contact_memo_asks_each_pose_once_and_changes_no_path():

@@ -71,11 +71,12 @@ def contact_jacobians(points: np.ndarray, normals: np.ndarray) -> np.ndarray:
 
 
 def jacobian_normal_rows(points: np.ndarray, normals: np.ndarray) -> np.ndarray:
-    """The normal rows (k, 6) of ``contact_jacobians``, bit for bit, without the tangent rows.
+    """The normal rows (k, 6) of ``contact_jacobians``, without the tangent rows.
 
     A cs-only mode's velocity cone needs only these (9 in 10 projections while integrating).
-    The same products as the full Jacobian's (numpy's matmul, whose fused multiply-adds the
-    elementwise ``normal_rows`` does not reproduce in the last bit); the tests pin the equality.
+    The same products as the full Jacobian's, through numpy's matmul as there: equal to them to
+    rounding, and bit for bit where numpy picks the same matmul kernel for both shapes (not on
+    every CPU); the tests compare them to rounding.
     """
     p = np.asarray(points, dtype=float).reshape(-1, 3)
     n = np.asarray(normals, dtype=float).reshape(-1, 3)
