@@ -1,4 +1,4 @@
-"""Bus-load and serial-budget arithmetic against the tables of robots.md §4."""
+"""Bus-load and serial-budget arithmetic: classic CAN frame bits, CAN FD frame times, link loads."""
 
 import pytest
 
@@ -19,7 +19,7 @@ from hidex.hardware.serial_driver import check_serial_budget
 PERIOD_12K = 1 / 12_000
 
 
-def test_classic_can_frame_lengths_match_robots_md_4_1():
+def test_classic_can_frame_lengths_without_and_with_worst_case_stuffing():
     assert classic_frame_bits(2) == (63, 75)
     assert classic_frame_bits(8) == (111, 135)
     # 8-byte frames at 1 Mbit/s: 7.4 k ... 9.0 k frames/s
@@ -37,7 +37,7 @@ def test_classic_can_frame_lengths_match_robots_md_4_1():
         (16, 8e6, 49.1, 57.2, (1.46, 1.70)),
     ],
 )
-def test_can_fd_frame_times_match_robots_md_4_1(payload, data_rate, nominal_us, worst_us, per_period):
+def test_can_fd_frame_times_and_frames_per_12khz_period(payload, data_rate, nominal_us, worst_us, per_period):
     nominal, worst = fd_frame_time(payload, 1e6, data_rate)
     assert nominal * 1e6 == pytest.approx(nominal_us, abs=0.06)
     assert worst * 1e6 == pytest.approx(worst_us, abs=0.06)
@@ -47,7 +47,7 @@ def test_can_fd_frame_times_match_robots_md_4_1(payload, data_rate, nominal_us, 
 
 def test_one_packed_classic_frame_per_cycle_overloads_1_mbit():
     load = check_can_load([Traffic("cmd", 8, 12_000)], CanTiming(False, 1e6), limit=10.0)
-    assert (load.nominal, load.worst) == pytest.approx((1.33, 1.62), abs=0.01)  # 133-162 % (robots.md §4.1)
+    assert (load.nominal, load.worst) == pytest.approx((1.33, 1.62), abs=0.01)  # 133-162 %: one classic frame per 12 kHz cycle does not fit 1 Mbit/s
 
 
 def test_four_frames_per_cycle_is_5_to_6_5_times_the_bus():
@@ -75,7 +75,7 @@ def test_can_fd_2_mbit_data_phase_is_refused():
         check_can_budget(slow)
 
 
-def test_serial_frame_time_matches_robots_md_4_2():
+def test_serial_frame_time_of_a_module_frame_at_57600_and_115200_baud():
     # one 79-byte module frame (protobuf + delimiters) at 57600 baud, 8N1: 13.7 ms; 16 modules 219 ms
     load = serial_load([Traffic("frame", 79, 1.0)], 57_600)
     assert load.worst * 1e3 == pytest.approx(13.7, abs=0.05)

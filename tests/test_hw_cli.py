@@ -1,4 +1,4 @@
-"""hidex-run: the architecture.md contract — report keys, exit codes, one-line errors, logs."""
+"""hidex-run as a user runs it: report keys, exit codes, one-line errors, logs."""
 
 import json
 import os
