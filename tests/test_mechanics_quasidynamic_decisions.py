@@ -4,11 +4,17 @@ The fixture holds distinct checks from block_flip and flip_pinch runs with the a
 check as it was before its caches and fast paths (``record_quasidynamic_decisions.py``), so
 any optimisation must keep every decision. The checks run in the planner's order (the
 caches see the repeats the planner makes) and a sample again in reverse (no answer may depend on what
-was asked before).
+was asked before: the same answers as in the planner's order, exactly).
+
+The answers were recorded on one machine. On another CPU the solvers round differently, which
+can turn a decision that sits on its threshold; a recorded answer may differ only for such a
+case: one whose recorded answer a perturbation of 1e-9 relative in the external wrench or the
+desired twist gives back.
 """
 
 from __future__ import annotations
 
+import dataclasses
 from pathlib import Path
 
 import numpy as np
@@ -42,17 +48,41 @@ def cases() -> list[tuple]:
     return out
 
 
+@pytest.fixture(scope="module")
+def answers(cases) -> list[bool]:
+    """Today's answers, asked in the planner's order."""
+    return [quasidynamic(*args) for args, _ in cases]
+
+
+PERTURBATION = 1e-9
+MAX_TURNED = 5  # borderline cases tolerated (0.1 %); more would be a change of the check, not rounding
+
+
+def on_its_threshold(args: tuple, recorded: bool) -> bool:
+    """True when a perturbation of ``PERTURBATION`` (relative) in the external wrench or the desired
+    twist gives the recorded answer back: a decision rounding can turn."""
+    problem, twist, *rest = args
+    for wrench_factor in (1 - PERTURBATION, 1 + PERTURBATION):
+        for twist_factor in (1 - PERTURBATION, 1, 1 + PERTURBATION):
+            moved = dataclasses.replace(problem, external_wrench=problem.external_wrench * wrench_factor)
+            if quasidynamic(moved, twist * twist_factor, *rest) == recorded:
+                return True
+    return False
+
+
 def test_the_fixture_covers_both_answers(cases):
-    answers = [a for _, a in cases]
-    assert len(cases) == 5000 and 1000 < sum(answers) < 4000
+    recorded = [a for _, a in cases]
+    assert len(cases) == 5000 and 1000 < sum(recorded) < 4000
 
 
-def test_every_recorded_decision_is_kept(cases):
-    wrong = [i for i, (args, answer) in enumerate(cases) if quasidynamic(*args) != answer]
-    assert wrong == []
+def test_every_recorded_decision_is_kept(cases, answers):
+    wrong = [i for i, ((_, recorded), now) in enumerate(zip(cases, answers)) if now != recorded]
+    turned = [i for i in wrong if not on_its_threshold(*cases[i])]
+    assert turned == [], f"decisions changed (not on their threshold): cases {turned[:10]}"
+    assert len(wrong) <= MAX_TURNED, f"{len(wrong)} borderline decisions turned: cases {wrong[:10]}"
 
 
-def test_decisions_do_not_depend_on_what_was_asked_before(cases):
-    sample = cases[::-5]
-    wrong = [i for i, (args, answer) in enumerate(sample) if quasidynamic(*args) != answer]
+def test_decisions_do_not_depend_on_what_was_asked_before(cases, answers):
+    sample = range(len(cases) - 1, -1, -5)
+    wrong = [i for i in sample if quasidynamic(*cases[i][0]) != answers[i]]
     assert wrong == []
