@@ -44,7 +44,7 @@ def integrator(world, **settings) -> Integrator:
 
 @pytest.mark.parametrize("growth, steps", [(1.0, (12, 14)), (4.0, (4, 8))])
 def test_box_slides_on_the_table_to_the_target(growth, steps):
-    """The reference's fixed step takes ≈ 0.5 / 0.04 steps (Appendix D.7); the adaptive step fewer."""
+    """The reference's fixed step takes ≈ 0.5 / 0.04 steps (docs/algorithm.md §5); the adaptive step fewer."""
     world = halfspace_world([TABLE])
     start = np.array([0, 0, 0.5, 0, 0, 0, 1.0])
     target = np.array([0.5, 0, 0.5, 0, 0, 0, 1.0])

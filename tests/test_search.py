@@ -35,7 +35,7 @@ CONTRACT_KEYS = {
 
 
 def test_cmg_level1_reward_spot_value():
-    # docs/algorithm.md Appendix D.9
+    # docs/algorithm.md §10.3, its worked example
     assert cmg_level1(Level1Features(1, 7, 0.1, 0)) == pytest.approx(0.931276, abs=1e-6)
 
 
