@@ -1,7 +1,7 @@
 """Open-loop success table: plan each robot task with several seeds, execute every plan in physics.
 
     python -m hidex.sim.success [--tasks occluded_grasp passage_2 ...] [--seeds 10] [--first-seed 0]
-                                [--time-limit 30] [--plan-dir DIR] [--saved-only] [--jobs 2] [--json table.json]
+                                [--time-limit S] [--plan-dir DIR] [--saved-only] [--jobs 2] [--json table.json]
                                 [--rod-spheres N] [--trials N [--perturb-friction F] [--perturb-mass M]]
                                 [--rehearse N [--attempts K]]
 
@@ -41,7 +41,7 @@ DDHAND_TASKS = ("occluded_grasp", "cube_reorient", "flip_pinch", "peg_in_hole_si
 DELTA_TASKS = ("passage_2", "passage_6", "planar_reorient_5", "planar_reorient_6")
 
 
-def run_one(task: str, seed: int, time_limit: float, plan_dir: Path | None, saved_only: bool = False,
+def run_one(task: str, seed: int, time_limit: float | None, plan_dir: Path | None, saved_only: bool = False,
             rod_spheres: int | None = None, trials: int = 0, spread: Perturbation = Perturbation(),
             rehearsal: Rehearsal | None = None, workers: int = 1) -> dict:
     """One seed of one task, end to end; a dict row of the table (never raises for a failed run).
@@ -155,7 +155,8 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--tasks", nargs="+", default=list(DDHAND_TASKS + DELTA_TASKS))
     p.add_argument("--seeds", type=int, default=10, help="seeds per task: FIRST .. FIRST+N-1")
     p.add_argument("--first-seed", type=int, default=0, metavar="FIRST", help="the first seed (default 0)")
-    p.add_argument("--time-limit", type=float, default=30.0, help="planning time limit per seed (s)")
+    p.add_argument("--time-limit", type=float, default=None,
+                   help="planning safety cap per seed (s; default: the planner's); the search is budgeted in rollouts")
     p.add_argument("--plan-dir", type=Path, help="keep and reuse plans here")
     p.add_argument("--saved-only", action="store_true", help="execute the plans saved in --plan-dir only, never plan")
     p.add_argument("--jobs", type=int, default=1, help="runs in parallel (processes)")

@@ -118,7 +118,7 @@ def test_contact_sequence_keeps_stored_sets_and_fails_when_nothing_holds():
 @pytest.fixture(scope="module")
 def pick_card_cmgmp():
     scenario = load("pick_card")
-    return scenario, plan_cmgmp(scenario, seed=1, time_limit=30)
+    return scenario, plan_cmgmp(scenario, seed=1)  # budgeted in rollouts: the same answer under any load
 
 
 def test_cmgmp_plans_verify_and_report_the_planner_statistics(pick_card_cmgmp):

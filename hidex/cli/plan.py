@@ -41,7 +41,8 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--verify", metavar="PLAN", type=Path, help="re-check a plan file against its scenario")
     parser.add_argument("--seed", type=int, default=None, help="random seed (default: the scenario's planner.seed)")
     parser.add_argument("--time-limit", type=float, default=None, metavar="S",
-                        help=f"hard cap on planning time in seconds (default {DEFAULT_TIME_LIMIT:g})")
+                        help=f"safety cap on planning time in seconds (default {DEFAULT_TIME_LIMIT:g}); the search itself is "
+                             "budgeted in rollouts (planner.mcts.max_rollouts), so one seed gives one plan")
     parser.add_argument("--out", type=Path, metavar="FILE",
                         help="write the plan: .json (hidex.plan/1) or .mcap (a Foxglove scene of the plan)")
     parser.add_argument("--json", action="store_true", help="print the statistics as one JSON object on stdout")

@@ -117,11 +117,13 @@ class CmgmpSearch:
         self.rejected_paths = 0
 
     def search(self) -> tuple[list[ObjectState], Level2, list[L2Node]] | None:
-        """Grow the RRT until a path with a valid contact sequence reaches the goal (or time runs out)."""
+        """Grow the RRT until a path with a valid contact sequence reaches the goal, or the rollout
+        budget (one rollout per RRT path attempt) or the time cap runs out."""
         clock = self.task.clock
         modes = self.start.modes
         attempt = 0
-        while not clock.out_of_time():
+        while not clock.out_of_time() and clock.may_start_rollout():
+            clock.start_rollout()
             mode = modes[attempt % len(modes)]
             attempt += 1
             states = self.rrt.search_new_path(0, mode)
@@ -163,12 +165,14 @@ def plan_cmgmp(
 ) -> PlanResult:
     """Plan ``scenario`` the CMGMP way; the same ``PlanResult`` and statistics as ``plan_scenario``.
 
-    ``time_limit`` (s, default 30) caps the search; there is no improvement phase.
+    The search tries at most ``planner.mcts.max_rollouts`` RRT paths; ``time_limit`` (s, default
+    the planner's safety cap) caps it in wall time; there is no improvement phase.
     """
     units = scenario.units
     settings = settings or SearchSettings()
     scenario = with_manipulator_config(in_working_units(scenario))
-    clock = Clock(limit=DEFAULT_TIME_LIMIT if time_limit is None else time_limit, improve_until=math.inf)
+    clock = Clock(limit=DEFAULT_TIME_LIMIT if time_limit is None else time_limit, improve_until=math.inf,
+                  rollout_budget=scenario.planner.mcts.max_rollouts)
     task = Task(scenario, Scene.from_scenario(scenario), make_robot(scenario), np.random.default_rng(seed), clock,
                 not settings.reference_ignore_initial_contacts)
     search = CmgmpSearch(task, settings)

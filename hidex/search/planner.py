@@ -19,7 +19,7 @@ from hidex.search.states import Clock, SearchSettings
 from hidex.search.task import Task
 
 
-DEFAULT_TIME_LIMIT = 30.0  # seconds: the hard cap when the caller gives none
+DEFAULT_TIME_LIMIT = 300.0  # seconds: the wall-time safety cap when the caller gives none (budgets count work)
 WALL_CLOCK_STATISTICS = ("solution_found_time_s", "planning_time_s", "time_limit_hit")
 
 
