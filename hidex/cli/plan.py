@@ -26,6 +26,7 @@ from hidex.cli.common import (
 )
 from hidex.plan import Plan
 from hidex.scenario import Scenario, list_scenarios
+from hidex.scenario.checks import scenario_warnings
 from hidex.search import PlanResult, SearchSettings, plan_scenario
 from hidex.search.planner import DEFAULT_TIME_LIMIT
 from hidex.search.verify import verify_plan
@@ -62,6 +63,7 @@ def run(args: argparse.Namespace) -> int:
     if args.scenario is None:
         return fail("give a SCENARIO (a name from --list, a YAML file or a task folder), or --list")
     scenario = load_scenario(args)
+    warn(scenario_warnings(scenario))
     if args.validate:
         print(summary(scenario))
         return 0

@@ -30,7 +30,7 @@ def load(spec: str | Path, assets: Path | None = None, overrides: Mapping[str, A
         assets = Path(assets).expanduser()
     if path.is_dir():
         return load_folder(path, assets, overrides)
-    if path.is_file():
+    if path.is_file() or (path.exists() and not path.is_dir()):  # a FIFO or device: refused when read
         if path.name == SETUP_FILE:
             return load_folder(path.parent, assets, overrides)
         return load_yaml(path, str(spec), assets, overrides)

@@ -4,16 +4,43 @@ from __future__ import annotations
 
 import numpy as np
 
+from hidex.files import MAX_MESH_BYTES, UnreadableFile
 from hidex.geometry.shapes import Mesh, Shape
 from hidex.scenario import surface
 from hidex.scenario.fields import MIN_NORM, Field
 from hidex.scenario.model import InitialContact, SurfacePoints
 
+MAX_SURFACE_POINTS = 10_000  # candidate contact points an object may have (the shipped scenarios use 100)
+
+
+def checked_count(where: Field, points: SurfacePoints, what: str) -> SurfacePoints:
+    """``points`` unless there are more than ``MAX_SURFACE_POINTS`` of them."""
+    if len(points) > MAX_SURFACE_POINTS:
+        raise where.error(f"{len(points):,} surface points {what}; at most {MAX_SURFACE_POINTS:,} are allowed "
+                          "(keep a random subset with a maximum count)")
+    return points
+
+
+def inertia_matrix(where: Field, matrix: np.ndarray) -> np.ndarray:
+    """A 6x6 inertia, refused unless symmetric positive definite (both loaders)."""
+    if not np.allclose(matrix, matrix.T):
+        i, j = np.unravel_index(int(np.argmax(np.abs(matrix - matrix.T))), matrix.shape)
+        raise where.error(f"must be symmetric positive definite; it is not symmetric (row {i + 1}, column "
+                          f"{j + 1} is {matrix[i, j]:g} but row {j + 1}, column {i + 1} is {matrix[j, i]:g})")
+    smallest = float(np.linalg.eigvalsh(matrix).min())
+    if smallest <= 0:
+        kind = "is zero" if not np.any(matrix) else f"has an eigenvalue {smallest:.3g} ≤ 0 (indefinite or singular)"
+        raise where.error(f"must be symmetric positive definite; it {kind}")
+    return matrix
+
 
 def mesh_shape(file: Field, scale: float) -> Mesh:
     """A mesh from the file named by ``file``, loaded now so a bad file fails at load time."""
     path = file.file_path()
-    file.ctx.read(path)
+    try:
+        file.ctx.read(path, MAX_MESH_BYTES)
+    except UnreadableFile as exc:
+        raise file.error(f"mesh {path}: {exc}") from None
     shape = Mesh(path, scale)
     try:
         mesh = shape.mesh
@@ -28,8 +55,10 @@ def points_table(file: Field, *, skip_malformed: bool = False) -> np.ndarray:
     """The (N, 6) rows of a points CSV named by ``file``."""
     path = file.file_path()
     try:
-        text = file.ctx.read(path).decode("utf-8")
+        text = file.ctx.read(path).decode("utf-8-sig")
         return surface.parse_points_csv(text, skip_malformed=skip_malformed)
+    except UnreadableFile as exc:
+        raise file.error(f"{path}: {exc}") from None
     except UnicodeDecodeError:
         raise file.error(f"{path.name} is not a text file") from None
     except surface.PointsError as exc:
@@ -69,7 +98,7 @@ def filtered_points(
     )
     if len(points) == 0:
         raise where.error("no surface points are left after removing the disabled normal directions")
-    return surface.onto_mesh(points, shape)
+    return surface.onto_mesh(checked_count(where, points, "are left"), shape)
 
 
 def sampled_points(where: Field, shape: Shape, count: int, disabled: np.ndarray, seed: int) -> SurfacePoints:

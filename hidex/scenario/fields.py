@@ -22,6 +22,7 @@ from typing import Any
 import numpy as np
 
 from hidex.errors import ScenarioError
+from hidex.files import MAX_TEXT_BYTES, read_bytes
 from hidex.geometry.pose import as_pose
 from hidex.scenario.shipped import shipped_assets
 
@@ -38,9 +39,10 @@ class LoadContext:
     files: list[Path] = field(default_factory=list)
     _hash: Any = field(default_factory=hashlib.sha256, repr=False)
 
-    def read(self, path: Path) -> bytes:
-        """Read a file and fold it into the content hash (each file once, in read order)."""
-        data = path.read_bytes()
+    def read(self, path: Path, limit: int = MAX_TEXT_BYTES) -> bytes:
+        """Read a file and fold it into the content hash (each file once, in read order);
+        ``hidex.files.UnreadableFile`` says why a file cannot be read."""
+        data = read_bytes(path, limit)
         if path not in self.files:
             self.files.append(path)
             self._hash.update(len(data).to_bytes(8, "little"))
@@ -147,9 +149,14 @@ class Field:
         v = self.value
         if isinstance(v, bool) or not isinstance(v, int | float):
             raise self.error(f"must be a number, got {describe(v)}")
-        v = float(v)
+        try:
+            v = float(v)
+        except OverflowError:  # an integer beyond a float's range
+            raise self.error("must be a finite number, got one too large for a float") from None
+        if math.isnan(v):
+            raise self.error("must be a finite number, got NaN (not a number)")
         if not math.isfinite(v):
-            raise self.error(f"must be a finite number, got {v}")
+            raise self.error(f"must be a finite number, got {'-' if v < 0 else ''}infinity")
         if gt is not None and not v > gt:
             raise self.error(f"must be > {_g(gt)}, got {_g(v)}")
         if ge is not None and not v >= ge:
@@ -158,8 +165,10 @@ class Field:
             raise self.error(f"must be ≤ {_g(le)}, got {_g(v)}")
         return v
 
-    def integer(self, *, gt: int | None = None, ge: int | None = None) -> int:
+    def integer(self, *, gt: int | None = None, ge: int | None = None, le: int | None = None) -> int:
         v = self.value
+        if isinstance(v, float) and math.isnan(v):
+            raise self.error("must be a whole number, got NaN (not a number)")
         if isinstance(v, float) and v.is_integer():
             v = int(v)
         if isinstance(v, bool) or not isinstance(v, int):
@@ -168,6 +177,8 @@ class Field:
             raise self.error(f"must be > {gt}, got {v}")
         if ge is not None and not v >= ge:
             raise self.error(f"must be ≥ {ge}, got {v}")
+        if le is not None and not v <= le:
+            raise self.error(f"must be ≤ {le:,}, got {v:,}")
         return v
 
     def boolean(self) -> bool:
@@ -235,7 +246,9 @@ class Field:
         path = Path(text).expanduser()
         if not path.is_absolute():
             path = self.folder / path
-        if not path.is_file():
+        if path.is_dir():
+            raise self.error(f"{path} is a folder, not a file")
+        if not path.exists():
             raise self.error(f"file not found: {path}")
         return path
 

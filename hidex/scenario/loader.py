@@ -166,7 +166,7 @@ def surface_points(spec: Field, body: Shape) -> SurfacePoints:
             if spec.has(key):
                 raise spec.require(key).error("only applies to file or points, not to sample")
         value.check_keys(("count", "seed"))
-        count = value.require("count").integer(ge=1)
+        count = value.require("count").integer(ge=1, le=assemble.MAX_SURFACE_POINTS)
         return assemble.sampled_points(value, body, count, disabled, _optional(value, "seed", _seed, 0))
     table = assemble.points_table(value) if source == "file" else assemble.inline_points(value)
     coordinates = _optional(spec, "coordinates", lambda f: f.string(("unit_shape", "object")), "object")
@@ -178,7 +178,7 @@ def surface_points(spec: Field, body: Shape) -> SurfacePoints:
         unit_shape=coordinates == "unit_shape",
         flip_normals=normals == "outward",
         disabled=disabled,
-        max_count=_optional(spec, "max_count", lambda f: f.integer(ge=1), None),
+        max_count=_optional(spec, "max_count", lambda f: f.integer(ge=1, le=assemble.MAX_SURFACE_POINTS), None),
         seed=_optional(spec, "subset_seed", _seed, 0),
     )
 
@@ -197,9 +197,7 @@ def inertia(spec: Field | None) -> np.ndarray:
         return np.diag(value.vector(6, gt=0))
     rows = value.items()
     matrix = value.matrix(6, 6) if rows and isinstance(rows[0].value, list) else value.vector(36).reshape(6, 6)
-    if not np.allclose(matrix, matrix.T) or np.linalg.eigvalsh(matrix).min() <= 0:
-        raise value.error("must be symmetric positive definite")
-    return matrix
+    return assemble.inertia_matrix(value, matrix)
 
 
 # ---- environment, friction ---------------------------------------------------------------------

@@ -16,6 +16,7 @@ Semantics follow scenarios.md §1. Where we differ from the reference, on purpos
 
 from __future__ import annotations
 
+import os
 import re
 from collections.abc import Mapping
 from dataclasses import replace
@@ -25,6 +26,7 @@ from typing import Any
 import numpy as np
 
 from hidex.errors import ScenarioError
+from hidex.files import unreadable_reason
 from hidex.geometry.pose import identity_pose
 from hidex.geometry.shapes import Box, Cylinder, Ellipsoid, Shape
 from hidex.scenario import assemble, options
@@ -112,7 +114,11 @@ def load_folder(folder: Path, assets: Path | None = None, overrides: Mapping[str
     """Load a reference task folder; errors name ``<folder>/setup.yaml`` and the reference key."""
     path = folder / SETUP_FILE
     label = str(path)
-    if not path.is_file():
+    try:
+        names = os.listdir(folder)
+    except OSError as exc:
+        raise ScenarioError(str(folder), "", f"cannot read the folder ({unreadable_reason(exc)})") from None
+    if SETUP_FILE not in names:
         raise ScenarioError(str(folder), "", f"not a task folder: no {SETUP_FILE} in it")
     ctx = LoadContext(assets)
     doc = read_mapping(path, label, ctx.read)
@@ -170,7 +176,8 @@ def object_spec(root: Field) -> ObjectSpec:
     spec.check_keys(OBJECT_KEYS[kind])
     body = _shape(kind, spec)
     weight = root.require("object_weight").vector(6)
-    inertia = root.require("object_inertia").vector(36).reshape(6, 6)
+    inertia_field = root.require("object_inertia")
+    inertia = assemble.inertia_matrix(inertia_field, inertia_field.vector(36).reshape(6, 6))
     return ObjectSpec(body, surface_points(root, spec, body), weight, inertia)
 
 
@@ -187,7 +194,7 @@ def _shape(kind: str, spec: Field) -> Shape:
 def surface_points(root: Field, spec: Field, body: Shape) -> SurfacePoints:
     """The contact file scaled by the shape (unit-shape convention), filtered and capped."""
     limit = root.get("maximum_surface_contact_points")
-    max_count = None if limit is None else limit.integer(ge=1)
+    max_count = None if limit is None else limit.integer(ge=1, le=assemble.MAX_SURFACE_POINTS)
     disabled = assemble.directions(spec.get("disabled_normal_directions"))
     file = spec.require("contact_file")
     if file.string() == "none":

@@ -4,6 +4,11 @@ PyYAML is used with three changes that matter for hand-written files: a parse er
 its line, a repeated key is an error (PyYAML silently keeps the last one), and ``1e-4``
 is a float (YAML 1.1 would read it as a string). ``extends`` and overrides are merged
 here, remembering which file each key came from so later errors name the right file.
+
+Every YAML a user hands HiDex (scenarios, task folders, rig files) is parsed by ``parse_yaml``,
+which also bounds what the document stands for: aliases may not expand to more than
+``MAX_VALUES`` values (a "billion laughs" alias bomb is a few lines long), a value may not
+contain itself, and nesting stops at ``MAX_DEPTH`` levels.
 """
 
 from __future__ import annotations
@@ -16,6 +21,7 @@ from typing import Any, NamedTuple
 import yaml
 
 from hidex.errors import ScenarioError
+from hidex.files import UnreadableFile
 
 # YAML 1.2 floats: exponent without a dot ("1e-4") included.
 _FLOAT = re.compile(
@@ -49,6 +55,43 @@ class _StrictLoader(getattr(yaml, "CSafeLoader", yaml.SafeLoader)):  # libyaml w
 
 _StrictLoader.add_implicit_resolver("tag:yaml.org,2002:float", _FLOAT, list("-+0123456789."))
 
+MAX_VALUES = 1_000_000  # values a document may stand for once its aliases are expanded
+MAX_DEPTH = 100  # nested mappings and lists
+
+
+class DocumentTooLarge(ValueError):
+    """A parsed document beyond ``MAX_VALUES`` or ``MAX_DEPTH``, or one that contains itself."""
+
+
+def check_size(doc: Any, max_values: int = MAX_VALUES, max_depth: int = MAX_DEPTH) -> None:
+    """Raise ``DocumentTooLarge`` unless ``doc`` expands to at most ``max_values`` values nested at
+    most ``max_depth`` deep. Linear in the distinct objects: a shared (aliased) value is sized once."""
+    sizes: dict[int, int] = {}
+    depths: dict[int, int] = {}
+    active: set[int] = set()
+    stack: list[tuple[Any, bool]] = [(doc, False)]
+    while stack:
+        node, done = stack.pop()
+        key = id(node)
+        children = list(node.keys()) + list(node.values()) if isinstance(node, dict) else node
+        if done:
+            active.discard(key)
+            inner = [c for c in children if isinstance(c, dict | list)]
+            sizes[key] = 1 + len(children) - len(inner) + sum(sizes[id(c)] for c in inner)
+            depths[key] = 1 + max((depths[id(c)] for c in inner), default=0)
+            if sizes[key] > max_values:
+                raise DocumentTooLarge(f"its aliases expand to more than {max_values:,} values")
+            if depths[key] > max_depth:
+                raise DocumentTooLarge(f"it is nested deeper than {max_depth} levels")
+            continue
+        if key in sizes:
+            continue
+        if key in active:
+            raise DocumentTooLarge("a value contains itself (an alias to an enclosing value)")
+        active.add(key)
+        stack.append((node, True))
+        stack.extend((c, False) for c in children if isinstance(c, dict | list) and id(c) not in sizes)
+
 
 class Origin(NamedTuple):
     """Where a key was written: the file named in errors and the folder its paths resolve from."""
@@ -66,9 +109,16 @@ class MergedDict(dict):
 
 
 def parse_yaml(text: str, label: str) -> Any:
-    """Parse YAML text; a syntax error becomes a ScenarioError naming ``label`` and the line."""
+    """Parse YAML text; a syntax error becomes a ScenarioError naming ``label`` and the line, and so
+    does a document beyond ``check_size``'s bounds."""
     try:
-        return yaml.load(text, Loader=_StrictLoader)  # noqa: S506 - a SafeLoader subclass
+        doc = yaml.load(text, Loader=_StrictLoader)  # noqa: S506 - a SafeLoader subclass
+        check_size(doc)
+        return doc
+    except DocumentTooLarge as exc:
+        raise ScenarioError(label, "", f"refused: {exc}") from None
+    except RecursionError:
+        raise ScenarioError(label, "", f"refused: it is nested deeper than {MAX_DEPTH} levels") from None
     except yaml.MarkedYAMLError as exc:
         mark = exc.problem_mark or exc.context_mark
         line = f"line {mark.line + 1}" if mark is not None else ""
@@ -81,7 +131,9 @@ def parse_yaml(text: str, label: str) -> Any:
 def read_mapping(path: Path, label: str, record: Callable[[Path], bytes]) -> dict:
     """The top-level mapping of one YAML file (``record`` reads it and notes it for the hash)."""
     try:
-        text = record(path).decode("utf-8")
+        text = record(path).decode("utf-8-sig")
+    except UnreadableFile as exc:
+        raise ScenarioError(label, "", str(exc)) from None
     except UnicodeDecodeError:
         raise ScenarioError(label, "", "not a UTF-8 text file") from None
     doc = parse_yaml(text, label)
