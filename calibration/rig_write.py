@@ -13,8 +13,7 @@ import numpy as np
 import yaml
 
 from hidex.calibration.rig_model import ProcedureRecord, RigCalibration
-from hidex.hardware.config import load_rig
-from hidex.scenario.yamldoc import parse_yaml
+from hidex.hardware.config import load_rig, read_rig_document
 
 HEADER = "# Rig file written by hidex-calibrate (format: docs/calibration.md).\n"
 
@@ -24,7 +23,7 @@ def now_iso() -> str:
 
 
 def read_document(path: Path | str) -> dict:
-    return parse_yaml(Path(path).read_text(), str(path))
+    return read_rig_document(Path(path))
 
 
 def _floats(values: np.ndarray, digits: int = 9) -> list:

@@ -23,9 +23,14 @@ import numpy as np
 from hidex.calibration.rig_fields import CALIBRATION_KEYS, RigError, parse_calibration
 from hidex.calibration.rig_model import RigCalibration
 from hidex.errors import HidexError, ScenarioError
+from hidex.files import UnreadableFile, read_text
+from hidex.hardware.protocol_serial import ACTUATORS as P_SERIAL_ACTUATORS
+from hidex.hardware.protocol_serial import MAX_WAYPOINTS as P_SERIAL_MAX_WAYPOINTS
+from hidex.scenario.fields import describe
 from hidex.scenario.yamldoc import parse_yaml
 
 ROBOT_KINDS = ("ddhand", "delta_array")
+P_CAN_QUEUE_MAX = 0xFFFF  # STATUS.queue_capacity and FEEDBACK.queue_level are u16 (wire-protocol.md 1.3)
 
 
 @dataclass(frozen=True)
@@ -199,20 +204,15 @@ def load_rig(path: Path | str, kind: str | None = None) -> RobotConfig:
     ``serial`` (delta array) names the link; ``limits``, ``safety``, ``stream``, ``grip``,
     ``control_rate_hz`` and ``log_decimation`` override the defaults; ``joints``, ``hand``
     (DDHand) or ``deltas`` (delta array) and ``calibrated`` are the calibration (rig_fields.py).
+    Numbers are checked against ``RANGES`` (the wire format's field widths among them) and
+    against each other (``check_consistent``).
     """
     path = Path(path)
     where = str(path)
-    try:
-        doc = parse_yaml(path.read_text(), where)
-    except FileNotFoundError:
-        raise RigError(where, "", "no such rig file") from None
-    except ScenarioError as exc:
-        raise RigError(where, "", f"not YAML ({exc.field}: {exc.message})") from None
-    if not isinstance(doc, dict):
-        raise RigError(where, "", "expected a mapping at the top level")
+    doc = read_rig_document(path)
     robot = doc.get("robot")
     if robot not in ROBOT_KINDS:
-        raise RigError(where, "robot", f"expected one of {', '.join(ROBOT_KINDS)}, got {robot!r}")
+        raise RigError(where, "robot", f"expected one of {', '.join(ROBOT_KINDS)}, got {describe(robot)}")
     if kind is not None and robot != kind:
         raise RigError(where, "robot", f"rig is for '{robot}' but --robot is '{kind}'")
     base = default_config(robot)
@@ -220,64 +220,169 @@ def load_rig(path: Path | str, kind: str | None = None) -> RobotConfig:
     allowed = {"robot", link_key, "control_rate_hz", "log_decimation", *_SECTIONS, *CALIBRATION_KEYS[robot]}
     for key in doc:
         if key not in allowed:
-            raise RigError(where, str(key), f"unknown key (allowed: {', '.join(sorted(allowed))})")
+            raise RigError(where, describe(key) if not isinstance(key, str) else key,
+                           f"unknown key (allowed: {', '.join(sorted(allowed))})")
     if link_key not in doc:
         raise RigError(where, link_key, f"missing: a {robot} rig names its {link_key} link")
     link = _override(link_default, doc[link_key], where, link_key)
     if isinstance(link, SerialLink) and not link.port:
         raise RigError(where, "serial.port", "missing: the serial device, e.g. /dev/ttyUSB0")
-    if isinstance(link, CanLink) and not 0 <= link.node_id <= 15:
-        raise RigError(where, "can.node_id", f"expected 0..15, got {link.node_id}")
     sections = {name: _override(getattr(base, name), doc.get(name), where, name) for name in _SECTIONS}
     scalars = {}
-    for key, kind_ in (("control_rate_hz", float), ("log_decimation", int)):
+    for key in ("control_rate_hz", "log_decimation"):
         if key in doc:
             scalars[key] = _value(doc[key], getattr(base, key), where, key)
     calibration = parse_calibration(doc, where, robot)
-    return dataclasses.replace(base, link=link, hardware=True, source=where, calibration=calibration, **sections,
-                               **scalars)
+    config = dataclasses.replace(base, link=link, hardware=True, source=where, calibration=calibration, **sections,
+                                 **scalars)
+    check_consistent(config, where)
+    return config
+
+
+def read_rig_document(path: Path) -> dict:
+    """The parsed top-level mapping of a rig file (bounded like a scenario: ``hidex.files``, ``parse_yaml``)."""
+    where = str(path)
+    try:
+        text = read_text(path)
+    except UnreadableFile as exc:
+        raise RigError(where, "", "no such rig file" if str(exc) == "no such file" else str(exc)) from None
+    try:
+        doc = parse_yaml(text, where)
+    except ScenarioError as exc:
+        raise RigError(where, "", f"not YAML ({exc.field}: {exc.message})" if exc.field else exc.message) from None
+    if not isinstance(doc, dict):
+        raise RigError(where, "", f"expected a mapping at the top level, got {describe(doc)}")
+    return doc
+
+
+# Allowed ranges, (least, most) inclusive, by field; None = unbounded. Wire-format widths
+# (docs/wire-protocol.md): the DDHand's queue capacity and level are u16, a delta module's
+# free-chunk count and waypoint interval u8, a chunk carries at most 32 waypoints, a module
+# drives 12 actuators (4 robots), module ids are 1..254 (0xFF broadcasts).
+RANGES: dict[str, tuple[float | None, float | None]] = {
+    "control_rate_hz": (1.0, 100_000.0),
+    "log_decimation": (1, 1_000_000),
+    "can.node_id": (0, 15),
+    "can.nominal_bitrate": (10_000, 1_000_000),
+    "can.data_bitrate": (10_000, 12_000_000),
+    "serial.baudrate": (300, 12_000_000),
+    "stream.queue_capacity": (1, P_CAN_QUEUE_MAX),
+    "stream.stream_lead": (1, P_CAN_QUEUE_MAX),
+    "stream.feedback_divisor": (1, 1_000_000),
+    "stream.status_divisor": (1, 1_000_000),
+    "stream.max_bus_load": (None, 1.0),
+    "stream.waypoint_interval": (1, 255),
+    "stream.waypoints_per_chunk": (1, P_SERIAL_MAX_WAYPOINTS),
+    "stream.chunk_capacity": (2, 255),
+    "stream.stream_lead_chunks": (1, 254),
+    "stream.robots_per_module": (1, P_SERIAL_ACTUATORS // 3),
+    "stream.module_ids": (1, 254),
+    "stream.retries": (0, 100),
+    "stream.max_line_load": (None, 1.0),
+    "grip.min_force": (0.0, None),
+}
+
+
+def check_consistent(config: RobotConfig, where: str) -> None:
+    """Rig values that each pass their own range but contradict one another."""
+    grip, stream, safety = config.grip, config.stream, config.safety
+    if grip.min_force > grip.max_force:
+        raise RigError(where, "grip.min_force",
+                       f"{grip.min_force:g} N is above grip.max_force {grip.max_force:g} N")
+    rate = config.control_rate_hz
+    if isinstance(stream, CanStream):
+        if stream.stream_lead > stream.queue_capacity:
+            raise RigError(where, "stream.stream_lead", f"{stream.stream_lead} set-points ahead do not fit the "
+                           f"drive's queue (stream.queue_capacity {stream.queue_capacity})")
+        link = config.link
+        if isinstance(link, CanLink) and link.fd and link.data_bitrate < link.nominal_bitrate:
+            raise RigError(where, "can.data_bitrate", f"{link.data_bitrate} bit/s is below can.nominal_bitrate "
+                           f"{link.nominal_bitrate} (CAN FD switches to a faster data phase)")
+        period = stream.feedback_divisor / rate
+        if period >= safety.feedback_timeout_s:
+            raise RigError(where, "stream.feedback_divisor", f"feedback every {stream.feedback_divisor} cycles "
+                           f"({period:.3g} s at {rate:g} Hz) never arrives within safety.feedback_timeout_s "
+                           f"{safety.feedback_timeout_s:g} s")
+        if 1.0 / stream.heartbeat_hz >= safety.device_watchdog_s:
+            raise RigError(where, "stream.heartbeat_hz", f"a heartbeat every {1.0 / stream.heartbeat_hz:.3g} s "
+                           f"trips the drive's watchdog (safety.device_watchdog_s {safety.device_watchdog_s:g} s)")
+    else:
+        if stream.stream_lead_chunks >= stream.chunk_capacity:
+            raise RigError(where, "stream.stream_lead_chunks", f"{stream.stream_lead_chunks} chunks ahead do not fit "
+                           f"a module's queue (stream.chunk_capacity {stream.chunk_capacity}, one of them playing)")
+        ids = stream.module_ids
+        repeated = next((i for i, m in enumerate(ids) if m in ids[:i]), None)
+        if repeated is not None:
+            raise RigError(where, f"stream.module_ids[{repeated}]",
+                           f"module id {ids[repeated]} is listed twice (each module has its own id)")
+        if 1.0 / stream.poll_hz >= safety.feedback_timeout_s:
+            raise RigError(where, "stream.poll_hz", f"a poll every {1.0 / stream.poll_hz:.3g} s never answers within "
+                           f"safety.feedback_timeout_s {safety.feedback_timeout_s:g} s")
+    for name in ("velocity", "acceleration", "jerk"):
+        value = getattr(config.limits, name)
+        joints = 4 if config.kind == "ddhand" else None
+        if isinstance(value, tuple) and ((joints and len(value) != joints) or (not joints and len(value) % 3)):
+            what = f"{joints} (one per DDHand joint)" if joints else "3 per delta robot"
+            raise RigError(where, f"limits.{name}", f"a list needs {what} values, got {len(value)}")
 
 
 def _override(default: Any, values: Any, where: str, section: str) -> Any:
     if values is None:
         return default
     if not isinstance(values, dict):
-        raise RigError(where, section, "expected a mapping")
+        raise RigError(where, section, f"expected a mapping, got {describe(values)}")
     fields = {f.name: f for f in dataclasses.fields(default)}
     out = {}
     for key, value in values.items():
-        if key not in fields:
+        if not isinstance(key, str) or key not in fields:
+            key = key if isinstance(key, str) else describe(key)
             raise RigError(where, f"{section}.{key}", f"unknown key (allowed: {', '.join(fields)})")
         out[key] = _value(value, getattr(default, key), where, f"{section}.{key}")
     return dataclasses.replace(default, **out)
 
 
 def _value(value: Any, default: Any, where: str, name: str) -> Any:
-    """``value`` checked against the type of ``default``; numbers must be positive (node ids ≥ 0)."""
+    """``value`` checked against the type of ``default`` and ``RANGES``; other numbers must be positive."""
     if isinstance(default, bool):
         if not isinstance(value, bool):
-            raise RigError(where, name, f"expected true or false, got {value!r}")
+            raise RigError(where, name, f"expected true or false, got {describe(value)}")
         return value
     if isinstance(default, str):
         if not isinstance(value, str):
-            raise RigError(where, name, f"expected a string, got {value!r}")
+            raise RigError(where, name, f"expected a string, got {describe(value)}")
         return value
     if isinstance(default, dict):
         if not isinstance(value, dict):
-            raise RigError(where, name, "expected a mapping")
+            raise RigError(where, name, f"expected a mapping, got {describe(value)}")
         return value
-    if isinstance(default, tuple) or isinstance(value, list):
-        if not isinstance(value, list) or not value:
-            raise RigError(where, name, f"expected a non-empty list, got {value!r}")
+    listed = isinstance(default, tuple) or name.startswith("limits.")  # limits: scalars or one per joint
+    if listed and isinstance(value, list):
+        if not value:
+            raise RigError(where, name, "expected a non-empty list, got an empty one")
         element = (default[0] if default else 1) if isinstance(default, tuple) else default
-        return tuple(_value(v, element, where, f"{name}[{i}]") for i, v in enumerate(value))
+        return tuple(_number(v, element, where, f"{name}[{i}]", name) for i, v in enumerate(value))
+    if isinstance(default, tuple):
+        raise RigError(where, name, f"expected a non-empty list, got {describe(value)}")
+    return _number(value, default, where, name, name)
+
+
+def _number(value: Any, default: int | float, where: str, name: str, field_name: str) -> int | float:
+    """One number of the type of ``default`` (an int needs a whole number) in ``RANGES[field_name]``."""
     if isinstance(value, bool) or not isinstance(value, (int, float)):
-        raise RigError(where, name, f"expected a number, got {value!r}")
-    if isinstance(default, int) and not isinstance(value, int):
-        raise RigError(where, name, f"expected an integer, got {value!r}")
+        raise RigError(where, name, f"expected a number, got {describe(value)}")
+    if isinstance(value, float) and math.isnan(value):
+        raise RigError(where, name, "expected a number, got NaN (not a number)")
     if not math.isfinite(value):
-        raise RigError(where, name, f"expected a finite number, got {value!r}")
-    minimum = 0 if name.endswith(("node_id", "min_force")) else None
-    if (minimum is None and not value > 0) or (minimum is not None and value < minimum):
+        raise RigError(where, name, f"expected a finite number, got {'-' if value < 0 else ''}infinity")
+    if isinstance(default, int) and not isinstance(value, int):
+        if not float(value).is_integer():
+            raise RigError(where, name, f"expected a whole number, got {value!r}")
+        value = int(value)
+    low, high = RANGES.get(field_name, (None, None))
+    if low is None and not value > 0:
         raise RigError(where, name, f"expected a positive number, got {value!r}")
-    return type(default)(value) if isinstance(default, (int, float)) else value
+    if low is not None and value < low:
+        raise RigError(where, name, f"expected at least {low:g}, got {value!r}")
+    if high is not None and value > high:
+        raise RigError(where, name, f"expected at most {high:g}, got {value!r}")
+    return type(default)(value)
