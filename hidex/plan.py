@@ -17,7 +17,13 @@ from typing import Any
 
 import numpy as np
 
+from hidex.files import MAX_PLAN_BYTES, UnreadableFile, read_text
+
 SCHEMA = "hidex.plan/1"
+MAX_DEPTH = 32  # JSON nesting a plan may have (its own is 6 deep; statistics and settings add a few)
+MAX_STEPS = 100_000  # Level-1 steps
+MAX_PATH_POSES = 1_000_000  # dense path poses over all steps
+MAX_FINGERS = 1_000
 
 
 class PlanFormatError(ValueError):
@@ -82,12 +88,35 @@ class Plan:
     def read(path: Path | str) -> "Plan":
         path = Path(path)
         try:
-            doc = json.loads(path.read_text())
-        except FileNotFoundError:
-            raise PlanFormatError(f"{path}: no such plan file") from None
-        except (json.JSONDecodeError, UnicodeDecodeError) as exc:
+            text = read_text(path, MAX_PLAN_BYTES)
+        except UnreadableFile as exc:
+            raise PlanFormatError(f"{path}: {'no such plan file' if str(exc) == 'no such file' else exc}") from None
+        try:
+            doc = json.loads(text, parse_constant=_no_constant)
+        except json.JSONDecodeError as exc:
             raise PlanFormatError(f"{path}: not JSON ({exc})") from None
+        except RecursionError:
+            raise PlanFormatError(f"{path}: nested deeper than {MAX_DEPTH} levels (a plan is 6 deep)") from None
+        except ValueError as exc:  # a NaN or Infinity constant, which JSON does not have
+            raise PlanFormatError(f"{path}: {exc}") from None
         return _plan_from_json(doc, str(path))
+
+
+def _no_constant(name: str) -> float:
+    raise ValueError(f"{name} is not a number JSON allows (a plan's numbers are finite)")
+
+
+def _depth(doc: Any) -> int:
+    """How deeply lists and objects nest in ``doc`` (iteratively: no recursion limit to hit)."""
+    deepest, stack = 0, [(doc, 1)]
+    while stack:
+        node, depth = stack.pop()
+        if isinstance(node, dict | list):
+            deepest = max(deepest, depth)
+            if depth > MAX_DEPTH:
+                return depth
+            stack.extend((child, depth + 1) for child in (node.values() if isinstance(node, dict) else node))
+    return deepest
 
 
 def _vec(v: np.ndarray | None) -> list[float] | None:
@@ -117,19 +146,47 @@ def _need(doc: Any, key: str, kind: type | tuple[type, ...], where: str) -> Any:
     if not isinstance(doc, dict) or key not in doc:
         raise PlanFormatError(f"{where}: missing field '{key}'")
     value = doc[key]
-    if not isinstance(value, kind):
-        raise PlanFormatError(f"{where}.{key}: expected {getattr(kind, '__name__', kind)}, got {type(value).__name__}")
+    if not isinstance(value, kind) or (isinstance(value, bool) and kind is int):
+        raise PlanFormatError(f"{where}.{key}: expected {_TYPE_NAMES.get(kind, kind)}, got {_type_name(value)}")
     return value
 
 
+_TYPE_NAMES = {dict: "an object", list: "a list", int: "a whole number", str: "text"}
+
+
+def _type_name(value: Any) -> str:
+    return {dict: "an object", list: "a list", int: "a whole number", str: "text", float: "a number",
+            bool: "true/false", type(None): "null"}.get(type(value), type(value).__name__)
+
+
 def _array(value: Any, shape: tuple[int, ...], where: str) -> np.ndarray:
+    if not isinstance(value, list) or any(isinstance(v, bool) or not isinstance(v, int | float) for v in value):
+        raise PlanFormatError(f"{where}: expected {shape} finite numbers, got {_type_name(value)}"
+                              + ("" if not isinstance(value, list) else " that is not all numbers"))
     try:
         arr = np.asarray(value, dtype=float)
-    except (TypeError, ValueError):
-        raise PlanFormatError(f"{where}: expected numbers") from None
-    if arr.shape != shape or not np.all(np.isfinite(arr)):
+    except OverflowError:  # an integer beyond a float's range
+        raise PlanFormatError(f"{where}: expected {shape} finite numbers, got a number too large for one") from None
+    if arr.shape != shape:
         raise PlanFormatError(f"{where}: expected {shape} finite numbers, got shape {arr.shape}")
+    if not np.all(np.isfinite(arr)):
+        raise PlanFormatError(f"{where}: expected {shape} finite numbers, got {_non_finite(arr)}")
     return arr
+
+
+def _non_finite(arr: np.ndarray) -> str:
+    return "a NaN (not a number)" if np.isnan(arr).any() else "an infinite number"
+
+
+def _unit_pose(value: Any, where: str, tolerance: float | None) -> np.ndarray:
+    """A 7-number pose; its quaternion must be non-zero, and unit length within ``tolerance`` when given."""
+    pose = _array(value, (7,), where)
+    norm = float(np.linalg.norm(pose[3:]))
+    if norm < 1e-9:
+        raise PlanFormatError(f"{where}: the quaternion [qx, qy, qz, qw] is zero; identity is [0, 0, 0, 1]")
+    if tolerance is not None and not math.isclose(norm, 1.0, abs_tol=tolerance):
+        raise PlanFormatError(f"{where}: quaternion is not unit length (length {norm:.6g})")
+    return pose
 
 
 def _optional_array(value: Any, shape: tuple[int, ...], where: str) -> np.ndarray | None:
@@ -138,22 +195,32 @@ def _optional_array(value: Any, shape: tuple[int, ...], where: str) -> np.ndarra
 
 def _plan_from_json(doc: Any, where: str) -> Plan:
     if not isinstance(doc, dict):
-        raise PlanFormatError(f"{where}: expected a JSON object")
+        raise PlanFormatError(f"{where}: expected a JSON object, got {_type_name(doc)}")
+    if _depth(doc) > MAX_DEPTH:
+        raise PlanFormatError(f"{where}: nested deeper than {MAX_DEPTH} levels (a plan is 6 deep)")
     schema = doc.get("schema")
     if schema != SCHEMA:
-        raise PlanFormatError(f"{where}.schema: expected '{SCHEMA}', got {schema!r}")
+        raise PlanFormatError(f"{where}.schema: expected '{SCHEMA}', got {_short(schema)}")
     scenario = _need(doc, "scenario", dict, where)
     robot = _need(doc, "robot", dict, where)
     n = _need(robot, "finger_count", int, f"{where}.robot")
+    if not 1 <= n <= MAX_FINGERS:
+        raise PlanFormatError(f"{where}.robot.finger_count: expected 1..{MAX_FINGERS}, got {n}")
     steps_doc = _need(doc, "steps", list, where)
     if not steps_doc:
         raise PlanFormatError(f"{where}.steps: a plan needs at least one step")
+    if len(steps_doc) > MAX_STEPS:
+        raise PlanFormatError(f"{where}.steps: {len(steps_doc)} steps; at most {MAX_STEPS:,} are read")
+    for key in ("planner", "statistics"):
+        if key in doc and not isinstance(doc[key], dict):
+            raise PlanFormatError(f"{where}.{key}: expected an object, got {_type_name(doc[key])}")
     steps = []
+    poses_read = 0
     for i, sd in enumerate(steps_doc):
         w = f"{where}.steps[{i}]"
-        pose = _array(_need(sd, "pose", list, w), (7,), f"{w}.pose")
-        if not math.isclose(float(np.linalg.norm(pose[3:])), 1.0, abs_tol=1e-6):
-            raise PlanFormatError(f"{w}.pose: quaternion is not unit length")
+        if not isinstance(sd, dict):
+            raise PlanFormatError(f"{w}: expected an object, got {_type_name(sd)}")
+        pose = _unit_pose(_need(sd, "pose", list, w), f"{w}.pose", 1e-6)
         fingers_doc = _need(sd, "fingers", list, w)
         controls = _need(sd, "controls", dict, w)
         tips = _need(controls, "fingertips", list, f"{w}.controls")
@@ -173,21 +240,31 @@ def _plan_from_json(doc: Any, where: str) -> Plan:
                 fingers.append(None)
                 continue
             fw = f"{w}.fingers[{k}]"
-            fingers.append(
-                FingerContact(
-                    _array(_need(fd, "point", list, fw), (3,), f"{fw}.point"),
-                    _array(_need(fd, "normal", list, fw), (3,), f"{fw}.normal"),
-                )
-            )
+            if not isinstance(fd, dict):
+                raise PlanFormatError(f"{fw}: expected an object {{point, normal}} or null, got {_type_name(fd)}")
+            normal = _array(_need(fd, "normal", list, fw), (3,), f"{fw}.normal")
+            if np.linalg.norm(normal) < 1e-9:
+                raise PlanFormatError(f"{fw}.normal: the contact normal is zero")
+            fingers.append(FingerContact(_array(_need(fd, "point", list, fw), (3,), f"{fw}.point"), normal))
         path_doc = _need(sd, "path", list, w)
-        path = np.array([_array(p, (7,), f"{w}.path[{j}]") for j, p in enumerate(path_doc)]).reshape(-1, 7)
+        if not path_doc:
+            raise PlanFormatError(f"{w}.path: expected at least one pose (the step's own)")
+        poses_read += len(path_doc)
+        if poses_read > MAX_PATH_POSES:
+            raise PlanFormatError(f"{w}.path: more than {MAX_PATH_POSES:,} path poses in the plan; at most that many "
+                                  "are read")
+        path = np.array([_unit_pose(p, f"{w}.path[{j}]", None) for j, p in enumerate(path_doc)]).reshape(-1, 7)
         mode = sd.get("env_mode")
-        if mode is not None and not (isinstance(mode, list) and all(m in (0, 1) for m in mode)):
+        if mode is not None and not (isinstance(mode, list)
+                                     and all(not isinstance(m, bool) and m in (0, 1) for m in mode)):
             raise PlanFormatError(f"{w}.env_mode: expected a list of 0/1 or null")
+        contacts = _need(sd, "env_contacts", list, w)
+        for c, contact in enumerate(contacts):
+            _env_contact(contact, f"{w}.env_contacts[{c}]")
         steps.append(
             PlanStep(
                 pose=pose,
-                env_contacts=_need(sd, "env_contacts", list, w),
+                env_contacts=contacts,
                 env_mode=mode,
                 fingers=fingers,
                 fingertips=[_optional_array(t, (3,), f"{w}.controls.fingertips[{k}]") for k, t in enumerate(tips)],
@@ -197,14 +274,35 @@ def _plan_from_json(doc: Any, where: str) -> Plan:
                     _optional_array(f, (3,), f"{w}.controls.holding_forces[{k}]") for k, f in enumerate(holding)],
             )
         )
+    seed = _need(doc, "seed", int, where)
+    if seed < 0 or seed >= 2**63:
+        raise PlanFormatError(f"{where}.seed: expected a whole number 0 … 2^63 − 1, got {seed}")
     return Plan(
         scenario_name=_need(scenario, "name", str, f"{where}.scenario"),
         scenario_hash=_need(scenario, "content_hash", str, f"{where}.scenario"),
         robot=_need(robot, "kind", str, f"{where}.robot"),
         units=_need(scenario, "units", str, f"{where}.scenario"),
         finger_count=n,
-        seed=_need(doc, "seed", int, where),
+        seed=seed,
         steps=steps,
         planner=doc.get("planner", {}),
         statistics=doc.get("statistics", {}),
     )
+
+
+def _env_contact(contact: Any, where: str) -> None:
+    """An ``env_contacts`` entry: ``{point, normal, distance}``, finite, with a non-zero normal."""
+    if not isinstance(contact, dict):
+        raise PlanFormatError(f"{where}: expected an object {{point, normal, distance}}, got {_type_name(contact)}")
+    _array(_need(contact, "point", list, where), (3,), f"{where}.point")
+    normal = _array(_need(contact, "normal", list, where), (3,), f"{where}.normal")
+    if np.linalg.norm(normal) < 1e-9:
+        raise PlanFormatError(f"{where}.normal: the contact normal is zero")
+    distance = _need(contact, "distance", (int, float), where)
+    if isinstance(distance, bool) or not math.isfinite(distance):
+        raise PlanFormatError(f"{where}.distance: expected a finite number, got {_short(distance)}")
+
+
+def _short(value: Any) -> str:
+    text = repr(value)
+    return text if len(text) <= 40 else text[:37] + "..."
