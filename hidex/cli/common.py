@@ -81,7 +81,7 @@ def check_planner_options(seed: int | None, time_limit: float | None, seed_optio
 
 def fail(message: str) -> int:
     """Print one ``error:`` line to stderr; returns the bad-input exit code."""
-    print(f"error: {message}", file=sys.stderr)
+    print("error: " + " ".join(str(message).splitlines()), file=sys.stderr)
     return EXIT_BAD_INPUT
 
 

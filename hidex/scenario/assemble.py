@@ -7,10 +7,12 @@ import numpy as np
 from hidex.files import MAX_MESH_BYTES, UnreadableFile
 from hidex.geometry.shapes import Mesh, Shape
 from hidex.scenario import surface
-from hidex.scenario.fields import MIN_NORM, Field
+from hidex.scenario.fields import MAX_LENGTH, MIN_LENGTH, MIN_NORM, Field
 from hidex.scenario.model import InitialContact, SurfacePoints
 
 MAX_SURFACE_POINTS = 10_000  # candidate contact points an object may have (the shipped scenarios use 100)
+MAX_MESH_TRIANGLES = 200_000  # the YCB meshes have 128–6,554
+MIN_THICKNESS = 1e-6  # a mesh's thinnest extent, relative to its largest: less is flat
 
 
 def checked_count(where: Field, points: SurfacePoints, what: str) -> SurfacePoints:
@@ -43,12 +45,33 @@ def mesh_shape(file: Field, scale: float) -> Mesh:
         raise file.error(f"mesh {path}: {exc}") from None
     shape = Mesh(path, scale)
     try:
-        mesh = shape.mesh
+        with np.errstate(all="ignore"):
+            mesh = shape.mesh
     except Exception as exc:  # trimesh raises many kinds for unreadable files
-        raise file.error(f"cannot read mesh {path.name}: {exc}") from None
-    if len(getattr(mesh, "faces", ())) == 0:
+        raise file.error(f"cannot read mesh {path.name}: {' '.join(str(exc).split())[:200]}") from None
+    faces = len(getattr(mesh, "faces", ()))
+    if faces == 0:
         raise file.error(f"mesh {path.name} has no triangles")
+    if faces > MAX_MESH_TRIANGLES:
+        raise file.error(f"mesh {path.name} has {faces:,} triangles; at most {MAX_MESH_TRIANGLES:,} are allowed")
+    vertices = np.asarray(mesh.vertices, dtype=float)
+    if not np.isfinite(vertices).all():
+        raise file.error(f"mesh {path.name} has vertices that are not finite numbers (NaN or infinite)"
+                         + (f" at scale {scale:g}" if scale != 1 else ""))
+    extents = vertices.max(axis=0) - vertices.min(axis=0)
+    if faces < 4 or not extents.min() > MIN_THICKNESS * extents.max():
+        raise file.error(f"mesh {path.name} is flat or degenerate ({faces} triangles spanning "
+                         f"{' x '.join(f'{e:.3g}' for e in extents)}): an object needs a solid")
+    check_size_of(file, extents, "the mesh")
     return shape
+
+
+def check_size_of(where: Field, extents: np.ndarray, what: str) -> None:
+    """Object and part dimensions (scenario units) within ``MIN_LENGTH`` … ``MAX_LENGTH``."""
+    small, large = float(np.min(extents)), float(np.max(extents))
+    if small < MIN_LENGTH or large > MAX_LENGTH:
+        raise where.error(f"{what} spans {' x '.join(f'{e:.3g}' for e in extents)}; each dimension must lie "
+                          f"within {MIN_LENGTH:g} … {MAX_LENGTH:g} (the scenario's units)")
 
 
 def points_table(file: Field, *, skip_malformed: bool = False) -> np.ndarray:

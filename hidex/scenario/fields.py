@@ -29,6 +29,8 @@ from hidex.scenario.shipped import shipped_assets
 ASSETS_ENV = "HIDEX_ASSETS"
 _PLACEHOLDER = re.compile(r"\$\{([^}]*)\}")
 MIN_NORM = 1e-9  # below this a quaternion or direction counts as zero
+MAX_MAGNITUDE = 1e9  # no number in a scenario or rig file is larger: beyond, arithmetic overflows
+MIN_LENGTH, MAX_LENGTH = 1e-6, 1e6  # object and part dimensions, in the scenario's units
 
 
 @dataclass
@@ -157,6 +159,8 @@ class Field:
             raise self.error("must be a finite number, got NaN (not a number)")
         if not math.isfinite(v):
             raise self.error(f"must be a finite number, got {'-' if v < 0 else ''}infinity")
+        if abs(v) > MAX_MAGNITUDE:
+            raise self.error(f"must lie within ±{MAX_MAGNITUDE:g}, got {_g(v)}")
         if gt is not None and not v > gt:
             raise self.error(f"must be > {_g(gt)}, got {_g(v)}")
         if ge is not None and not v >= ge:
@@ -180,6 +184,19 @@ class Field:
         if le is not None and not v <= le:
             raise self.error(f"must be ≤ {le:,}, got {v:,}")
         return v
+
+    def length(self) -> float:
+        """A dimension of a shape: > 0 and within ``MIN_LENGTH`` … ``MAX_LENGTH``."""
+        v = self.number(gt=0)
+        if not MIN_LENGTH <= v <= MAX_LENGTH:
+            raise self.error(f"must lie within {MIN_LENGTH:g} … {MAX_LENGTH:g} (the scenario's units), got {_g(v)}")
+        return v
+
+    def lengths(self, count: int) -> np.ndarray:
+        """``count`` dimensions (``length``)."""
+        if not isinstance(self.value, list) or len(self.value) != count:
+            self.vector(count)  # the usual message
+        return np.array([item.length() for item in self.items()], dtype=float)
 
     def boolean(self) -> bool:
         if not isinstance(self.value, bool):

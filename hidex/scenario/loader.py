@@ -133,13 +133,13 @@ def shape(spec: Field, extra_keys: tuple[str, ...] = ()) -> Shape:
     kind, body = spec.one_of(SHAPE_KINDS)
     if kind == "box":
         body.check_keys(("size",))
-        return Box(tuple(body.require("size").vector(3, gt=0)))
+        return Box(tuple(body.require("size").lengths(3)))
     if kind == "cylinder":
         body.check_keys(("radius", "height"))
-        return Cylinder(body.require("radius").number(gt=0), body.require("height").number(gt=0))
+        return Cylinder(body.require("radius").length(), body.require("height").length())
     if kind == "ellipsoid":
         body.check_keys(("semi_axes",))
-        return Ellipsoid(tuple(body.require("semi_axes").vector(3, gt=0)))
+        return Ellipsoid(tuple(body.require("semi_axes").lengths(3)))
     body.check_keys(("file", "scale"))
     return assemble.mesh_shape(body.require("file"), _optional(body, "scale", lambda f: f.number(gt=0), 1.0))
 
@@ -247,7 +247,7 @@ def free_spheres(spec: Field) -> FreeSpheres:
         workspaces = tuple(None if b.value is None else b.box_limits() for b in boxes)
     return FreeSpheres(
         count=count,
-        radius=spec.require("radius").number(gt=0),
+        radius=spec.require("radius").length(),
         patch_contact=_optional(spec, "patch_contact", Field.boolean, True),
         workspaces=workspaces,
         placement=_optional(spec, "placement", lambda f: f.string(("outside", "centred")), "outside"),

@@ -183,11 +183,11 @@ def object_spec(root: Field) -> ObjectSpec:
 
 def _shape(kind: str, spec: Field) -> Shape:
     if kind == "box_object":
-        return Box(tuple(spec.require("shape").vector(3, gt=0)))
+        return Box(tuple(spec.require("shape").lengths(3)))
     if kind == "cylinder_object":
-        return Cylinder(spec.require("radius").number(gt=0), spec.require("height").number(gt=0))
+        return Cylinder(spec.require("radius").length(), spec.require("height").length())
     if kind == "ellipsoid_object":
-        return Ellipsoid(tuple(spec.require("semi_axis").vector(3, gt=0)))
+        return Ellipsoid(tuple(spec.require("semi_axis").lengths(3)))
     return assemble.mesh_shape(spec.require("mesh_file"), spec.require("scale").number(gt=0))
 
 
@@ -233,11 +233,11 @@ def environment(spec: Field | None) -> tuple[EnvironmentPart, ...]:
         kind = key.rsplit("_", 1)[0]
         part.check_keys(ENVIRONMENT_KEYS[kind])
         if kind == "cylinder":
-            body: Shape = Cylinder(part.require("radius").number(gt=0), part.require("height").number(gt=0))
+            body: Shape = Cylinder(part.require("radius").length(), part.require("height").length())
         elif kind == "block":
-            body = Box(tuple(part.require("dimension").vector(3, gt=0)))
+            body = Box(tuple(part.require("dimension").lengths(3)))
         else:
-            body = Ellipsoid(tuple(part.require("dimension").vector(3, gt=0)))
+            body = Ellipsoid(tuple(part.require("dimension").lengths(3)))
         pose = identity_pose()
         pose[:3] = part.require("location").vector(3)
         parts.append(EnvironmentPart(key, body, pose))
@@ -288,7 +288,7 @@ def free_sphere_robot(spec: Field) -> tuple[RobotSpec, Initial]:
         None if box is None else box.box_limits() for box in _numbered(limits, "box", count)
     )
     # The reference centres its collision sphere on the contact point (a clearance model): keep it.
-    robot = FreeSpheres(count, spec.require("radius").number(gt=0), spec.require("patch_contact").boolean(), workspaces,
+    robot = FreeSpheres(count, spec.require("radius").length(), spec.require("patch_contact").boolean(), workspaces,
                         placement="centred")
     return robot, _initial_contacts(spec, count)
 

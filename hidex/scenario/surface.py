@@ -13,6 +13,7 @@ import numpy as np
 import trimesh
 
 from hidex.geometry.shapes import Mesh, Shape
+from hidex.scenario.fields import MAX_MAGNITUDE
 from hidex.scenario.model import SurfacePoints
 
 DISABLED_DOT = 0.9  # a point is dropped when n · d > 0.9 (about 25.8°), as in the reference
@@ -53,7 +54,12 @@ def check_points_table(table: np.ndarray) -> None:
     """Finite values and non-zero normals, with the offending row (1-based) named."""
     bad = ~np.isfinite(table).all(axis=1)
     if bad.any():
-        raise PointsError(f"row {int(np.argmax(bad)) + 1}: values must be finite")
+        row = table[int(np.argmax(bad))]
+        what = "a NaN (not a number)" if np.isnan(row).any() else "an infinite number"
+        raise PointsError(f"row {int(np.argmax(bad)) + 1}: values must be finite, got {what}")
+    huge = (np.abs(table) > MAX_MAGNITUDE).any(axis=1)
+    if huge.any():
+        raise PointsError(f"row {int(np.argmax(huge)) + 1}: values must lie within ±{MAX_MAGNITUDE:g}")
     zero = np.linalg.norm(table[:, 3:], axis=1) < 1e-12
     if zero.any():
         raise PointsError(f"row {int(np.argmax(zero)) + 1}: the normal is zero")

@@ -66,6 +66,8 @@ class DocumentTooLarge(ValueError):
 def check_size(doc: Any, max_values: int = MAX_VALUES, max_depth: int = MAX_DEPTH) -> None:
     """Raise ``DocumentTooLarge`` unless ``doc`` expands to at most ``max_values`` values nested at
     most ``max_depth`` deep. Linear in the distinct objects: a shared (aliased) value is sized once."""
+    if not isinstance(doc, dict | list):
+        return
     sizes: dict[int, int] = {}
     depths: dict[int, int] = {}
     active: set[int] = set()
@@ -124,8 +126,12 @@ def parse_yaml(text: str, label: str) -> Any:
         line = f"line {mark.line + 1}" if mark is not None else ""
         problem = exc.problem or exc.context or "cannot parse"
         raise ScenarioError(label, line, f"invalid YAML: {problem}") from None
+    except yaml.reader.ReaderError as exc:
+        what = f"character 0x{exc.character:02x}" if isinstance(exc.character, int) else "a character"
+        raise ScenarioError(label, "", f"invalid YAML: {what} at position {exc.position} is not allowed "
+                            f"({exc.reason})") from None
     except yaml.YAMLError as exc:
-        raise ScenarioError(label, "", f"invalid YAML: {exc}") from None
+        raise ScenarioError(label, "", "invalid YAML: " + " ".join(str(exc).split())) from None
 
 
 def read_mapping(path: Path, label: str, record: Callable[[Path], bytes]) -> dict:
