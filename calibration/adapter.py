@@ -66,11 +66,11 @@ def calibrated_robot(scenario: Scenario, calibration: RigCalibration | None) -> 
     if calibration is None:
         return nominal
     if scenario.robot.kind != calibration.kind:
-        raise HidexError(f"the rig is calibrated for a {calibration.kind}, scenario {scenario.name} uses a "
+        raise HidexError(f"{calibration.label}: the rig is calibrated for a {calibration.kind}, scenario {scenario.name} uses a "
                          f"{scenario.robot.kind}")
     kin = rig_kinematics(calibration, nominal.finger_count)
     if kin.joint_map.count != len(nominal.joint_names):
-        raise HidexError(f"the rig's joints list {kin.joint_map.count} joints, scenario {scenario.name}'s robot has "
+        raise HidexError(f"{calibration.label}: joints: the rig's joints list {kin.joint_map.count} joints, scenario {scenario.name}'s robot has "
                          f"{len(nominal.joint_names)}")
     measured = calibration.hand is not None or calibration.deltas is not None
     return CalibratedRobot(nominal, kin, kin.frame_poses() if measured else nominal_frames(nominal, kin))

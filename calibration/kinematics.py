@@ -65,7 +65,8 @@ class HandKinematics:
     def frame_poses(self) -> np.ndarray:
         hand = self.calibration.hand
         if hand is None:
-            raise HidexError("the rig has no hand.pose: calibrate the hand frame first (hidex-calibrate frames)")
+            raise HidexError(f"{self.calibration.label}: hand.pose: missing; calibrate the hand frame first "
+                             "(hidex-calibrate frames)")
         return np.repeat(hand.pose[None], 2, axis=0)
 
 
@@ -105,9 +106,11 @@ class DeltaKinematics:
     def frame_poses(self) -> np.ndarray:
         deltas = self.calibration.deltas
         if deltas is None:
-            raise HidexError("the rig has no deltas.base_poses: calibrate the delta frames first (hidex-calibrate frames)")
+            raise HidexError(f"{self.calibration.label}: deltas.base_poses: missing; calibrate the delta frames first "
+                             "(hidex-calibrate frames)")
         if deltas.count != self.fingers:
-            raise HidexError(f"the rig has {deltas.count} delta base poses, the measurements {self.fingers} robots")
+            raise HidexError(f"{self.calibration.label}: deltas.base_poses: {deltas.count} delta base poses, the "
+                             f"measurements {self.fingers} robots")
         return deltas.base_poses
 
 
@@ -128,7 +131,8 @@ def rig_kinematics(calibration: RigCalibration, robots: int | None = None) -> Ro
         robots = calibration.deltas.count if calibration.deltas is not None else (
             calibration.joints.count // 3 if calibration.joints is not None else None)
     if robots is None:
-        raise HidexError("a delta rig without deltas or joints sections does not say how many robots it has")
+        raise HidexError(f"{calibration.label}: a delta rig without deltas or joints sections does not say how many "
+                         "robots it has (give --robots N)")
     return DeltaKinematics(calibration, robots)
 
 

@@ -22,6 +22,7 @@ from pathlib import Path
 import numpy as np
 
 from hidex.errors import HidexError
+from hidex.files import UnreadableFile, read_text
 
 UNITS = {"m": 1.0, "cm": 0.01, "mm": 0.001}
 
@@ -55,11 +56,9 @@ class Session:
 
 def _rows(path: Path) -> tuple[list[str], list[tuple[int, list[str]]]]:
     try:
-        text = path.read_text()
-    except FileNotFoundError:
-        raise PointsFileError(path, "", "no such file") from None
-    except UnicodeDecodeError:
-        raise PointsFileError(path, "", "not a text file") from None
+        text = read_text(path)
+    except UnreadableFile as exc:
+        raise PointsFileError(path, "", str(exc)) from None
     lines = [(i + 1, line) for i, line in enumerate(text.splitlines()) if line.strip() and not line.lstrip().startswith("#")]
     if not lines:
         raise PointsFileError(path, "", "empty: expected a header line and one row per point")

@@ -64,7 +64,7 @@ def _calibration(root: Field, kind: str) -> RigCalibration:
     if section is not None:
         section.check_keys(PROCEDURES)
         records = {name: _record(section.require(name)) for name in PROCEDURES if section.get(name)}
-    return RigCalibration(kind, joints, hand, deltas, records)
+    return RigCalibration(kind, joints, hand, deltas, records, root.file)
 
 
 def _joints(node: Field, kind: str, deltas: DeltaFrames | None) -> JointMap:

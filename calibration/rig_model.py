@@ -114,6 +114,12 @@ class RigCalibration:
     hand: HandFrame | None = None
     deltas: DeltaFrames | None = None
     records: dict[str, ProcedureRecord] = field(default_factory=dict)
+    source: str = ""  # the rig file it was read from, for messages ("" when built in code)
+
+    @property
+    def label(self) -> str:
+        """How messages name the rig: its file, or "the rig"."""
+        return self.source or "the rig"
 
     @property
     def tolerance_m(self) -> float:
