@@ -24,6 +24,7 @@ MAX_DEPTH = 32  # JSON nesting a plan may have (its own is 6 deep; statistics an
 MAX_STEPS = 100_000  # Level-1 steps
 MAX_PATH_POSES = 1_000_000  # dense path poses over all steps
 MAX_FINGERS = 1_000
+MAX_MAGNITUDE = 1e9  # as in scenario files: larger numbers are no plan's, and overflow the checks
 
 
 class PlanFormatError(ValueError):
@@ -171,6 +172,8 @@ def _array(value: Any, shape: tuple[int, ...], where: str) -> np.ndarray:
         raise PlanFormatError(f"{where}: expected {shape} finite numbers, got shape {arr.shape}")
     if not np.all(np.isfinite(arr)):
         raise PlanFormatError(f"{where}: expected {shape} finite numbers, got {_non_finite(arr)}")
+    if arr.size and np.abs(arr).max() > MAX_MAGNITUDE:
+        raise PlanFormatError(f"{where}: numbers must lie within ±{MAX_MAGNITUDE:g}, got {np.abs(arr).max():g}")
     return arr
 
 
