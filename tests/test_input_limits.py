@@ -316,3 +316,12 @@ def test_a_goal_far_outside_the_sampling_box_is_warned_of_and_one_just_outside_i
     err = capsys.readouterr().err
     assert err.startswith("warning: goal.pose: the goal position [50, 0, 1.5] lies 45") and \
         "outside the RRT's sampling box planner.rrt.sampling ([-1, -1, 0] … [5, 1, 0.5])" in err
+
+
+def test_a_goal_inside_a_part_and_a_start_already_at_the_goal_are_warned_of(tmp_path, capsys):
+    path = card(tmp_path, "goal: {pose: [2.5, 0, 1.5,", "goal: {pose: [0, 0, -0.1,")
+    assert plan_cli.main([str(path), "--validate"]) == 0
+    assert "warning: goal.pose: the goal pose lies" in capsys.readouterr().err
+    path = card(tmp_path, "goal: {pose: [2.5, 0, 1.5, 0, -0.7071, 0, 0.7071]", "goal: {pose: [0, 0, 0.3, 0, 0, 0, 1]")
+    assert plan_cli.main([str(path), "--validate"]) == 0
+    assert "warning: goal.pose: the start already lies within the goal tolerance 0.35" in capsys.readouterr().err

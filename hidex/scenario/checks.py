@@ -64,12 +64,17 @@ def check_scenario(scenario: Scenario, file: str, fields: Mapping[str, str] | No
 
 def start_penetration(scenario: Scenario) -> tuple[float, str]:
     """Deepest penetration of the object into any environment part at the start pose, and that part."""
+    return penetration_at(scenario, scenario.start)
+
+
+def penetration_at(scenario: Scenario, pose: np.ndarray) -> tuple[float, str]:
+    """Deepest penetration of the object into any environment part at ``pose``, and that part."""
     # hidex.scene imports the scenario model, so importing it at module level would be circular.
     from hidex.scene import Scene
 
     if not scenario.environment:
         return 0.0, ""
-    contacts = Scene.from_scenario(scenario).contacts(scenario.start)
+    contacts = Scene.from_scenario(scenario).contacts(pose)
     if len(contacts) == 0 or contacts.distances.min() >= 0:
         return 0.0, ""
     deepest = int(contacts.distances.argmin())
@@ -143,6 +148,8 @@ def scenario_warnings(scenario: Scenario) -> list[str]:
       extension step plus the goal tolerance (as a length): the search still reaches it — half the RRT's
       non-goal-biased picks and every goal-biased one extend toward the goal itself — but it
       explores only inside the box, so detours the goal needs outside it are not found.
+    * The goal pose deep inside an environment part (deeper than the planner's penetration
+      abort), and a start already within the goal tolerance.
     * The object floating at the start, touching no environment part, with no initial contact:
       the planner then assumes the fingers grasp it in the air at once.
     """
@@ -166,9 +173,28 @@ def scenario_warnings(scenario: Scenario) -> list[str]:
             "extending toward it and explores no detour outside the box: widen the box to include the goal"
         )
     working = in_working_units(scenario)
+    depth, part = penetration_at(working, working.goal.pose)
+    if depth > PENETRATION_LIMIT:
+        unit = unit_label(scenario.units)
+        out.append(
+            f"{fields.get('goal.pose', 'goal.pose')}: the goal pose lies "
+            f"{length_in(depth, working.units, scenario.units):.3g}{unit} deep inside environment part '{part}'; "
+            f"the planner abandons a motion deeper than {length_in(PENETRATION_LIMIT, working.units, scenario.units):g}"
+            f"{unit}, so only the goal tolerance's edge can be reached"
+        )
+    if _metric(scenario, scenario.start, scenario.goal.pose) <= scenario.goal.tolerance:
+        out.append(f"{fields.get('goal.pose', 'goal.pose')}: the start already lies within the goal tolerance "
+                   f"{scenario.goal.tolerance:g}: there is nothing to plan")
     if floats_at_start(working):
         out.append(
             f"{fields.get('start', 'start')}: the object touches no environment part at the start and no "
             "initial contact holds it; the planner assumes the fingers grasp it in the air at once"
         )
     return out
+
+
+def _metric(scenario: Scenario, a: np.ndarray, b: np.ndarray) -> float:
+    from hidex.geometry.pose import PoseMetric
+
+    opts = scenario.planner
+    return PoseMetric(opts.characteristic_length, opts.rrt.weight_translation, opts.rrt.weight_rotation)(a, b)
