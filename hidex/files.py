@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import os
 import stat
-from collections.abc import Callable
 from pathlib import Path
 
 MiB = 1 << 20
@@ -24,19 +23,33 @@ class UnreadableFile(Exception):
     """Why a file cannot be read, in a few words ("is a folder, not a file")."""
 
 
+def kind_of(path: Path | str) -> str:
+    """``"file"``, ``"folder"``, ``"missing"`` or ``"special"`` (device, FIFO, socket); a path the
+    system cannot even look up (a name too long, a NUL byte, no permission) is ``UnreadableFile``."""
+    try:
+        info = os.stat(path)
+    except (FileNotFoundError, NotADirectoryError):
+        return "missing"
+    except OSError as exc:
+        raise UnreadableFile(f"cannot read it ({unreadable_reason(exc)})") from None
+    except ValueError:  # an embedded NUL byte
+        raise UnreadableFile("cannot read it (the path holds a NUL byte)") from None
+    if stat.S_ISDIR(info.st_mode):
+        return "folder"
+    return "file" if stat.S_ISREG(info.st_mode) else "special"
+
+
 def read_bytes(path: Path | str, limit: int = MAX_TEXT_BYTES) -> bytes:
     """The whole file, or ``UnreadableFile`` saying why not (never blocks on a FIFO or device)."""
     path = Path(path)
-    try:
-        info = os.stat(path)
-    except FileNotFoundError:
-        raise UnreadableFile("no such file") from None
-    except OSError as exc:
-        raise UnreadableFile(f"cannot read it ({unreadable_reason(exc)})") from None
-    if stat.S_ISDIR(info.st_mode):
+    kind = kind_of(path)
+    if kind == "missing":
+        raise UnreadableFile("no such file")
+    if kind == "folder":
         raise UnreadableFile("is a folder, not a file")
-    if not stat.S_ISREG(info.st_mode):
+    if kind == "special":
         raise UnreadableFile("is not a regular file (a device, FIFO or socket)")
+    info = os.stat(path)
     if info.st_size > limit:
         raise UnreadableFile(f"is {_size(info.st_size)}; at most {_size(limit)} is read")
     try:
@@ -56,14 +69,6 @@ def read_text(path: Path | str, limit: int = MAX_TEXT_BYTES) -> str:
         return data.decode("utf-8-sig")
     except UnicodeDecodeError as exc:
         raise UnreadableFile(f"is not a UTF-8 text file (byte {exc.start} is 0x{data[exc.start]:02x})") from None
-
-
-def checked(read: Callable[[], bytes | str], fail: Callable[[str], Exception]) -> bytes | str:
-    """``read()``, with an ``UnreadableFile`` turned into ``fail(reason)``."""
-    try:
-        return read()
-    except UnreadableFile as exc:
-        raise fail(str(exc)) from None
 
 
 def unreadable_reason(exc: OSError) -> str:

@@ -41,7 +41,8 @@ SLOW = settings(FAST, max_examples=400, derandomize=False)
 HOSTILE = [
     None, True, False, 0, -1, 1, 7, 2 ** 31, 2 ** 63, -(2 ** 63), 10 ** 30, 1e308, -1e308, 1e-300, 0.5,
     math.nan, math.inf, -math.inf, "", "x", "none", "${assets}/nothing.stl", "../" * 20 + "etc/passwd",
-    "a" * 5000, "\u00e9\u4e2d\U0001f600", [], [0], [[1]], [None], [0] * 7, [0, 0, 0, 0, 0, 0, 0],
+    "a" * 5000, "\u00e9\u4e2d\U0001f600", "x" * 300 + ".yaml", "x" * 300 + ".stl", "a\x00b.csv", "/dev/zero",
+    "/proc/self/mem", "/tmp", "card.yaml", "pick_card", [], [0], [[1]], [None], [0] * 7, [0, 0, 0, 0, 0, 0, 0],
     [1, 2, 3], [math.nan] * 3, [1e308] * 6, ["1"] * 3, {}, {"a": 1}, {"box": {"size": [1, 1, 1]}},
     [[0] * 6] * 6, list(range(50)),
 ]

@@ -325,3 +325,13 @@ def test_a_goal_inside_a_part_and_a_start_already_at_the_goal_are_warned_of(tmp_
     path = card(tmp_path, "goal: {pose: [2.5, 0, 1.5, 0, -0.7071, 0, 0.7071]", "goal: {pose: [0, 0, 0.3, 0, 0, 0, 1]")
     assert plan_cli.main([str(path), "--validate"]) == 0
     assert "warning: goal.pose: the start already lies within the goal tolerance 0.35" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("name", ["a" * 5000, "a" * 5000 + ".yaml", "a\x00b.yaml"])
+def test_paths_the_system_cannot_look_up_are_named_not_raised(tmp_path, capsys, name):
+    scenario = write(tmp_path, "s.yaml", f"extends: {json.dumps(name)}\n")
+    assert "s.yaml: extends: " in bad_input(capsys, plan_cli.main, scenario, "--validate")
+    mesh = write(tmp_path, "m.yaml", f"format: hidex/1\nobject:\n  shape: {{mesh: {{file: {json.dumps(name)}}}}}\n")
+    assert "m.yaml: object.shape.mesh.file: " in bad_input(capsys, plan_cli.main, mesh, "--validate")
+    assert "cannot read it" in bad_input(capsys, plan_cli.main, "--verify", tmp_path / name)
+    assert "--out" in bad_input(capsys, plan_cli.main, "pick_card", "--out", tmp_path / (name + ".json"))

@@ -14,6 +14,7 @@ from pathlib import Path
 from typing import Any
 
 from hidex.errors import HidexError
+from hidex.files import UnreadableFile, kind_of
 from hidex.plan import Plan, PlanFormatError
 from hidex.scenario import Scenario, load
 from hidex.scenario.shipped import shipped_names
@@ -43,11 +44,13 @@ def check_writable(path: Path | None, option: str) -> None:
     creatable (a plan planned for minutes is not lost to a folder it cannot write into)."""
     if path is None:
         return
-    existed = path.exists()
     try:
+        existed = kind_of(path) != "missing"
         path.parent.mkdir(parents=True, exist_ok=True)
         with open(path, "a"):
             pass
+    except UnreadableFile as exc:
+        raise HidexError(f"{option} {path}: cannot write it ({str(exc).removeprefix('cannot read it (')}") from None
     except OSError as exc:
         raise HidexError(f"{option} {path}: cannot write it ({exc.strerror or exc})") from None
     if not existed:

@@ -7,6 +7,7 @@ from pathlib import Path
 from typing import Any
 
 from hidex.errors import ScenarioError
+from hidex.files import UnreadableFile, kind_of
 from hidex.scenario.fields import suggestion
 from hidex.scenario.loader import load_yaml
 from hidex.scenario.model import Scenario
@@ -28,9 +29,13 @@ def load(spec: str | Path, assets: Path | None = None, overrides: Mapping[str, A
     path = Path(spec).expanduser()
     if assets is not None:
         assets = Path(assets).expanduser()
-    if path.is_dir():
+    try:
+        kind = kind_of(path)
+    except UnreadableFile as exc:
+        raise ScenarioError(_short(str(spec)), "", str(exc)) from None
+    if kind == "folder":
         return load_folder(path, assets, overrides)
-    if path.is_file() or (path.exists() and not path.is_dir()):  # a FIFO or device: refused when read
+    if kind != "missing":  # a FIFO or device: refused when read
         if path.name == SETUP_FILE:
             return load_folder(path.parent, assets, overrides)
         return load_yaml(path, str(spec), assets, overrides)
@@ -38,5 +43,10 @@ def load(spec: str | Path, assets: Path | None = None, overrides: Mapping[str, A
         shipped = shipped_path(str(spec))
         return load_yaml(shipped, shipped.name, assets, overrides)
     raise ScenarioError(
-        str(spec), "", f"no such file, folder or shipped scenario; {suggestion(str(spec), shipped_names())}"
+        _short(str(spec)), "", f"no such file, folder or shipped scenario; {suggestion(str(spec), shipped_names())}"
     )
+
+
+def _short(text: str) -> str:
+    """A name as errors print it: at most 200 characters."""
+    return text if len(text) <= 200 else text[:197] + "..."

@@ -22,7 +22,7 @@ from typing import Any
 import numpy as np
 
 from hidex.errors import ScenarioError
-from hidex.files import MAX_TEXT_BYTES, read_bytes
+from hidex.files import MAX_TEXT_BYTES, UnreadableFile, kind_of, read_bytes
 from hidex.geometry.pose import as_pose
 from hidex.scenario.shipped import shipped_assets
 
@@ -263,9 +263,13 @@ class Field:
         path = Path(text).expanduser()
         if not path.is_absolute():
             path = self.folder / path
-        if path.is_dir():
+        try:
+            kind = kind_of(path)
+        except UnreadableFile as exc:
+            raise self.error(f"{describe(str(path))}: {exc}") from None
+        if kind == "folder":
             raise self.error(f"{path} is a folder, not a file")
-        if not path.exists():
+        if kind == "missing":
             raise self.error(f"file not found: {path}")
         return path
 

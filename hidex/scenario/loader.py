@@ -15,7 +15,7 @@ from hidex.geometry.pose import identity_pose
 from hidex.geometry.shapes import Box, Cylinder, Ellipsoid, Shape
 from hidex.scenario import assemble, options
 from hidex.scenario.checks import check_scenario
-from hidex.scenario.fields import Field, LoadContext, check_sections
+from hidex.scenario.fields import Field, LoadContext, check_sections, describe
 from hidex.scenario.model import (
     METRES_PER_UNIT,
     DDHand,
@@ -78,13 +78,13 @@ def _extends_target(field: Field) -> tuple[Path, str]:
     text = field.string()
     if text.endswith((".yaml", ".yml")):
         stem = Path(text).stem
-        if Path(text).name == text and not (field.folder / text).is_file() and shipped_path(stem) is not None:
+        if Path(text).name == text and shipped_path(stem) is not None and not (field.folder / text).is_file():
             # a shipped scenario copied elsewhere: its base is no longer next to it
             raise field.error(f"file not found: {field.folder / text}; for the shipped scenario write 'extends: {stem}'")
         return field.file_path(), os.path.normpath(os.path.join(os.path.dirname(field.file), text))
     path = shipped_path(text)
     if path is None:
-        raise field.error(f"no shipped scenario named {text!r} (a file must end in .yaml)")
+        raise field.error(f"no shipped scenario named {describe(text)} (a file must end in .yaml)")
     return path, path.name
 
 

@@ -38,6 +38,8 @@ def shipped_names() -> list[str]:
 
 
 def shipped_path(name: str) -> Path | None:
+    if "/" in name or "\0" in name or len(name) > 200:  # no shipped name is a path or that long
+        return None
     path = shipped_folder() / f"{name}.yaml"
     return path if path.is_file() else None
 
