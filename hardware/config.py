@@ -40,12 +40,17 @@ class MotionLimits:
     velocity: float | tuple[float, ...]
     acceleration: float | tuple[float, ...]
     jerk: float | tuple[float, ...]
+    source: str = field(default="", compare=False, repr=False)  # the rig file, for messages
 
     def per_joint(self, n: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         out = []
         for name in ("velocity", "acceleration", "jerk"):
-            v = np.broadcast_to(np.asarray(getattr(self, name), dtype=float), (n,)).copy()
-            out.append(v)
+            value = np.asarray(getattr(self, name), dtype=float)
+            if value.ndim and value.shape != (n,):
+                raise HidexError(f"{self.source + ': ' if self.source else ''}limits.{name}: {value.size} values "
+                                 f"for a robot of {n} joints "
+                                 "(give one per joint, or one for all)")
+            out.append(np.broadcast_to(value, (n,)).copy())
         return out[0], out[1], out[2]
 
 
@@ -228,6 +233,7 @@ def load_rig(path: Path | str, kind: str | None = None) -> RobotConfig:
     if isinstance(link, SerialLink) and not link.port:
         raise RigError(where, "serial.port", "missing: the serial device, e.g. /dev/ttyUSB0")
     sections = {name: _override(getattr(base, name), doc.get(name), where, name) for name in _SECTIONS}
+    sections["limits"] = dataclasses.replace(sections["limits"], source=where)
     scalars = {}
     for key in ("control_rate_hz", "log_decimation"):
         if key in doc:
@@ -331,7 +337,7 @@ def _override(default: Any, values: Any, where: str, section: str) -> Any:
         return default
     if not isinstance(values, dict):
         raise RigError(where, section, f"expected a mapping, got {describe(values)}")
-    fields = {f.name: f for f in dataclasses.fields(default)}
+    fields = {f.name: f for f in dataclasses.fields(default) if f.name != "source"}
     out = {}
     for key, value in values.items():
         if not isinstance(key, str) or key not in fields:

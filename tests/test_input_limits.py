@@ -335,3 +335,14 @@ def test_paths_the_system_cannot_look_up_are_named_not_raised(tmp_path, capsys, 
     assert "m.yaml: object.shape.mesh.file: " in bad_input(capsys, plan_cli.main, mesh, "--validate")
     assert "cannot read it" in bad_input(capsys, plan_cli.main, "--verify", tmp_path / name)
     assert "--out" in bad_input(capsys, plan_cli.main, "pick_card", "--out", tmp_path / (name + ".json"))
+
+
+def test_per_joint_limits_that_do_not_fit_the_plans_robot_are_named_with_the_rig(tmp_path, capsys):
+    from test_hw_support import delta_plan
+
+    plan = tmp_path / "delta.json"
+    delta_plan()[2].write(plan)
+    rig = write(tmp_path, "rig.yaml", DELTA_RIG + "limits: {velocity: [0.01, 0.02, 0.03]}\n")
+    err = bad_input(capsys, run_cli.main, "--robot", "delta_array", "--plan", plan, "--rig", rig, "--no-physics",
+                    "--log", tmp_path / "run.mcap")
+    assert f"{rig}: limits.velocity: 3 values for a robot of 18 joints" in err and not (tmp_path / "run.mcap").exists()
