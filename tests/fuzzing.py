@@ -4,7 +4,8 @@ the contract every command keeps on any input.
 The contract (issue 26): a command run in-process on a mutated input returns an exit code (never
 raises), prints no traceback, and when it refuses (exit 2) prints exactly one ``error:`` line
 that names the file it could not use, quickly. ``Outcomes`` counts the cases by input kind and
-outcome; with ``HIDEX_FUZZ_STATS=FILE`` the counts are added up in that JSON file.
+outcome; with ``HIDEX_FUZZ_STATS=FILE`` the counts are added up in that JSON file, and with
+``HIDEX_FUZZ_COUNT_ONLY=1`` nothing is asserted: every case is only counted (to measure a version).
 """
 
 from __future__ import annotations
@@ -27,6 +28,7 @@ from hypothesis import HealthCheck, settings
 from hypothesis import strategies as st
 
 DATA = Path(__file__).parent / "data" / "fuzz"
+COUNT_ONLY = os.environ.get("HIDEX_FUZZ_COUNT_ONLY") == "1"
 SECONDS_PER_CASE = 10.0  # "in under a few seconds", with room for a loaded 2-core machine
 
 # Small budgets in the default suite (the whole fuzz suite in about 30 s), larger under -m slow.
@@ -196,7 +198,12 @@ def check_contract(outcomes: Outcomes, main, argv, allowed: set[int], names: Seq
     code, out, err, seconds = run_command(main, argv)
     if isinstance(code, str) or "Traceback" in err:
         outcomes.add("traceback")
+        if COUNT_ONLY:
+            return -1
         raise AssertionError(f"{what}: a traceback\n{code if isinstance(code, str) else err}")
+    if COUNT_ONLY:  # measuring (HIDEX_FUZZ_COUNT_ONLY=1): tally every case, assert nothing
+        outcomes.add(f"exit {code}" + ("" if code in allowed else " (outside the contract)"))
+        return code
     outcomes.add(f"exit {code}")
     assert code in allowed, f"{what}: exit {code} (allowed {sorted(allowed)})\nstderr: {err}\nstdout: {out[:500]}"
     assert seconds < SECONDS_PER_CASE, f"{what}: took {seconds:.1f} s"

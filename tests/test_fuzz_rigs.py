@@ -14,7 +14,7 @@ import yaml
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from fuzzing import DATA, FAST, SLOW, Outcomes, check_contract, dump_yaml, mutated, mutated_bytes
+from fuzzing import COUNT_ONLY, DATA, FAST, SLOW, Outcomes, check_contract, dump_yaml, mutated, mutated_bytes
 from hidex.cli import calibrate as calibrate_cli
 from hidex.cli import run as run_cli
 from hidex.hardware.config import RigError, load_rig
@@ -37,7 +37,7 @@ def perturb(outcomes, folder: Path, data: bytes, what: str) -> int:
     out.unlink(missing_ok=True)
     code = check_contract(outcomes("rig YAML"), calibrate_cli.main, ["perturb", "--rig", rig, "--out", out],
                           {0, 2}, [rig.name], what)
-    if code == 2:
+    if code == 2 and not COUNT_ONLY:
         assert not out.exists(), f"{what}: refused, yet {out.name} was written"
     return code
 
