@@ -94,7 +94,7 @@ def mutated(draw, doc: Any, focus: Callable[[tuple], bool] | None = None) -> tup
         parent = _parent(doc, path)
         key = path[-1]
         if op == "replace":
-            parent[key] = draw(hostile_values)
+            parent[key] = copy.deepcopy(draw(hostile_values))  # later edits must not change HOSTILE
         elif op == "delete":
             del parent[key]
         elif op == "unknown_key" and isinstance(parent[key], dict):
@@ -107,9 +107,10 @@ def mutated(draw, doc: Any, focus: Callable[[tuple], bool] | None = None) -> tup
             parent[key] = {"value": parent[key]}
         elif op == "swap_type":
             value = parent[key]
-            parent[key] = str(value) if not isinstance(value, str) else draw(st.sampled_from([1, [1], {"a": 1}]))
+            other = copy.deepcopy(draw(st.sampled_from([1, [1], {"a": 1}])))
+            parent[key] = str(value) if not isinstance(value, str) else other
         else:
-            parent[key] = draw(hostile_values)
+            parent[key] = copy.deepcopy(draw(hostile_values))
         done.append(f"{op} {'.'.join(map(str, path))}")
     return doc, "; ".join(done)
 

@@ -40,9 +40,7 @@ def _moved(doc: dict) -> bool:
     for a, b in zip(plan.steps, original.steps):
         # The path's ends must meet the poses; its interior may move within the verifier's
         # continuity bound (0.5 of the pose metric) and stay valid, so only its ends count here.
-        path_a, path_b = (p[[0, -1]].copy() if len(p) else p.copy() for p in (a.path, b.path))
-        if len(a.path) != len(b.path):
-            return True
+        path_a, path_b = (p[[0, -1]].copy() for p in (a.path, b.path))
         for path in (path_a, path_b):
             path[:, 3:] /= np.linalg.norm(path[:, 3:], axis=1, keepdims=True)
         if path_a.shape != path_b.shape or not np.allclose(path_a, path_b, rtol=0, atol=1e-12):
