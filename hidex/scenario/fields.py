@@ -22,12 +22,15 @@ from typing import Any
 import numpy as np
 
 from hidex.errors import ScenarioError
+from hidex.files import MAX_TEXT_BYTES, UnreadableFile, kind_of, read_bytes
 from hidex.geometry.pose import as_pose
 from hidex.scenario.shipped import shipped_assets
 
 ASSETS_ENV = "HIDEX_ASSETS"
 _PLACEHOLDER = re.compile(r"\$\{([^}]*)\}")
 MIN_NORM = 1e-9  # below this a quaternion or direction counts as zero
+MAX_MAGNITUDE = 1e9  # no number in a scenario or rig file is larger: beyond, arithmetic overflows
+MIN_LENGTH, MAX_LENGTH = 1e-6, 1e6  # object and part dimensions, in the scenario's units
 
 
 @dataclass
@@ -38,9 +41,10 @@ class LoadContext:
     files: list[Path] = field(default_factory=list)
     _hash: Any = field(default_factory=hashlib.sha256, repr=False)
 
-    def read(self, path: Path) -> bytes:
-        """Read a file and fold it into the content hash (each file once, in read order)."""
-        data = path.read_bytes()
+    def read(self, path: Path, limit: int = MAX_TEXT_BYTES) -> bytes:
+        """Read a file and fold it into the content hash (each file once, in read order);
+        ``hidex.files.UnreadableFile`` says why a file cannot be read."""
+        data = read_bytes(path, limit)
         if path not in self.files:
             self.files.append(path)
             self._hash.update(len(data).to_bytes(8, "little"))
@@ -147,9 +151,16 @@ class Field:
         v = self.value
         if isinstance(v, bool) or not isinstance(v, int | float):
             raise self.error(f"must be a number, got {describe(v)}")
-        v = float(v)
+        try:
+            v = float(v)
+        except OverflowError:  # an integer beyond a float's range
+            raise self.error("must be a finite number, got one too large for a float") from None
+        if math.isnan(v):
+            raise self.error("must be a finite number, got NaN (not a number)")
         if not math.isfinite(v):
-            raise self.error(f"must be a finite number, got {v}")
+            raise self.error(f"must be a finite number, got {'-' if v < 0 else ''}infinity")
+        if abs(v) > MAX_MAGNITUDE:
+            raise self.error(f"must lie within ±{MAX_MAGNITUDE:g}, got {_g(v)}")
         if gt is not None and not v > gt:
             raise self.error(f"must be > {_g(gt)}, got {_g(v)}")
         if ge is not None and not v >= ge:
@@ -158,8 +169,10 @@ class Field:
             raise self.error(f"must be ≤ {_g(le)}, got {_g(v)}")
         return v
 
-    def integer(self, *, gt: int | None = None, ge: int | None = None) -> int:
+    def integer(self, *, gt: int | None = None, ge: int | None = None, le: int | None = None) -> int:
         v = self.value
+        if isinstance(v, float) and math.isnan(v):
+            raise self.error("must be a whole number, got NaN (not a number)")
         if isinstance(v, float) and v.is_integer():
             v = int(v)
         if isinstance(v, bool) or not isinstance(v, int):
@@ -168,7 +181,22 @@ class Field:
             raise self.error(f"must be > {gt}, got {v}")
         if ge is not None and not v >= ge:
             raise self.error(f"must be ≥ {ge}, got {v}")
+        if le is not None and not v <= le:
+            raise self.error(f"must be ≤ {le:,}, got {v:,}")
         return v
+
+    def length(self) -> float:
+        """A dimension of a shape: > 0 and within ``MIN_LENGTH`` … ``MAX_LENGTH``."""
+        v = self.number(gt=0)
+        if not MIN_LENGTH <= v <= MAX_LENGTH:
+            raise self.error(f"must lie within {MIN_LENGTH:g} … {MAX_LENGTH:g} (the scenario's units), got {_g(v)}")
+        return v
+
+    def lengths(self, count: int) -> np.ndarray:
+        """``count`` dimensions (``length``)."""
+        if not isinstance(self.value, list) or len(self.value) != count:
+            self.vector(count)  # the usual message
+        return np.array([item.length() for item in self.items()], dtype=float)
 
     def boolean(self) -> bool:
         if not isinstance(self.value, bool):
@@ -235,7 +263,13 @@ class Field:
         path = Path(text).expanduser()
         if not path.is_absolute():
             path = self.folder / path
-        if not path.is_file():
+        try:
+            kind = kind_of(path)
+        except UnreadableFile as exc:
+            raise self.error(f"{describe(str(path))}: {exc}") from None
+        if kind == "folder":
+            raise self.error(f"{path} is a folder, not a file")
+        if kind == "missing":
             raise self.error(f"file not found: {path}")
         return path
 

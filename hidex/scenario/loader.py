@@ -15,7 +15,7 @@ from hidex.geometry.pose import identity_pose
 from hidex.geometry.shapes import Box, Cylinder, Ellipsoid, Shape
 from hidex.scenario import assemble, options
 from hidex.scenario.checks import check_scenario
-from hidex.scenario.fields import Field, LoadContext, check_sections
+from hidex.scenario.fields import Field, LoadContext, check_sections, describe
 from hidex.scenario.model import (
     METRES_PER_UNIT,
     DDHand,
@@ -78,13 +78,13 @@ def _extends_target(field: Field) -> tuple[Path, str]:
     text = field.string()
     if text.endswith((".yaml", ".yml")):
         stem = Path(text).stem
-        if Path(text).name == text and not (field.folder / text).is_file() and shipped_path(stem) is not None:
+        if Path(text).name == text and shipped_path(stem) is not None and not (field.folder / text).is_file():
             # a shipped scenario copied elsewhere: its base is no longer next to it
             raise field.error(f"file not found: {field.folder / text}; for the shipped scenario write 'extends: {stem}'")
         return field.file_path(), os.path.normpath(os.path.join(os.path.dirname(field.file), text))
     path = shipped_path(text)
     if path is None:
-        raise field.error(f"no shipped scenario named {text!r} (a file must end in .yaml)")
+        raise field.error(f"no shipped scenario named {describe(text)} (a file must end in .yaml)")
     return path, path.name
 
 
@@ -133,13 +133,13 @@ def shape(spec: Field, extra_keys: tuple[str, ...] = ()) -> Shape:
     kind, body = spec.one_of(SHAPE_KINDS)
     if kind == "box":
         body.check_keys(("size",))
-        return Box(tuple(body.require("size").vector(3, gt=0)))
+        return Box(tuple(body.require("size").lengths(3)))
     if kind == "cylinder":
         body.check_keys(("radius", "height"))
-        return Cylinder(body.require("radius").number(gt=0), body.require("height").number(gt=0))
+        return Cylinder(body.require("radius").length(), body.require("height").length())
     if kind == "ellipsoid":
         body.check_keys(("semi_axes",))
-        return Ellipsoid(tuple(body.require("semi_axes").vector(3, gt=0)))
+        return Ellipsoid(tuple(body.require("semi_axes").lengths(3)))
     body.check_keys(("file", "scale"))
     return assemble.mesh_shape(body.require("file"), _optional(body, "scale", lambda f: f.number(gt=0), 1.0))
 
@@ -166,7 +166,7 @@ def surface_points(spec: Field, body: Shape) -> SurfacePoints:
             if spec.has(key):
                 raise spec.require(key).error("only applies to file or points, not to sample")
         value.check_keys(("count", "seed"))
-        count = value.require("count").integer(ge=1)
+        count = value.require("count").integer(ge=1, le=assemble.MAX_SURFACE_POINTS)
         return assemble.sampled_points(value, body, count, disabled, _optional(value, "seed", _seed, 0))
     table = assemble.points_table(value) if source == "file" else assemble.inline_points(value)
     coordinates = _optional(spec, "coordinates", lambda f: f.string(("unit_shape", "object")), "object")
@@ -178,7 +178,7 @@ def surface_points(spec: Field, body: Shape) -> SurfacePoints:
         unit_shape=coordinates == "unit_shape",
         flip_normals=normals == "outward",
         disabled=disabled,
-        max_count=_optional(spec, "max_count", lambda f: f.integer(ge=1), None),
+        max_count=_optional(spec, "max_count", lambda f: f.integer(ge=1, le=assemble.MAX_SURFACE_POINTS), None),
         seed=_optional(spec, "subset_seed", _seed, 0),
     )
 
@@ -197,9 +197,7 @@ def inertia(spec: Field | None) -> np.ndarray:
         return np.diag(value.vector(6, gt=0))
     rows = value.items()
     matrix = value.matrix(6, 6) if rows and isinstance(rows[0].value, list) else value.vector(36).reshape(6, 6)
-    if not np.allclose(matrix, matrix.T) or np.linalg.eigvalsh(matrix).min() <= 0:
-        raise value.error("must be symmetric positive definite")
-    return matrix
+    return assemble.inertia_matrix(value, matrix)
 
 
 # ---- environment, friction ---------------------------------------------------------------------
@@ -249,7 +247,7 @@ def free_spheres(spec: Field) -> FreeSpheres:
         workspaces = tuple(None if b.value is None else b.box_limits() for b in boxes)
     return FreeSpheres(
         count=count,
-        radius=spec.require("radius").number(gt=0),
+        radius=spec.require("radius").length(),
         patch_contact=_optional(spec, "patch_contact", Field.boolean, True),
         workspaces=workspaces,
         placement=_optional(spec, "placement", lambda f: f.string(("outside", "centred")), "outside"),

@@ -16,6 +16,7 @@ Semantics: docs/tasks.md, Reference task folders. Where we differ from the refer
 
 from __future__ import annotations
 
+import os
 import re
 from collections.abc import Mapping
 from dataclasses import replace
@@ -25,6 +26,7 @@ from typing import Any
 import numpy as np
 
 from hidex.errors import ScenarioError
+from hidex.files import unreadable_reason
 from hidex.geometry.pose import identity_pose
 from hidex.geometry.shapes import Box, Cylinder, Ellipsoid, Shape
 from hidex.scenario import assemble, options
@@ -112,7 +114,11 @@ def load_folder(folder: Path, assets: Path | None = None, overrides: Mapping[str
     """Load a reference task folder; errors name ``<folder>/setup.yaml`` and the reference key."""
     path = folder / SETUP_FILE
     label = str(path)
-    if not path.is_file():
+    try:
+        names = os.listdir(folder)
+    except OSError as exc:
+        raise ScenarioError(str(folder), "", f"cannot read the folder ({unreadable_reason(exc)})") from None
+    if SETUP_FILE not in names:
         raise ScenarioError(str(folder), "", f"not a task folder: no {SETUP_FILE} in it")
     ctx = LoadContext(assets)
     doc = read_mapping(path, label, ctx.read)
@@ -170,24 +176,25 @@ def object_spec(root: Field) -> ObjectSpec:
     spec.check_keys(OBJECT_KEYS[kind])
     body = _shape(kind, spec)
     weight = root.require("object_weight").vector(6)
-    inertia = root.require("object_inertia").vector(36).reshape(6, 6)
+    inertia_field = root.require("object_inertia")
+    inertia = assemble.inertia_matrix(inertia_field, inertia_field.vector(36).reshape(6, 6))
     return ObjectSpec(body, surface_points(root, spec, body), weight, inertia)
 
 
 def _shape(kind: str, spec: Field) -> Shape:
     if kind == "box_object":
-        return Box(tuple(spec.require("shape").vector(3, gt=0)))
+        return Box(tuple(spec.require("shape").lengths(3)))
     if kind == "cylinder_object":
-        return Cylinder(spec.require("radius").number(gt=0), spec.require("height").number(gt=0))
+        return Cylinder(spec.require("radius").length(), spec.require("height").length())
     if kind == "ellipsoid_object":
-        return Ellipsoid(tuple(spec.require("semi_axis").vector(3, gt=0)))
+        return Ellipsoid(tuple(spec.require("semi_axis").lengths(3)))
     return assemble.mesh_shape(spec.require("mesh_file"), spec.require("scale").number(gt=0))
 
 
 def surface_points(root: Field, spec: Field, body: Shape) -> SurfacePoints:
     """The contact file scaled by the shape (unit-shape convention), filtered and capped."""
     limit = root.get("maximum_surface_contact_points")
-    max_count = None if limit is None else limit.integer(ge=1)
+    max_count = None if limit is None else limit.integer(ge=1, le=assemble.MAX_SURFACE_POINTS)
     disabled = assemble.directions(spec.get("disabled_normal_directions"))
     file = spec.require("contact_file")
     if file.string() == "none":
@@ -226,11 +233,11 @@ def environment(spec: Field | None) -> tuple[EnvironmentPart, ...]:
         kind = key.rsplit("_", 1)[0]
         part.check_keys(ENVIRONMENT_KEYS[kind])
         if kind == "cylinder":
-            body: Shape = Cylinder(part.require("radius").number(gt=0), part.require("height").number(gt=0))
+            body: Shape = Cylinder(part.require("radius").length(), part.require("height").length())
         elif kind == "block":
-            body = Box(tuple(part.require("dimension").vector(3, gt=0)))
+            body = Box(tuple(part.require("dimension").lengths(3)))
         else:
-            body = Ellipsoid(tuple(part.require("dimension").vector(3, gt=0)))
+            body = Ellipsoid(tuple(part.require("dimension").lengths(3)))
         pose = identity_pose()
         pose[:3] = part.require("location").vector(3)
         parts.append(EnvironmentPart(key, body, pose))
@@ -281,7 +288,7 @@ def free_sphere_robot(spec: Field) -> tuple[RobotSpec, Initial]:
         None if box is None else box.box_limits() for box in _numbered(limits, "box", count)
     )
     # The reference centres its collision sphere on the contact point (a clearance model): keep it.
-    robot = FreeSpheres(count, spec.require("radius").number(gt=0), spec.require("patch_contact").boolean(), workspaces,
+    robot = FreeSpheres(count, spec.require("radius").length(), spec.require("patch_contact").boolean(), workspaces,
                         placement="centred")
     return robot, _initial_contacts(spec, count)
 
