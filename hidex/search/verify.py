@@ -116,7 +116,7 @@ def verify_plan(plan: Plan, scenario: Scenario, settings: SearchSettings | None 
     # mechanics, reach, collision and relocations, from recomputed contacts and modes
     l2 = replayed_level2(task, plan, settings)
     for t, f in enumerate(fingers_per_step):
-        if not task.robot_feasible(f, traj[t].pose):
+        if not task.robot_feasible(f, l2.traj[t].pose):
             problems.append(f"step {t}: fingers {f} unreachable or colliding")
         elif not l2.finger_valid(f, t):
             problems.append(f"step {t}: fingers {f} cannot hold the object ({scenario.dynamics})")
