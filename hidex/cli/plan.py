@@ -5,7 +5,9 @@
     hidex-plan SCENARIO --validate [--assets DIR]
     hidex-plan --verify PLAN.json [SCENARIO]
 
-Exit codes: 0 solved (or valid), 1 no solution within the limit (or an invalid plan), 2 bad input.
+Exit codes (``EXIT_CODES``): 0 solved (or valid); 1 no solution within the limit, or with
+``--verify`` an invalid plan (one ``invalid:`` line per problem on stdout); 2 bad input; 130
+interrupted before a solution was found.
 """
 
 from __future__ import annotations
@@ -30,15 +32,25 @@ from hidex.search import PlanResult, SearchSettings, plan_scenario
 from hidex.search.planner import DEFAULT_TIME_LIMIT
 from hidex.search.verify import verify_plan
 
+EXIT_CODES = """exit codes:
+  0    solved (a first Ctrl-C keeps the best plan found so far), or with --validate / --verify: valid
+  1    no solution within the time limit, or with --verify: the plan is invalid (one "invalid:" line
+       per problem; hidex-run refuses such a plan)
+  2    bad input: an unreadable scenario or plan file, a bad option
+  130  interrupted before a solution was found"""
+
 
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
-        prog="hidex-plan", description="Plan dexterous manipulation for a scenario, or check a scenario."
+        prog="hidex-plan", description="Plan dexterous manipulation for a scenario, or check a scenario.",
+        epilog=EXIT_CODES, formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     add_scenario_argument(parser, required=False)
     parser.add_argument("--list", action="store_true", help="list the shipped scenarios and exit")
     parser.add_argument("--validate", action="store_true", help="check the scenario without planning")
-    parser.add_argument("--verify", metavar="PLAN", type=Path, help="re-check a plan file against its scenario")
+    parser.add_argument("--verify", metavar="PLAN", type=Path,
+                        help="re-check a plan file against its scenario: every check hidex-run's pre-flight makes "
+                             "(docs/plan-format.md)")
     parser.add_argument("--seed", type=int, default=None, help="random seed (default: the scenario's planner.seed)")
     parser.add_argument("--time-limit", type=float, default=None, metavar="S",
                         help=f"hard cap on planning time in seconds (default {DEFAULT_TIME_LIMIT:g})")
@@ -171,6 +183,9 @@ def verify(args: argparse.Namespace) -> int:
     elif problems:
         for p in problems:
             print(f"invalid: {p}")
+        count = len(problems)
+        print(f"{args.verify}: not a valid plan for {scenario.name} ({count} problem{'s' if count != 1 else ''})",
+              file=sys.stderr)
     else:
         print(f"valid: {args.verify} ({len(plan_.steps)} steps) for {scenario.name}")
     return 1 if problems else 0
