@@ -1,7 +1,8 @@
 """Pre-flight checks: reject a plan or trajectory before anything moves, naming what is wrong.
 
-Order: identity (the plan belongs to this scenario and robot), free fingers clear of the
-moving object, reachability of every waypoint, then on the retimed samples — position,
+Order: identity (the plan belongs to this scenario and robot), the plan itself (``check_plan``:
+every check of ``hidex-plan --verify``, so a tampered or broken plan file is refused whatever
+made it), free fingers clear of the moving object, reachability of every waypoint, then on the retimed samples — position,
 velocity and acceleration limits, the workspace (every sample's fingertips must be
 IK-feasible, which catches a joint-space curve leaving the reachable set between
 waypoints), the fingertip path deviation, the set-point decimation of a chunked link, and
@@ -21,6 +22,7 @@ from hidex.hardware.retiming import POSITION_TOLERANCE, Kinematics, KinematicLim
 from hidex.plan import Plan
 from hidex.robots.base import RobotModel, SceneQueries
 from hidex.scenario.model import METRES_PER_UNIT, DDHand, Scenario
+from hidex.search.verify import verify_plan
 
 LIMIT_TOLERANCE = POSITION_TOLERANCE  # absolute, joint units: what retiming keeps to
 RATE_TOLERANCE = 1e-6  # relative, on velocity and acceleration limits
@@ -29,6 +31,30 @@ FORCE_TOLERANCE = 1e-6  # relative, on the grip's largest force
 
 class PreflightError(HidexError):
     """A plan or trajectory refused before the first frame; the message says which check failed."""
+
+
+class PlanRefused(PreflightError):
+    """A plan that fails the verifier's checks: one line per problem, then the refusal."""
+
+    def __init__(self, source: str, problems: list[str]):
+        self.source = source
+        self.problems = list(problems)
+        count = len(self.problems)
+        self.lines = [f"preflight: {source}: {p}" for p in self.problems] + [
+            f"preflight: {source}: refused ({count} problem{'s' if count != 1 else ''}, "
+            "the checks of hidex-plan --verify); nothing moved"]
+        super().__init__("\n".join(self.lines))
+
+    def __reduce__(self):
+        return type(self), (self.source, self.problems)
+
+
+def check_plan(plan: Plan, scenario: Scenario, source: str = "plan") -> None:
+    """The plan passes every check of ``hidex-plan --verify`` (``hidex.search.verify.verify_plan``):
+    poses, contacts, modes, fingers and the controls the execution acts on; else ``PlanRefused``."""
+    problems = verify_plan(plan, scenario)
+    if problems:
+        raise PlanRefused(source, problems)
 
 
 def check_identity(plan: Plan, scenario: Scenario, robot_kind: str) -> None:

@@ -96,11 +96,18 @@ def prepare_joint_path(
 
 def prepare_plan(
     plan: Plan, scenario: Scenario, robot: RobotModel, config: RobotConfig, scene: SceneQueries | None,
-    grip: Grip | None = None,
+    grip: Grip | None = None, source: str = "plan", verify: bool = True,
 ) -> PreparedRun:
     """Everything between a plan file and the first frame; ``grip`` as in ``fingertip_path``
-    (``config.grip`` makes held fingers press with the planned forces)."""
+    (``config.grip`` makes held fingers press with the planned forces).
+
+    The plan is first checked like ``hidex-plan --verify`` does (``preflight.check_plan``; ``source``
+    names it in the refusal). ``verify=False`` skips that, for tests of the later stages with
+    hand-made plans only: every command verifies.
+    """
     preflight.check_identity(plan, scenario, config.kind)
+    if verify:
+        preflight.check_plan(plan, scenario, source)
     path = fingertip_path(plan, robot, scene, grip, scenario.friction.robot)
     preflight.check_free_fingers(path, plan, robot, scene)
     joints = preflight.joint_waypoints(path, robot)

@@ -8,6 +8,7 @@ planned again for this session (a warning says to re-record), or a skip when tha
 
 from __future__ import annotations
 
+import contextlib
 import functools
 import sys
 import tempfile
@@ -40,11 +41,20 @@ def recorded_plan(name: str) -> Path:
     return fresh / path.name
 
 
-@pytest.fixture
-def unverified(monkeypatch):
-    """Streams hand-made drill plans (a 1 cm push, fingers on no planner's surface points, no
-    forces) that the pre-flight plan check refuses: the checks after it are what such a test is
+@contextlib.contextmanager
+def plan_check_skipped():
+    """For drills that stream hand-made plans (a 1 cm push, fingers on no planner's surface points,
+    no forces), which the pre-flight plan check refuses: the stages after it are what such a test is
     about. The plan check itself: test_verify_tampered.py."""
     from hidex.hardware import preflight
 
-    monkeypatch.setattr(preflight, "check_plan", lambda plan, scenario, source="plan": None)
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setattr(preflight, "check_plan", lambda plan, scenario, source="plan": None)
+        yield
+
+
+@pytest.fixture
+def unverified():
+    """``plan_check_skipped`` for one test."""
+    with plan_check_skipped():
+        yield

@@ -26,6 +26,7 @@ from hidex.hardware.protocol_can import ANGLE_MAX
 from hidex.scene.scene import Scene
 from hidex.sim.peers.harness import simulated_ddhand, simulated_delta
 from test_calibration_rig import RIGS
+from recorded_plans import plan_check_skipped, unverified  # noqa: F401 (a fixture)
 from test_hw_support import ddhand_plan, delta_plan
 
 
@@ -75,13 +76,15 @@ def pipeline(tmp_path, kind: str, plan, zero_command: str, noise: str, shift: st
 
 @pytest.fixture(scope="module")
 def ddhand(tmp_path_factory):
-    return pipeline(tmp_path_factory.mktemp("ddhand"), "ddhand", ddhand_plan()[2], "joint-zeros", "2e-4", "0.003")
+    with plan_check_skipped():  # a hand-made plan: what miscalibration does to it is the question
+        return pipeline(tmp_path_factory.mktemp("ddhand"), "ddhand", ddhand_plan()[2], "joint-zeros", "2e-4", "0.003")
 
 
 @pytest.fixture(scope="module")
 def delta(tmp_path_factory):
-    return pipeline(tmp_path_factory.mktemp("delta"), "delta_array", delta_plan()[2], "carriage-offsets", "2e-5",
-                    "0.0005")
+    with plan_check_skipped():
+        return pipeline(tmp_path_factory.mktemp("delta"), "delta_array", delta_plan()[2], "carriage-offsets", "2e-5",
+                        "0.0005")
 
 
 @pytest.mark.parametrize("name", ["ddhand", "delta"])
@@ -132,10 +135,11 @@ def _run_hardware(tmp_path, rig_path, plan_path, kind, link: dict) -> tuple[int,
 def _start(rig_path, plan, scenario, kind):
     config = load_rig(rig_path, kind)
     robot = calibrated_robot(scenario, config.calibration)
-    return prepare_plan(plan, scenario, robot, config, Scene.from_scenario(scenario)).trajectory.positions[0]
+    return prepare_plan(plan, scenario, robot, config, Scene.from_scenario(scenario),
+                        verify=False).trajectory.positions[0]
 
 
-def test_the_written_ddhand_rig_runs_a_plan_on_hidex_run_hardware(ddhand, tmp_path):
+def test_the_written_ddhand_rig_runs_a_plan_on_hidex_run_hardware(ddhand, tmp_path, unverified):
     scenario, _, plan = ddhand_plan()
     f = ddhand["files"]
     home = _start(f["rig.yaml"], plan, scenario, "ddhand")
@@ -146,7 +150,7 @@ def test_the_written_ddhand_rig_runs_a_plan_on_hidex_run_hardware(ddhand, tmp_pa
     assert code == 0 and report["fault"] is None and report["frames_sent"] > 0
 
 
-def test_the_written_delta_rig_runs_a_plan_on_hidex_run_hardware(delta, tmp_path):
+def test_the_written_delta_rig_runs_a_plan_on_hidex_run_hardware(delta, tmp_path, unverified):
     scenario, _, plan = delta_plan()
     f = delta["files"]
     home = _start(f["rig.yaml"], plan, scenario, "delta_array")

@@ -2,6 +2,7 @@
 
 import json
 import os
+import shutil
 import subprocess
 import sys
 
@@ -9,7 +10,8 @@ import pytest
 
 from hidex.cli import run as run_module
 from hidex.cli.run import main
-from test_hw_support import ddhand_plan, delta_plan, read_log
+from recorded_plans import recorded_plan, unverified  # noqa: F401 (a fixture)
+from test_hw_support import ddhand_plan, read_log
 
 REPORT_KEYS = {"robot", "control_rate_hz", "frames_sent", "deadline_misses", "duration_s", "max_joint_tracking_error",
                "object_final_position_error", "object_final_rotation_error_rad", "reached_goal", "fault"}
@@ -17,11 +19,10 @@ REPORT_KEYS = {"robot", "control_rate_hz", "frames_sent", "deadline_misses", "du
 
 @pytest.fixture(scope="module")
 def plans(tmp_path_factory):
+    """The planner's plans of peg_in_hole_side and passage_6 (tests/data/plans), which pass pre-flight."""
     folder = tmp_path_factory.mktemp("plans")
-    _, _, ddhand = ddhand_plan()
-    _, _, delta = delta_plan()
-    ddhand.write(folder / "ddhand.json")
-    delta.write(folder / "delta.json")
+    shutil.copy(recorded_plan("peg_in_hole_side"), folder / "ddhand.json")
+    shutil.copy(recorded_plan("passage_6"), folder / "delta.json")
     return folder
 
 
@@ -43,7 +44,10 @@ def test_ddhand_plan_runs_in_simulation_and_reports(plans, tmp_path, capsys):
     assert {"/plan", "/scene", "/tf", "/joint_targets", "/feedback", "/events", "/run/report"} <= topics.keys()
 
 
-def test_a_finger_planned_beyond_the_grip_is_warned_of_on_stderr_and_in_the_report(plans, tmp_path, capsys):
+def test_a_finger_planned_beyond_the_grip_is_warned_of_on_stderr_and_in_the_report(plans, tmp_path, capsys,
+                                                                                    unverified):
+    """A hand-made plan: pre-flight's plan check refuses forces beyond the scenario's bound (1 N, the
+    grip's); a scenario with a larger bound or none gets this warning."""
     _, _, plan = ddhand_plan()
     plan.steps[1].forces = [1.5 * plan.steps[1].fingers[0].normal, None]  # the DDHand grips with at most 1 N
     plan.write(tmp_path / "strong.json")
@@ -159,8 +163,9 @@ def test_module_entry_point_and_a_default_log_under_runs(plans, tmp_path):
     assert read_log(log)[1]["/run/report"][0]["fault"] is None
 
 
-def test_a_plan_beyond_the_hand_is_refused_before_anything_starts(tmp_path, capsys):
-    """Pre-flight runs before the device is touched: exit 2, one line, no log, no stream."""
+def test_a_plan_beyond_the_hand_is_refused_before_anything_starts(tmp_path, capsys, unverified):
+    """Pre-flight runs before the device is touched: exit 2, one line, no log, no stream (a hand-made
+    plan, past the plan check, so that reach refuses it)."""
     from test_hw_support import plan_step
 
     _, robot, plan = ddhand_plan()

@@ -94,7 +94,7 @@ def test_a_robot_far_from_the_start_is_refused_before_moving(ddhand_short):
 
 def test_a_planned_ddhand_grasp_with_a_relocation_runs_end_to_end():
     scenario, robot, plan = ddhand_plan()
-    run = prepare_plan(plan, scenario, robot, default_config("ddhand"), Scene.from_scenario(scenario))
+    run = prepare_plan(plan, scenario, robot, default_config("ddhand"), Scene.from_scenario(scenario), verify=False)
     assert run.retiming.within_bound and run.fingertips.kind.any()
     timeline, step_times = run.timeline()
     assert len(step_times) == len(plan.steps) and np.all(np.diff(step_times) >= 0)
@@ -108,7 +108,7 @@ def test_a_planned_ddhand_grasp_with_a_relocation_runs_end_to_end():
 def test_a_planned_delta_push_with_an_arriving_finger_runs_end_to_end():
     scenario, robot, plan = delta_plan()
     cfg = default_config("delta_array")
-    run = prepare_plan(plan, scenario, robot, cfg, Scene.from_scenario(scenario))
+    run = prepare_plan(plan, scenario, robot, cfg, Scene.from_scenario(scenario), verify=False)
     assert run.trajectory.positions.shape[1] == 18 and run.interpolation_error < cfg.safety.path_deviation_bound_m
     report, bank = run_delta(run.trajectory, run.limits)
     assert report.fault is None and report.deadline_misses == 0

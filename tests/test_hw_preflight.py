@@ -7,7 +7,7 @@ import pytest
 
 from hidex.hardware.config import CanLink, default_config
 from hidex.hardware.fingertips import PlanExecutionError
-from hidex.hardware.preflight import PreflightError, check_samples, interpolation_error
+from hidex.hardware.preflight import PlanRefused, PreflightError, check_samples, interpolation_error
 from hidex.hardware.prepare import prepare_joint_path, prepare_plan
 from hidex.hardware.busload import BudgetError
 from hidex.hardware.retiming import KinematicLimits, Trajectory, retime
@@ -92,7 +92,12 @@ def test_an_unreachable_contact_is_refused_naming_the_step():
     pose[2] += 30.0  # 30 cm above: out of the hand's reach
     plan.steps.append(plan_step(robot, pose, plan.steps[-1].fingers, plan.steps[-1].pose))
     with pytest.raises(PreflightError, match=r"plan step 4 \(object motion, waypoint \d+\): unreachable: finger"):
+        prepare_plan(plan, scenario, robot, default_config("ddhand"), Scene.from_scenario(scenario), verify=False)
+    # the plan check comes first: a hand-made plan this far off the task fails it (PlanRefused, one line a problem)
+    with pytest.raises(PlanRefused) as refused:
         prepare_plan(plan, scenario, robot, default_config("ddhand"), Scene.from_scenario(scenario))
+    assert "preflight: plan: the last pose is 32.7 from the goal (tolerance 0.174, in the pose metric)" in refused.value.lines
+    assert refused.value.lines[-1].endswith("; nothing moved")
 
 
 def test_a_relocation_without_a_feasible_path_is_refused():
@@ -100,7 +105,7 @@ def test_a_relocation_without_a_feasible_path_is_refused():
     inside = FingerContact(np.array([0.0, 0.0, 0.0]), np.array([1.0, 0.0, 0.0]))  # the peg's centre
     plan.steps[2].fingers[0] = inside
     with pytest.raises(PlanExecutionError, match="plan step 2: no feasible relocation path for finger 1"):
-        prepare_plan(plan, scenario, robot, default_config("ddhand"), Scene.from_scenario(scenario))
+        prepare_plan(plan, scenario, robot, default_config("ddhand"), Scene.from_scenario(scenario), verify=False)
 
 
 def test_a_stream_the_bus_cannot_carry_is_refused_before_retiming(reference_data):
@@ -161,13 +166,15 @@ def None_robot():
 
 
 def test_a_finger_planned_beyond_the_grip_is_warned_of_naming_step_force_and_remedy():
+    """A hand-made plan (the plan check would refuse forces beyond the scenario's 1 N bound; a
+    scenario with a larger or no bound gets this warning)."""
     scenario, robot, plan = ddhand_plan()
     cfg = default_config("ddhand")  # the grip presses with at most 1 N
     scene = Scene.from_scenario(scenario)
     inward = [f.normal for f in plan.steps[1].fingers]  # object frame = world here (identity pose)
     plan.steps[1].forces = [1.5 * inward[0], 0.4 * inward[1]]
     plan.steps[2].holding_forces = [None, 1.2 * inward[1]]  # finger 1 relocates into step 2, finger 2 holds
-    warnings = prepare_plan(plan, scenario, robot, cfg, scene, cfg.grip).warnings
+    warnings = prepare_plan(plan, scenario, robot, cfg, scene, cfg.grip, verify=False).warnings
     assert warnings == (
         "finger 1 is planned to press with up to 1.5 N (step 1), the grip with at most 1 N (rig grip.max_force): "
         "the object may slip; planner.max_finger_force: 1 in the scenario plans within it",
@@ -175,10 +182,10 @@ def test_a_finger_planned_beyond_the_grip_is_warned_of_naming_step_force_and_rem
         "the object may slip; planner.max_finger_force: 1 in the scenario plans within it",
     )
     plan.steps[3].forces = [1.1 * inward[0], None]
-    assert prepare_plan(plan, scenario, robot, cfg, scene, cfg.grip).warnings[0].startswith(
+    assert prepare_plan(plan, scenario, robot, cfg, scene, cfg.grip, verify=False).warnings[0].startswith(
         "finger 1 is planned to press with up to 1.5 N (2 steps from step 1)")
     plan.steps[3].forces = [None, None]
-    assert prepare_plan(plan, scenario, robot, cfg, scene).warnings == ()  # no grip: no force commanded
+    assert prepare_plan(plan, scenario, robot, cfg, scene, verify=False).warnings == ()  # no grip: no force commanded
     plan.steps[1].forces = [0.9 * inward[0], 0.4 * inward[1]]
     plan.steps[2].holding_forces = None
-    assert prepare_plan(plan, scenario, robot, cfg, scene, cfg.grip).warnings == ()
+    assert prepare_plan(plan, scenario, robot, cfg, scene, cfg.grip, verify=False).warnings == ()

@@ -38,7 +38,7 @@ def test_a_delta_plan_executed_twice_records_the_same_physics():
 
     scenario, plan = load("passage_2"), passage_push(0.5)
     robot, config = make_robot(scenario), default_config("delta_array")
-    prepared = prepare_plan(plan, scenario, robot, config, Scene.from_scenario(scenario), config.grip)
+    prepared = prepare_plan(plan, scenario, robot, config, Scene.from_scenario(scenario), config.grip, verify=False)
     first, second = (simulate(prepared, scenario, config, robot) for _ in range(2))
     assert first.report.fault is None and first.report.deadline_misses == 0
     assert_same_recording(first.recording, second.recording)

@@ -12,6 +12,7 @@ from PIL import Image
 
 from hidex.cli.plan import main as plan_main
 from hidex.cli.run import main as run_main
+from recorded_plans import unverified  # noqa: F401 (a fixture)
 from test_hw_support import plan_step
 
 
@@ -55,7 +56,7 @@ def test_ddhand_plans_and_runs_in_physics(tmp_path, capsys):
     assert len({tuple(p) for p in np.asarray(image.convert("RGB")).reshape(-1, 3)[::97]}) > 20  # not blank
 
 
-def test_delta_pinch_and_push_follows_the_plan_in_physics(tmp_path, capsys):
+def test_delta_pinch_and_push_follows_the_plan_in_physics(tmp_path, capsys, unverified):
     passage_push().write(tmp_path / "delta.json")
     code, report, err = _run(capsys, "--robot", "delta_array", "--plan", str(tmp_path / "delta.json"),
                              "--log", str(tmp_path / "run.mcap"), "--video", str(tmp_path / "run.gif"))
@@ -68,7 +69,7 @@ def test_delta_pinch_and_push_follows_the_plan_in_physics(tmp_path, capsys):
     assert Image.open(tmp_path / "run.gif").n_frames > 10
 
 
-def test_without_grip_the_delta_pinch_leaves_the_block_behind(tmp_path, capsys):
+def test_without_grip_the_delta_pinch_leaves_the_block_behind(tmp_path, capsys, unverified):
     passage_push().write(tmp_path / "delta.json")
     code, report, _ = _run(capsys, "--robot", "delta_array", "--plan", str(tmp_path / "delta.json"),
                            "--log", str(tmp_path / "run.mcap"), "--no-grip")
@@ -76,7 +77,7 @@ def test_without_grip_the_delta_pinch_leaves_the_block_behind(tmp_path, capsys):
     assert report["physics"]["failure"] in ("slip", "lost contact (finger 1)", "lost contact (finger 2)")
 
 
-def test_render_and_video_need_physics(tmp_path, capsys):
+def test_render_and_video_need_physics(tmp_path, capsys, unverified):
     passage_push().write(tmp_path / "delta.json")
     code = run_main(["--robot", "delta_array", "--plan", str(tmp_path / "delta.json"), "--no-physics",
                      "--render", str(tmp_path / "k.png")])
@@ -142,7 +143,7 @@ def test_scenario_errors_cross_process_boundaries():
     assert (error.file, error.field, str(error)) == ("task.yaml", "goal.tolerance", "task.yaml: goal.tolerance: must be > 0")
 
 
-def test_an_mp4_video_with_the_video_extra(tmp_path, capsys):
+def test_an_mp4_video_with_the_video_extra(tmp_path, capsys, unverified):
     pytest.importorskip("imageio_ffmpeg")
     passage_push(0.3).write(tmp_path / "delta.json")
     code, _, err = _run(capsys, "--robot", "delta_array", "--plan", str(tmp_path / "delta.json"),
@@ -160,7 +161,7 @@ def _delta_rig(tmp_path, robot1_offset_m: float):
     return path
 
 
-def test_sim_with_a_rig_executes_what_the_host_believes_against_the_nominal_robot(tmp_path, capsys):
+def test_sim_with_a_rig_executes_what_the_host_believes_against_the_nominal_robot(tmp_path, capsys, unverified):
     """--sim --rig: the host applies the rig's calibration, the simulated robot is the scenario's nominal one."""
     passage_push().write(tmp_path / "delta.json")
     runs = {}
@@ -189,7 +190,8 @@ def test_true_encoder_offsets_move_the_physics_and_a_rig_that_knows_them_cancels
     failures = {}
     for name, believed in (("nominal", None), ("calibrated", truth)):
         robot = calibrated_robot(scenario, believed)
-        prepared = prepare_plan(plan, scenario, robot, config, Scene.from_scenario(scenario), config.grip)
+        prepared = prepare_plan(plan, scenario, robot, config, Scene.from_scenario(scenario), config.grip,
+                                verify=False)
         run = simulate(prepared, scenario, config, robot, true_robot=make_robot(scenario), true_joints=truth.joints)
         failures[name] = judge(run.report, run.recording, prepared, plan, scenario).failure
     assert failures["nominal"] != "drift"  # the drive reads 2.5 cm high: robot 1 is really 2.5 cm lower

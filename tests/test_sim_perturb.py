@@ -8,6 +8,7 @@ import pytest
 from hidex.errors import HidexError
 from hidex.scenario import load
 from hidex.sim.perturb import Draw, Perturbation, draws, perturbed, summary
+from recorded_plans import unverified  # noqa: F401 (a fixture)
 from test_sim_e2e import passage_push
 
 
@@ -70,14 +71,14 @@ def test_with_little_fingertip_friction_the_pinched_block_stays_behind(tmp_path)
     s = load("passage_2")
     plan = passage_push()
     robot, config = make_robot(s), default_config("delta_array")
-    prepared = prepare_plan(plan, s, robot, config, Scene.from_scenario(s), config.grip)
+    prepared = prepare_plan(plan, s, robot, config, Scene.from_scenario(s), config.grip, verify=False)
     nominal, slippery = run_trials(prepared, plan, s, config, robot, [Draw(0, 1.0, 1.0, 1.0), Draw(1, 1.0, 0.1, 1.0)])
     assert nominal["cause"] == "drift"  # it followed the push; the goal is 8 cm on
     assert slippery["goal_metric"] > nominal["goal_metric"] + 0.5
     assert (slippery["trial"], slippery["robot_friction"]) == (1, 0.1)
 
 
-def test_hidex_run_reports_the_perturbed_trials(tmp_path, capsys):
+def test_hidex_run_reports_the_perturbed_trials(tmp_path, capsys, unverified):
     from hidex.cli.run import main
 
     passage_push().write(tmp_path / "delta.json")

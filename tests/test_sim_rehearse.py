@@ -8,6 +8,7 @@ import pytest
 from hidex.errors import HidexError
 from hidex.sim.perturb import Perturbation, draws
 from hidex.sim.rehearse import Rehearsal, attempt_seed, rehearsal_worlds, rehearse
+from recorded_plans import unverified  # noqa: F401 (a fixture)
 from test_sim_e2e import passage_push
 
 
@@ -78,7 +79,7 @@ def test_bad_rehearsal_counts_are_refused_by_name(worlds, attempts, message):
         Rehearsal(worlds, attempts)
 
 
-def test_hidex_run_refuses_a_plan_that_fails_in_simulation_before_anything_moves(tmp_path, capsys):
+def test_hidex_run_refuses_a_plan_that_fails_in_simulation_before_anything_moves(tmp_path, capsys, unverified):
     """passage_2's 1 cm push stops 7 cm short of the goal: refused, no log written."""
     from hidex.cli.run import main
 
@@ -119,7 +120,7 @@ def test_hidex_run_refuses_bad_rehearsal_options(tmp_path, capsys, extra, messag
     assert not (tmp_path / "r.mcap").exists()
 
 
-def test_the_sweep_chooses_by_rehearsal_and_counts_the_plans_it_made(tmp_path, capsys):
+def test_the_sweep_chooses_by_rehearsal_and_counts_the_plans_it_made(tmp_path, capsys, unverified):
     """Only seed 0's plan is saved (the 1 cm push, short of the goal): the derived seed has none,
     so the saved plan is kept as the best and run; the row says it did not pass."""
     from hidex.sim.success import main

@@ -14,6 +14,10 @@ calibration that is off by the rig's values does to the object).
 replans with seeds derived from ``--seed`` until a plan reaches the goal in all of them
 (``hidex.sim.rehearse``); with ``--hardware`` that check runs before the real robot moves.
 
+Before anything moves, pre-flight checks the plan like ``hidex-plan --verify`` (whatever file it
+came from: poses, contacts, modes, fingers and the forces and fingertips executed), then the robot's
+reach and limits on the retimed trajectory (hidex.hardware.preflight).
+
 Exit codes: 0 the plan was executed; 1 the run stopped on a fault (the report says which);
 2 bad input or a pre-flight refusal (nothing moved); 130 stopped by SIGINT/SIGTERM.
 """
@@ -31,7 +35,7 @@ from pathlib import Path
 
 from hidex.calibration.adapter import calibrated_robot
 from hidex.cli.common import (
-    EXIT_INTERRUPTED, check_planner_options, check_writable, fail, load_plan, run_cli, warn,
+    EXIT_BAD_INPUT, EXIT_INTERRUPTED, check_planner_options, check_writable, fail, load_plan, run_cli, warn,
 )
 from hidex.hardware.progress import ProgressBar
 from hidex.errors import HidexError
@@ -40,6 +44,7 @@ from hidex.hardware.can_driver import DDHandCanDriver
 from hidex.hardware.config import JOINT_UNITS, ROBOT_KINDS, RobotConfig, default_config, load_rig
 from hidex.hardware.executor import Executor, RunReport
 from hidex.hardware.faults import INJECTABLE, INTERRUPTED, ExecutionFault, Injection, parse_injection
+from hidex.hardware.preflight import PlanRefused
 from hidex.hardware.prepare import PreparedRun, approach, prepare_plan
 from hidex.hardware.run_log import RunLog
 from hidex.hardware.serial_driver import DeltaSerialDriver
@@ -161,7 +166,13 @@ def run(args: argparse.Namespace) -> int:
         if isinstance(plan, str):
             print(f"error: no plan for {scenario.name}: {plan}", file=sys.stderr)
             return EXIT_FAULT
-    prepared = prepare_plan(plan, scenario, robot, config, Scene.from_scenario(scenario), grip)
+    source = str(args.plan) if args.plan is not None else f"the plan for {scenario.name} (seed {args.seed})"
+    try:
+        prepared = prepare_plan(plan, scenario, robot, config, Scene.from_scenario(scenario), grip, source)
+    except PlanRefused as refused:  # every problem on its own line
+        for line in refused.lines:
+            print(f"error: {line}", file=sys.stderr)
+        return EXIT_BAD_INPUT
     warn(prepared.warnings)
     log_path = args.log or Path("runs") / f"{args.robot}-{scenario.name}-{time.strftime('%Y%m%d-%H%M%S')}.mcap"
     with RunLog(log_path, config.control_rate_hz, config.log_decimation, prepared.joint_names) as log:
