@@ -60,7 +60,7 @@ def test_delta_pinch_and_push_follows_the_plan_in_physics(tmp_path, capsys, unve
     passage_push().write(tmp_path / "delta.json")
     code, report, err = _run(capsys, "--robot", "delta_array", "--plan", str(tmp_path / "delta.json"),
                              "--log", str(tmp_path / "run.mcap"), "--video", str(tmp_path / "run.gif"))
-    assert code == 0, err
+    assert code == 1, err  # the block followed the push, the goal is 8 cm on: a miss
     physics = report["physics"]
     assert physics["physics_hz"] == 1000 and physics["grip"] == {"stiffness": 660.0, "min_force": 0.8, "max_force": 2.0}
     # The goal is 8 cm further on; the block must have followed the 1 cm push it was given.
@@ -73,7 +73,7 @@ def test_without_grip_the_delta_pinch_leaves_the_block_behind(tmp_path, capsys, 
     passage_push().write(tmp_path / "delta.json")
     code, report, _ = _run(capsys, "--robot", "delta_array", "--plan", str(tmp_path / "delta.json"),
                            "--log", str(tmp_path / "run.mcap"), "--no-grip")
-    assert code == 0
+    assert code == 1
     assert report["physics"]["failure"] in ("slip", "lost contact (finger 1)", "lost contact (finger 2)")
 
 
@@ -148,7 +148,7 @@ def test_an_mp4_video_with_the_video_extra(tmp_path, capsys, unverified):
     passage_push(0.3).write(tmp_path / "delta.json")
     code, _, err = _run(capsys, "--robot", "delta_array", "--plan", str(tmp_path / "delta.json"),
                         "--log", str(tmp_path / "run.mcap"), "--video", str(tmp_path / "run.mp4"))
-    assert code == 0, err
+    assert code == 1, err  # the 3 mm push misses the goal
     assert (tmp_path / "run.mp4").stat().st_size > 1000
 
 
@@ -168,7 +168,7 @@ def test_sim_with_a_rig_executes_what_the_host_believes_against_the_nominal_robo
     for offset in (0.0, 0.025):  # robot 1's fingertip 2.5 cm higher than the host believes: over the block
         code, report, err = _run(capsys, "--robot", "delta_array", "--plan", str(tmp_path / "delta.json"), "--sim",
                                  "--rig", str(_delta_rig(tmp_path, offset)), "--log", str(tmp_path / "run.mcap"))
-        assert code == 0, err
+        assert code == 1, err  # a 1 cm push: short of the goal either way
         runs[offset] = report["physics"]
     assert runs[0.0]["failure"] == "drift"  # a nominal rig follows the 1 cm push as without one
     assert runs[0.025]["failure"] != "drift" and runs[0.025]["max_plan_deviation"] > runs[0.0]["max_plan_deviation"]

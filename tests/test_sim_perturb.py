@@ -83,7 +83,7 @@ def test_hidex_run_reports_the_perturbed_trials(tmp_path, capsys, unverified):
 
     passage_push().write(tmp_path / "delta.json")
     args = ["--robot", "delta_array", "--plan", str(tmp_path / "delta.json"), "--log", str(tmp_path / "run.mcap")]
-    assert main(args + ["--trials", "2", "--trial-seed", "5", "--json"]) == 0
+    assert main(args + ["--trials", "2", "--trial-seed", "5", "--json"]) == 1  # the nominal run's: 7 cm short
     report = json.loads(capsys.readouterr().out)
     trials = report["robustness"]
     assert trials["runs"] == 2 and len(trials["trials"]) == 2 and trials["seed"] == 5

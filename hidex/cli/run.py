@@ -18,8 +18,12 @@ Before anything moves, pre-flight checks the plan like ``hidex-plan --verify`` (
 came from: poses, contacts, modes, fingers and the forces and fingertips executed), then the robot's
 reach and limits on the retimed trajectory (hidex.hardware.preflight).
 
-Exit codes: 0 the plan was executed; 1 the run stopped on a fault (the report says which);
-2 bad input or a pre-flight refusal (nothing moved); 130 stopped by SIGINT/SIGTERM.
+Exit codes (``EXIT_CODES``): 0 the task was done — the plan was streamed to the end and, in the
+physics simulation, the object reached the goal (with ``--no-physics`` and ``--hardware`` there is
+no outcome to judge: 0 when the stream completed); 1 the run stopped on a fault, the simulated
+object missed the goal (stderr says why: ``error: object missed the goal (drift): …``) or the
+planner found no plan; 2 bad input, a pre-flight refusal or a failed rehearsal (nothing moved); 130 stopped by
+SIGINT/SIGTERM. With ``--trials`` the code is the nominal run's (the trials are in the report).
 """
 
 from __future__ import annotations
@@ -61,10 +65,19 @@ from hidex.sim.simulation import simulate
 from hidex.sim.rehearse import DEFAULT_ATTEMPTS, PlanFor, Rehearsal, planner, rehearse, simulated
 
 EXIT_FAULT = 1
+EXIT_CODES = """exit codes:
+  0    the task was done: the plan was streamed to the end and, in the physics simulation, the object
+       reached the goal (--no-physics and --hardware judge no outcome: 0 when the stream completed)
+  1    the run stopped on a fault, the simulated object missed the goal (stderr says why), or no plan
+       was found; with --trials the code is the nominal run's, the trials are in the report
+  2    bad input, a pre-flight refusal (the plan fails the checks of hidex-plan --verify, or the
+       robot cannot follow it), or no plan held up in --rehearse: nothing moved
+  130  stopped by SIGINT/SIGTERM"""
 
 
 def build_parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(prog="hidex-run", description="Execute a HiDex plan on a robot and log the run.")
+    p = argparse.ArgumentParser(prog="hidex-run", description="Execute a HiDex plan on a robot and log the run.",
+                                epilog=EXIT_CODES, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("scenario", metavar="SCENARIO", nargs="?",
                    help="shipped scenario name, YAML file or reference task folder (default: the plan's scenario)")
     p.add_argument("--robot", required=True, choices=ROBOT_KINDS)
@@ -86,7 +99,8 @@ def build_parser() -> argparse.ArgumentParser:
     grip.add_argument("--no-grip", action="store_true",
                       help="command held fingers exactly onto the planned contacts (they then press with no force)")
     p.add_argument("--no-physics", action="store_true",
-                   help="simulation without pybullet: the peers' first-order joints (fast drills; no object outcome)")
+                   help="simulation without pybullet: the peers' first-order joints (fast drills; no object "
+                        "outcome: exit 0 when the stream completed)")
     trials = p.add_argument_group("robustness (simulation): the plan again in worlds drawn around the scenario's")
     add_trial_arguments(trials)
     trials.add_argument("--trial-seed", type=int, default=0, metavar="S", help="seed of the drawn worlds (default 0)")
@@ -269,9 +283,7 @@ def _output(report: RunReport, prepared: PreparedRun, log_path: Path, as_json: b
         if "physics" in extra:
             ph = extra["physics"]
             verdict = "reached the goal" if ph["reached_goal"] else f"missed the goal ({ph['failure']})"
-            print(f"  object {verdict}: {1000 * ph['object_final_position_error']:.1f} mm, "
-                  f"{ph['object_final_rotation_error_rad']:.3f} rad from it (metric {ph['goal_metric']:.3f}, "
-                  f"tolerance {ph['goal_tolerance']:g}); physics {ph['real_time_factor'] or 0:.2f}× real time")
+            print(f"  object {verdict}: {_distance_to_goal(ph)}; physics {ph['real_time_factor'] or 0:.2f}× real time")
         if "rehearsal" in extra:
             print(f"  rehearsed: {extra['rehearsal']['summary']}")
         if "robustness" in extra:
@@ -280,11 +292,21 @@ def _output(report: RunReport, prepared: PreparedRun, log_path: Path, as_json: b
             print(f"  perturbed worlds (friction ±{rb['spread']['friction']:.0%}, mass ±{rb['spread']['mass']:.0%}): "
                   f"{rb['reached']} of {rb['runs']} reached the goal (95 % interval {low:.0%}–{high:.0%})")
         print(f"  log: {log_path}")
-    if report.fault is None:
-        return 0
-    if not as_json:
-        print(f"error: {report.fault}: {report.message}", file=sys.stderr)
-    return EXIT_INTERRUPTED if report.fault == INTERRUPTED else EXIT_FAULT
+    if report.fault is not None:
+        if not as_json:
+            print(f"error: {report.fault}: {report.message}", file=sys.stderr)
+        return EXIT_INTERRUPTED if report.fault == INTERRUPTED else EXIT_FAULT
+    physics = extra.get("physics")
+    if physics is not None and not physics["reached_goal"]:  # the stream completed, the task was not done
+        if not as_json:
+            print(f"error: object missed the goal ({physics['failure']}): {_distance_to_goal(physics)}", file=sys.stderr)
+        return EXIT_FAULT
+    return 0
+
+
+def _distance_to_goal(ph: dict) -> str:
+    return (f"{1000 * ph['object_final_position_error']:.1f} mm, {ph['object_final_rotation_error_rad']:.3f} rad from "
+            f"it (metric {ph['goal_metric']:.3f}, tolerance {ph['goal_tolerance']:g})")
 
 
 def main(argv: Sequence[str] | None = None) -> int:
