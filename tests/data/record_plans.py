@@ -31,8 +31,8 @@ def record(name: str, seed: int, folder: Path = FOLDER):
     if not result.solved:
         return None
     problems = verify_plan(result.plan, scenario)
-    if problems:
-        raise SystemExit(f"{name} seed {seed}: the planner's plan fails the verifier:\n  " + "\n  ".join(problems))
+    if problems:  # a planner bug: never recorded
+        raise RuntimeError(f"{name} seed {seed}: the planner's plan fails the verifier:\n  " + "\n  ".join(problems))
     folder.mkdir(parents=True, exist_ok=True)
     result.plan.write(folder / f"{name}-{seed}.json")
     return result.plan
