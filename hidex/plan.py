@@ -53,6 +53,10 @@ class PlanStep:
     # controls while fingers relocate into this step: the force of each finger that stays (None: it
     # moves or is free), world frame; None when no finger relocates here
     holding_forces: list[np.ndarray | None] | None = None
+    # robustness of the step (hidex.search.margins): "friction", the friction margin of the motion
+    # to the next step, and "holding_friction", of the hold while fingers relocate into it (None: no
+    # relocation); None in plans written before margins were recorded
+    margins: dict[str, float | None] | None = None
 
 
 @dataclass
@@ -133,7 +137,7 @@ def _step_to_json(s: PlanStep) -> dict[str, Any]:
     controls: dict[str, Any] = {"fingertips": [_vec(p) for p in s.fingertips], "forces": [_vec(f) for f in s.forces]}
     if s.holding_forces is not None:
         controls["holding_forces"] = [_vec(f) for f in s.holding_forces]
-    return {
+    out = {
         "pose": _vec(s.pose),
         "env_contacts": s.env_contacts,
         "env_mode": s.env_mode,
@@ -141,6 +145,9 @@ def _step_to_json(s: PlanStep) -> dict[str, Any]:
         "controls": controls,
         "path": [_vec(p) for p in s.path],
     }
+    if s.margins is not None:
+        out["margins"] = {k: None if v is None else _finite(v) for k, v in s.margins.items()}
+    return out
 
 
 def _need(doc: Any, key: str, kind: type | tuple[type, ...], where: str) -> Any:
@@ -190,6 +197,27 @@ def _unit_pose(value: Any, where: str, tolerance: float | None) -> np.ndarray:
     if tolerance is not None and not math.isclose(norm, 1.0, abs_tol=tolerance):
         raise PlanFormatError(f"{where}: quaternion is not unit length (length {norm:.6g})")
     return pose
+
+
+MARGIN_KEYS = ("friction", "holding_friction")
+
+
+def _margins(value: Any, where: str) -> dict[str, float | None] | None:
+    """A step's optional margins: each of MARGIN_KEYS a fraction in [0, 1], or null."""
+    if value is None:
+        return None
+    if not isinstance(value, dict):
+        raise PlanFormatError(f"{where}: expected an object, got {_type_name(value)}")
+    unknown = sorted(set(value) - set(MARGIN_KEYS))
+    if unknown:
+        raise PlanFormatError(f"{where}: unknown field '{unknown[0]}' (known: {', '.join(MARGIN_KEYS)})")
+    out: dict[str, float | None] = {}
+    for key in MARGIN_KEYS:
+        v = value.get(key)
+        if v is not None and (isinstance(v, bool) or not isinstance(v, int | float) or not 0.0 <= v <= 1.0):
+            raise PlanFormatError(f"{where}.{key}: expected a fraction in [0, 1] or null, got {v!r}")
+        out[key] = None if v is None else float(v)
+    return out
 
 
 def _optional_array(value: Any, shape: tuple[int, ...], where: str) -> np.ndarray | None:
@@ -275,6 +303,7 @@ def _plan_from_json(doc: Any, where: str) -> Plan:
                 path=path,
                 holding_forces=None if holding is None else [
                     _optional_array(f, (3,), f"{w}.controls.holding_forces[{k}]") for k, f in enumerate(holding)],
+                margins=_margins(sd.get("margins"), f"{w}.margins"),
             )
         )
     seed = _need(doc, "seed", int, where)

@@ -17,11 +17,12 @@ import numpy as np
 
 from hidex.search import rewards
 from hidex.scene.types import Contacts
-from hidex.search.level2 import L2Node, Level2, level1_features, tracked
+from hidex.search.level2 import L2Node, Level2, level1_features, robust_factor, tracked
 from hidex.search.rrt import RRT
 from hidex.search.states import Clock, ObjectState, SearchSettings
 from hidex.search.task import Task
 
+GOAL_WEIGHT = 0.5  # robust_objective: a path ending on the goal region's edge is worth half one ending at the goal
 V_EST_FEASIBLE = 0.1
 V_EST_BEYOND = -0.05
 SAME_POSE = 1e-6
@@ -171,7 +172,17 @@ class Level1:
             return 0.0
         path = result.path()
         ratio = l2.total_finger_change(path) / max(l2.t_max(result), 1)
-        return rewards.LEVEL1_REWARDS[self.opts.level_1_reward](level1_features(self.task, traj, ratio))
+        reward = rewards.LEVEL1_REWARDS[self.opts.level_1_reward](level1_features(self.task, traj, ratio))
+        if not self.s.robust_objective:
+            return reward
+        return reward * robust_factor(l2.path_margin(path)) * self.finish_factor(traj[-1].pose)
+
+    def finish_factor(self, pose) -> float:
+        """What ending at ``pose`` does to a path's value: 1 at the goal, down to 1 − GOAL_WEIGHT on
+        the tolerance's edge. Open loop, a plan ending on the edge ends outside it (occluded_grasp
+        plans ending 0.47–0.49 from the goal, tolerance 0.5, drifted out in physics)."""
+        goal = self.task.scenario.goal
+        return 1.0 - GOAL_WEIGHT * min(1.0, self.task.metric(pose, goal.pose) / goal.tolerance)
 
     def goal_fingertips(self):
         tips = self.task.scenario.goal.fingertips

@@ -26,6 +26,7 @@ from hidex.geometry.pose import relative_twist
 from hidex.mechanics.projection import project_velocity
 from hidex.search import rewards
 from hidex.search.fingers import FingerSet, changed_fingers, distinct, relocating, staying
+from hidex.search.margins import Margins
 from hidex.search.fingers import free as free_fingers
 from hidex.search.rewards import Level1Features, Level2Features
 from hidex.search.states import ObjectState, SearchSettings
@@ -35,6 +36,12 @@ L2_TRACK = (0.25, 0.3)  # contact tracking (distance, cos) for the conservative 
 GOAL_FINGER_THRESHOLD = 1.0
 MIN_STEP_TWIST = 1e-6
 STICKING_READ = 0.05  # a step this close (relative) to its sticking projection is a sticking step
+# Robustness as an objective (``SearchSettings.robust_objective``): a relocation whose staying
+# fingers hold the object still with less than this friction margin (1 − the fraction of μ they
+# need, hidex.search.margins) scores less; in physics such holds let the object fall while the
+# other fingers move (docs/simulation.md, robustness margins).
+HOLDING_TARGET = 0.5
+ROBUST_FLOOR = 0.25
 
 
 @dataclass(eq=False)
@@ -87,6 +94,7 @@ class Level2:
         # The fingers start where the scenario puts them (fixing B14: the reference ignores it).
         self.root = L2Node(t=0, fingers=task.initial_fingers)
         self.nodes = 1
+        self.margins = Margins(self, with_wrench=False)
 
     # ---- per-timestep data (§9.5 finger_valid: the pose, the mode and the twist) ----
     def _step(self, t: int) -> _Step:
@@ -439,13 +447,15 @@ class Level2:
         valid = self._valid_actions(n, tc, self.s.level2_reach_candidates)
         if not valid:
             return None
-        def rank(f: FingerSet) -> tuple[bool, int]:
+        def rank(f: FingerSet) -> tuple[bool, bool, int]:
             tau = self.max_forward(f, tc)
-            return self._hands_over(f, tc, tau), tau
+            holds = not self.s.robust_objective or self.holding_margin(n.fingers, f, tc) >= HOLDING_TARGET
+            return self._hands_over(f, tc, tau), holds, tau
 
         # Of the first valid candidates (in the weighted draw's order), one that can hand the object
-        # over where it stops carrying it, and of those the one that carries it furthest: fewer
-        # relocations and fewer dead ends follow (1 = the reference: the first valid one).
+        # over where it stops carrying it, then (robust_objective) one whose staying fingers hold the
+        # object with margin while the others move here, and of those the one that carries it
+        # furthest: fewer relocations and fewer dead ends follow (1 = the reference: the first valid one).
         return tc, max(valid, key=rank)
 
     def _hands_over(self, fingers: FingerSet, tc: int, tau: int) -> bool:
@@ -562,6 +572,19 @@ class Level2:
             cur = _best_child(cur)
         return cur
 
+    # ---- robustness ----
+    def holding_margin(self, before: FingerSet, after: FingerSet, t: int) -> float:
+        """The friction margin with which the fingers that stay hold the object still while the
+        others relocate from ``before`` to ``after`` at t (1 when none relocates)."""
+        if not relocating(before, after) or self.task.dynamics == "none":
+            return 1.0
+        return self.margins.step(after, t, before).holding_friction
+
+    def path_margin(self, path: list[L2Node]) -> float:
+        """A contact sequence's weakest hold: the least ``holding_margin`` over its relocations."""
+        return min((self.holding_margin(a.fingers, b.fingers, b.t) for a, b in zip(path, path[1:]) if b.t > 0),
+                   default=1.0)
+
     # ---- features and rewards (§10) ----
     def total_finger_change(self, path: list[L2Node]) -> float:
         nf = self.task.n_fingers
@@ -585,8 +608,27 @@ class Level2:
         l2 = self.level2_features(path)
         if self.s.reference_reward_wiring:
             l1 = level1_features(self.task, self.traj, self.total_finger_change(path) / max(self.t_max(path[-1]), 1))
-            return rewards.reference_level2_score(opts.level_1_reward, opts.level_2_reward, l1, l2)
-        return rewards.LEVEL2_REWARDS[opts.level_2_reward](l2)
+            reward = rewards.reference_level2_score(opts.level_1_reward, opts.level_2_reward, l1, l2)
+        else:
+            reward = rewards.LEVEL2_REWARDS[opts.level_2_reward](l2)
+        return reward * robust_factor(self.path_margin(path)) if self.s.robust_objective else reward
+
+
+def fingers_per_step(path: list[L2Node], T: int) -> list[FingerSet]:
+    """The finger set in force at each timestep: the last action with t_c ≤ t."""
+    out: list[FingerSet] = []
+    j = 0
+    for t in range(T):
+        while j + 1 < len(path) and path[j + 1].t <= t:
+            j += 1
+        out.append(path[j].fingers)
+    return out
+
+
+def robust_factor(margin: float) -> float:
+    """What a contact sequence's holding margin does to its reward: full reward from
+    ``HOLDING_TARGET`` up, down to ``ROBUST_FLOOR`` of it for a hold on the cones' edges."""
+    return ROBUST_FLOOR + (1.0 - ROBUST_FLOOR) * min(1.0, max(margin, 0.0) / HOLDING_TARGET)
 
 
 def level1_features(task: Task, traj: list[ObjectState], finger_change_ratio: float) -> Level1Features:

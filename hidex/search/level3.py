@@ -20,7 +20,7 @@ from hidex.mechanics.forces import ForceProblem, optimal_forces
 from hidex.mechanics.interior import interior_forces
 from hidex.plan import FingerContact, Plan, PlanStep
 from hidex.search.fingers import FingerSet, is_free, relocating, staying
-from hidex.search.level2 import L2Node, Level2
+from hidex.search.level2 import L2Node, Level2, fingers_per_step
 from hidex.search.states import ObjectState
 from hidex.search.task import Task
 
@@ -43,17 +43,6 @@ class StepCheck:
     t: int
     ok: bool
     reason: str = ""
-
-
-def fingers_per_step(path: list[L2Node], T: int) -> list[FingerSet]:
-    """The finger set in force at each timestep: the last action with t_c ≤ t."""
-    out: list[FingerSet] = []
-    j = 0
-    for t in range(T):
-        while j + 1 < len(path) and path[j + 1].t <= t:
-            j += 1
-        out.append(path[j].fingers)
-    return out
 
 
 def history_of(fingers: list[FingerSet], n: int) -> list[tuple[int, FingerSet]]:
@@ -114,6 +103,12 @@ def _holding_forces(task: Task, before: FingerSet, after: FingerSet,
     return _finger_forces(task, staying(before, after), state, sticking, np.zeros(6))
 
 
+def _margins(l2: Level2, fingers: FingerSet, t: int, before: FingerSet | None) -> dict[str, float | None]:
+    """The step's friction margins (``hidex.search.margins``) as the plan file records them."""
+    m = l2.margins.step(fingers, t, before if before is not None and before != fingers else None)
+    return {"friction": m.friction, "holding_friction": m.holding_friction}
+
+
 def build_steps(task: Task, l2: Level2, path: list[L2Node]) -> list[PlanStep]:
     traj = l2.traj
     fingers = fingers_per_step(path, len(traj))
@@ -135,6 +130,7 @@ def build_steps(task: Task, l2: Level2, path: list[L2Node]) -> list[PlanStep]:
                 forces=_finger_forces(task, f, state, check.qs_mode, check.twist),
                 path=np.asarray(state.path).reshape(-1, 7),
                 holding_forces=None if t == 0 else _holding_forces(task, fingers[t - 1], f, state),
+                margins=_margins(l2, f, t, fingers[t - 1] if t > 0 else None),
             )
         )
     return steps

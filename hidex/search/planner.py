@@ -13,7 +13,7 @@ from hidex.scenario.model import Scenario
 from hidex.scenario.working_units import in_working_units, plan_in_units
 from hidex.scene import Scene
 from hidex.search.level1 import L1Node, Level1, refine
-from hidex.search.level2 import L2Node, Level2, level1_features
+from hidex.search.level2 import L2Node, Level2, fingers_per_step, level1_features
 from hidex.search.level3 import check_steps, make_plan
 from hidex.search.states import Clock, SearchSettings
 from hidex.search.task import Task
@@ -94,6 +94,8 @@ def statistics_of(l1: Level1, leaf: L1Node, final: tuple[Level2, list[L2Node]] |
         "time_limit_hit": clock.elapsed() > clock.limit,
         "rollouts": clock.rollouts,
         "first_solution_rollout": clock.first_solution_rollout,
+        "holding_margin": None,
+        "friction_margin": None,
     }
     if final is None:
         return stats
@@ -109,6 +111,9 @@ def statistics_of(l1: Level1, leaf: L1Node, final: tuple[Level2, list[L2Node]] |
         env_contact_changes=int(feats.env_contact_changes),
         grasp_centroid_distance=grasp * length if length > 0 else -1.0,
         level2_nodes=l2.nodes,
+        holding_margin=l2.path_margin(path),
+        friction_margin=min(l2.margins.step(f, t, None).friction
+                            for t, f in enumerate(fingers_per_step(path, len(l2.traj)))),
     )
     return stats
 

@@ -220,9 +220,11 @@ class RRT:
             modes = [tuple(m_sel)] if (near == root and not extend_root_first) else self.modes(near_node)
             for m in modes:
                 self.extend(near_node, m, xi_target, x_t, subset, root, m_sel)
-            goal_node = self._goal_reached(root, subset, m_sel)
+            goal_node = self._goal_reached(root, subset, m_sel, finish=True)
             if goal_node >= 0:
                 break
+        if goal_node < 0:  # out of samples: a node on the goal region's edge is better than none
+            goal_node = self._goal_reached(root, subset, m_sel, finish=False)
         if goal_node < 0:
             return []
         return self._states(root, goal_node)
@@ -231,7 +233,7 @@ class RRT:
         """The twist the force checks get (``Task.check_twist``; the reference: the whole one)."""
         return xi if self.s.reference_check_twists else self.task.check_twist(xi)
 
-    def _goal_reached(self, root: int, subset: list[int], m_sel: CsMode) -> int:
+    def _goal_reached(self, root: int, subset: list[int], m_sel: CsMode, finish: bool = False) -> int:
         """The usable node nearest the goal, within tolerance, where the object can rest, or -1.
 
         Level 2 asks the fingers to hold the object at rest at the last state. Under quasistatic
@@ -240,7 +242,10 @@ class RRT:
         edge): it is first extended once more toward the goal itself, which usually lets it
         come to rest (``rest_at_goal``). Under quasistatic ones a node that only grazes the goal
         region (farther than ``finish_fraction`` of the tolerance) gets the same extension: a
-        plan that ends on the tolerance's edge ends outside it in open-loop execution.
+        plan that ends on the tolerance's edge ends outside it in open-loop execution. With
+        ``finish`` such a node counts only once that extension has brought it inside the finish
+        radius, so the rollout keeps sampling toward the goal instead (occluded_grasp plans
+        ended at 0.47–0.49 of a 0.5 tolerance, and drifted out of it in physics).
         """
         mask = self._usable(root, subset, False)
         if not mask.any():
@@ -255,7 +260,12 @@ class RRT:
             if rests and d[j] <= self.finish_radius:
                 return g
             s = self._settle(g, root, subset, m_sel)
-            if s != g and (not self._check_rest or self._rests(self.nodes[s])):
+            settled = s != g and (not self._check_rest or self._rests(self.nodes[s]))
+            if finish and self.finish_radius < self.goal_tolerance:
+                if settled and self.distance_to_goal(self.nodes[s]) <= self.finish_radius:
+                    return s
+                continue
+            if settled:
                 return s
             if rests:
                 return g

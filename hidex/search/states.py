@@ -72,6 +72,10 @@ class SearchSettings:
     reference_ignore_initial_contacts: bool = False  # B14: the reference never starts on the initial contacts
     reference_improve_by_time: bool = False  # improve a solution until max_time seconds, not for improve_rollouts
     persist_until_time_limit: bool = True  # keep searching (no early give-up) until a solution or the limit
+    # Robustness as an objective: Level 2 prefers relocations held with a friction margin and scores
+    # contact sequences by their weakest hold; Level 1 values paths by it and by how close to the
+    # goal they end (False: the reference's rewards).
+    robust_objective: bool = True
 
 
 @dataclass

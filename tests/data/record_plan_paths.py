@@ -35,13 +35,12 @@ from hidex.search.planner import plan_scenario
 DDHAND = ("peg_in_hole_side", "flip_pinch")
 DELTA = ("passage_6",)
 SEED = 0
-TIME_LIMIT = 60.0
 OUT = Path(__file__).with_name("plans")
 
 
 def planned(name: str):
     scenario = load(name)
-    result = plan_scenario(scenario, seed=SEED, time_limit=TIME_LIMIT)
+    result = plan_scenario(scenario, seed=SEED)
     if not result.solved:
         raise SystemExit(f"{name} seed {SEED}: {result.failure}")
     return scenario, make_robot(scenario), result.plan

@@ -2,7 +2,7 @@
 
     python tests/data/record_plans.py [NAME ...]      # default: every plan in PLANS
 
-Each is ``plan_scenario(load(name), seed=seed, time_limit=20)``, written as NAME-SEED.json after
+Each is ``plan_scenario(load(name), seed=seed)`` (budgeted in rollouts, so any machine load), written as NAME-SEED.json after
 ``verify_plan`` passed it. A plan names its scenario's content hash: when a shipped scenario
 changes, the tests re-plan it for the session (tests/recorded_plans.py) and warn until it is
 recorded again here.
@@ -14,7 +14,6 @@ import sys
 from pathlib import Path
 
 FOLDER = Path(__file__).resolve().parent / "plans"
-TIME_LIMIT = 20.0
 # scenario -> seed: two DDHand tasks (quasistatic, relocations with holding forces; occluded_grasp's
 # plate leaves the table), a delta-array one, a free-sphere one in unitless lengths, a quasidynamic one
 PLANS = {"occluded_grasp": 0, "peg_in_hole_side": 3, "passage_6": 0, "pick_card": 0, "block_flip": 0}
@@ -27,7 +26,7 @@ def record(name: str, seed: int, folder: Path = FOLDER):
     from hidex.search.verify import verify_plan
 
     scenario = load(name)
-    result = plan_scenario(scenario, seed=seed, time_limit=TIME_LIMIT)
+    result = plan_scenario(scenario, seed=seed)
     if not result.solved:
         return None
     problems = verify_plan(result.plan, scenario)
