@@ -1,10 +1,10 @@
 """Execution-stack benchmark: retiming cost, host loop jitter, device queue depth, link load.
 
-    python -m hidex.hardware.bench [--reference-data DIR] [--seed N] [--repeat N] [--json]
+    python -m hidex.hardware.bench [--reference-folders DIR] [--seed N] [--repeat N] [--json]
 
 The DDHand is measured on the shipped DDHand scenarios: each is planned with ``--seed``
 (default 0), its plan turned into fingertip and joint waypoints as ``hidex-run`` does, and the
-result retimed and streamed through the simulated drive. With ``--reference-data DIR`` (a copy
+result retimed and streamed through the simulated drive. With ``--reference-folders DIR`` (a copy
 of the reference release's ``data`` folder) the reference's saved DDHand plans are used
 instead (their output.csv linkage end points → the DDHand model's joints). The delta array is
 measured on a smooth 6-robot carriage path through the simulated modules on a pty.
@@ -117,14 +117,14 @@ def bench_delta(repeat: int) -> dict:
 
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(prog="python -m hidex.hardware.bench", description=__doc__.splitlines()[0])
-    p.add_argument("--reference-data", type=Path, metavar="DIR", default=None,
+    p.add_argument("--reference-folders", type=Path, metavar="DIR", default=None,
                    help="the reference release's data folder: time its saved DDHand plans instead of ours")
     p.add_argument("--seed", type=int, default=0, help="planner seed of the shipped DDHand scenarios (default 0)")
     p.add_argument("--repeat", type=int, default=5, help="retiming repetitions per plan")
     p.add_argument("--json", action="store_true")
     args = p.parse_args(argv)
     started = time.perf_counter()
-    result = {"ddhand": bench_ddhand(args.reference_data, args.seed, args.repeat), "delta_array": bench_delta(args.repeat)}
+    result = {"ddhand": bench_ddhand(args.reference_folders, args.seed, args.repeat), "delta_array": bench_delta(args.repeat)}
     result["bench_wall_s"] = time.perf_counter() - started
     text = json.dumps(result, indent=None if args.json else 1,
                       default=lambda o: dataclasses.asdict(o) if dataclasses.is_dataclass(o) else o)
