@@ -47,3 +47,13 @@ def test_bad_holding_forces_are_refused_naming_the_field(holding, message):
     doc["steps"][1]["controls"]["holding_forces"] = holding
     with pytest.raises(PlanFormatError, match=message):
         Plan.from_json(doc)
+
+
+def test_step_margins_are_fractions_or_null():
+    doc = two_step_plan().to_json()
+    doc["steps"][0]["margins"] = {"friction": 0.4, "holding_friction": None}
+    assert Plan.from_json(json.loads(json.dumps(doc))).steps[0].margins == {"friction": 0.4, "holding_friction": None}
+    for bad in ({"friction": 1.5}, {"friction": "a lot"}, {"slack": 0.1}, [0.4]):
+        doc["steps"][0]["margins"] = bad
+        with pytest.raises(PlanFormatError, match=r"steps\[0\]\.margins"):
+            Plan.from_json(doc)

@@ -6,6 +6,7 @@ import json
 import math
 
 import numpy as np
+import pytest
 
 from hidex.robots import make_robot
 from hidex.scenario import load
@@ -101,3 +102,25 @@ def test_a_slow_machine_plans_the_same_plan(monkeypatch):
     slow = plan_scenario(scenario, seed=2, time_limit=600)
     assert slow.statistics["planning_time_s"] > 5 * fast.statistics["planning_time_s"]
     assert json.dumps(fast.plan.to_json()) == json.dumps(slow.plan.to_json())
+
+
+def test_robustness_scores_a_weak_hold_down_and_a_firm_one_fully():
+    from hidex.search.level2 import HOLDING_TARGET, ROBUST_FLOOR, robust_factor
+
+    assert robust_factor(0.0) == ROBUST_FLOOR and robust_factor(-1.0) == ROBUST_FLOOR
+    assert robust_factor(HOLDING_TARGET) == robust_factor(1.0) == 1.0
+    values = [robust_factor(m) for m in np.linspace(0, HOLDING_TARGET, 11)]
+    assert all(a < b for a, b in zip(values, values[1:]))
+
+
+def test_a_plan_reports_its_margins_in_the_statistics_and_on_every_step():
+    scenario = load("peg_in_hole_side")
+    result = plan_scenario(scenario, seed=0)
+    st = result.statistics
+    assert 0.0 <= st["friction_margin"] <= 1.0 and 0.0 <= st["holding_margin"] <= 1.0
+    steps = result.plan.steps
+    assert all(s.margins is not None and 0.0 <= s.margins["friction"] <= 1.0 for s in steps)
+    assert min(s.margins["friction"] for s in steps) == pytest.approx(st["friction_margin"])
+    holds = [s.margins["holding_friction"] for s in steps if s.margins["holding_friction"] is not None]
+    assert min(holds, default=1.0) == pytest.approx(st["holding_margin"])
+    assert result.plan.statistics["holding_margin"] == st["holding_margin"]  # recorded in the file too
