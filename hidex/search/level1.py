@@ -23,6 +23,10 @@ from hidex.search.states import Clock, ObjectState, SearchSettings
 from hidex.search.task import Task
 
 GOAL_WEIGHT = 0.5  # robust_objective: a path ending on the goal region's edge is worth half one ending at the goal
+# robust_objective: until a path this robust (robust factor × finish factor) is found, the search
+# improves for ROBUST_EXTENSION times planner.mcts.improve_rollouts rollouts instead of once that many
+ROBUST_ENOUGH = 0.8
+ROBUST_EXTENSION = 3
 V_EST_FEASIBLE = 0.1
 V_EST_BEYOND = -0.05
 SAME_POSE = 1e-6
@@ -72,6 +76,9 @@ class Level1:
         self.root = L1Node(start_state, "pose", 0)
         self.node_count = 1
         self.best_reward = 0.0
+        self.robust_found = False
+        if settings.robust_objective and math.isfinite(clock.improve_rollouts):
+            clock.improve_rollouts = ROBUST_EXTENSION * task.scenario.planner.mcts.improve_rollouts
         self.opts = task.scenario.planner
 
     # ---- tree structure ----
@@ -175,7 +182,11 @@ class Level1:
         reward = rewards.LEVEL1_REWARDS[self.opts.level_1_reward](level1_features(self.task, traj, ratio))
         if not self.s.robust_objective:
             return reward
-        return reward * robust_factor(l2.path_margin(path)) * self.finish_factor(traj[-1].pose)
+        robustness = robust_factor(l2.path_margin(path)) * self.finish_factor(traj[-1].pose)
+        if robustness >= ROBUST_ENOUGH and not self.robust_found:
+            self.robust_found = True
+            self.clock.improve_rollouts = self.opts.mcts.improve_rollouts
+        return reward * robustness
 
     def finish_factor(self, pose) -> float:
         """What ending at ``pose`` does to a path's value: 1 at the goal, down to 1 − GOAL_WEIGHT on
