@@ -21,32 +21,24 @@ from hidex.calibration.kinematics import rig_kinematics, world_points
 from hidex.calibration.mock import mock_rig, sim_config
 from hidex.calibration.rig_model import RigCalibration
 from hidex.hardware.config import RobotConfig
-from hidex.hardware.executor import Executor, RunReport
-from hidex.hardware.prepare import approach, prepare_plan
+from hidex.hardware.executor import RunReport, execute
+from hidex.hardware.listener import Feedback, Listener
+from hidex.hardware.prepare import prepare_plan
 from hidex.plan import Plan
 from hidex.scenario.model import Scenario
 from hidex.scene.scene import Scene
 
 
-class FeedbackRecorder:
-    """The executor's log interface, keeping only the feedback (index and readings)."""
+class FeedbackRecorder(Listener):
+    """A listener of the run keeping only the feedback (index and readings)."""
 
     def __init__(self) -> None:
         self.index: list[int] = []
         self.readings: list[np.ndarray] = []
 
-    def targets(self, first_index: int, positions: np.ndarray) -> None:
-        pass
-
-    def feedback(self, index: int, positions: np.ndarray, targets: np.ndarray, error: float, queue_level: int) -> None:
-        self.index.append(index)
-        self.readings.append(np.asarray(positions, dtype=float).copy())
-
-    def event(self, device_time_s: float, level: str, name: str, message: str) -> None:
-        pass
-
-    def report(self, device_time_s: float, report: dict) -> None:
-        pass
+    def on_feedback(self, feedback: Feedback) -> None:
+        self.index.append(feedback.index)
+        self.readings.append(np.asarray(feedback.positions, dtype=float).copy())
 
 
 @dataclass(frozen=True)
@@ -82,8 +74,7 @@ def execution_error(plan: Plan, scenario: Scenario, config: RobotConfig, believe
     recorder = FeedbackRecorder()
     config = sim_config(config)
     with mock_rig(config, truth, robots, 0.0, np.random.default_rng(0), prepared.trajectory.positions[0]) as mock:
-        report = Executor(mock.driver, prepared.trajectory, config, prepared.limits, recorder,
-                          approach=lambda measured: approach(prepared, measured, config, robot)).run()
+        report = execute(prepared, mock.driver, [recorder], config=config)
     along = errors(np.array(recorder.readings)) if recorder.readings else np.zeros(0)
     start = float(errors(prepared.trajectory.positions[:1])[0])
     return ExecutionError(start, float(along.max(initial=start)), float(np.median(along)) if along.size else start,

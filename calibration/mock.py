@@ -18,15 +18,11 @@ import numpy as np
 from hidex.calibration.kinematics import HandKinematics, RobotKinematics, rig_kinematics, world_points
 from hidex.calibration.poses import DELTA_JIG
 from hidex.calibration.rig_model import RigCalibration
-from hidex.hardware.can_driver import DDHandCanDriver
 from hidex.hardware.config import ChunkStream, RobotConfig
-from hidex.hardware.driver import Driver
-from hidex.hardware.protocol_serial import ACTUATORS
-from hidex.hardware.serial_driver import DeltaSerialDriver
-from hidex.hardware.serial_layout import module_layout
+from hidex.hardware.driver import Driver, open_driver
 from hidex.sim.peers.dynamics import FirstOrderDynamics
 from hidex.sim.peers.encoders import Encoders
-from hidex.sim.peers.harness import simulated_ddhand, simulated_delta
+from hidex.sim.peers.harness import device_blocks, simulated_device
 
 DDHAND_TIME_CONSTANT_S, DELTA_TIME_CONSTANT_S = 0.002, 0.02  # the peers' own defaults
 SIM_TIMEOUT_S = 2.0  # the mock shares the host's process and CPU: a busy machine starves it for a while
@@ -91,20 +87,14 @@ def mock_rig(config: RobotConfig, truth: RigCalibration, robots: int | None, enc
     true_map = kin.joint_map
     lower, upper = true_map.drive_limits(*kin.model_limits())  # the device guards its real range
     home = true_map.to_drive(rest_pose(kin)) if home is None else home
-    if kin.kind == "ddhand":
-        encoder = Encoders(FirstOrderDynamics(4, 1.0 / config.control_rate_hz, DDHAND_TIME_CONSTANT_S),
-                           true_map.sign, true_map.zero_offset, encoder_noise, rng)
-        with simulated_ddhand(config, lower, upper, home, dynamics=encoder) as sim:
-            driver = DDHandCanDriver(dataclasses.replace(config, link=sim.link), sim.bus_factory)
-            yield MockRig(driver, kin, [encoder], [np.arange(4)])
-        return
-    layout = [joints for _, joints in module_layout(3 * kin.fingers, config.stream)]
-    encoders = []
-    for joints in layout:
-        sign, offset = np.ones(ACTUATORS), np.zeros(ACTUATORS)
+    time_constant = DDHAND_TIME_CONSTANT_S if kin.kind == "ddhand" else DELTA_TIME_CONSTANT_S
+    layout, encoders = [], []
+    for joints, width in device_blocks(config, len(home)):  # one encoder block per simulated controller
+        sign, offset = np.ones(width), np.zeros(width)
         sign[: len(joints)], offset[: len(joints)] = true_map.sign[joints], true_map.zero_offset[joints]
-        encoders.append(Encoders(FirstOrderDynamics(ACTUATORS, 1.0 / config.control_rate_hz, DELTA_TIME_CONSTANT_S),
+        encoders.append(Encoders(FirstOrderDynamics(width, 1.0 / config.control_rate_hz, time_constant),
                                  sign, offset, encoder_noise, rng))
-    with simulated_delta(config, lower, upper, home, dynamics=lambda i: encoders[i]) as sim:
-        driver = DeltaSerialDriver(dataclasses.replace(config, link=sim.link), 3 * kin.fingers)
+        layout.append(joints)
+    with simulated_device(config, lower, upper, home, dynamics=lambda i: encoders[i]) as sim:
+        driver = open_driver(config, len(home), link=sim.link, **sim.driver_options)
         yield MockRig(driver, kin, encoders, layout)

@@ -20,18 +20,18 @@ from pathlib import Path
 
 import numpy as np
 
-from hidex.hardware.can_driver import DDHandCanDriver, check_can_budget
 from hidex.hardware.config import default_config
-from hidex.hardware.executor import Executor, Spread
+from hidex.hardware.driver import link_load, open_driver
+from hidex.hardware.executor import Spread, execute
 from hidex.hardware.fingertips import fingertip_path
 from hidex.hardware.preflight import joint_waypoints
+from hidex.hardware.prepare import PreparedRun
 from hidex.hardware.retiming import KinematicLimits, retime
-from hidex.hardware.serial_driver import DeltaSerialDriver, check_serial_budget
 from hidex.robots import make_robot
 from hidex.scenario import list_scenarios, load
 from hidex.scene import Scene
 from hidex.search import plan_scenario
-from hidex.sim.peers.harness import simulated_ddhand, simulated_delta
+from hidex.sim.peers.harness import simulated_device
 
 REFERENCE_TASKS = ("ddhand_flip_pinch", "ddhand_occluded_grasp", "ddhand_peg_in_hole_side", "ddhand_peg_in_hole_upward",
                    "ddhand_push_reorient")
@@ -67,6 +67,11 @@ def ddhand_paths(data: Path | None, seed: int, grip) -> dict:
     return {name: planned_joints(name, seed, grip) for name in names}
 
 
+def _prepared(traj, limits: KinematicLimits, cfg) -> PreparedRun:
+    """A retimed trajectory as ``execute`` takes it (the checks of ``prepare_joint_path`` are not measured here)."""
+    return PreparedRun(traj, limits, None, (), None, None, config=cfg)
+
+
 def bench_ddhand(data: Path | None, seed: int, repeat: int) -> dict:
     cfg = default_config("ddhand")
     lower, upper = make_robot(load("occluded_grasp")).joint_limits()  # the same for every DDHand scenario
@@ -77,8 +82,8 @@ def bench_ddhand(data: Path | None, seed: int, repeat: int) -> dict:
         for _ in range(repeat):
             traj, report = retime(q, limits, cfg.control_rate_hz, model, cfg.safety.path_deviation_bound_m)
             costs.append(report.compute_s)
-        with simulated_ddhand(cfg, lower, upper, traj.positions[0], None, traj.duration) as sim:
-            run = Executor(DDHandCanDriver(cfg, sim.bus_factory), traj, cfg, limits).run()
+        with simulated_device(cfg, lower, upper, traj.positions[0], None, traj.duration) as sim:
+            run = execute(_prepared(traj, limits, cfg), open_driver(cfg, link=sim.link, **sim.driver_options))
         out[task] = {
             "waypoints": len(q), "samples": len(traj.positions), "duration_s": traj.duration,
             "retiming_s": Spread.of(costs), "max_deviation_mm": report.max_deviation_m * 1e3,
@@ -88,7 +93,7 @@ def bench_ddhand(data: Path | None, seed: int, repeat: int) -> dict:
             "host_loop_interval_s": run.host_loop_interval_s, "queue_level": run.queue_level,
             "queue_slack_s": run.queue_slack_s, "host_stalls_over_slack": run.host_stalls_over_slack,
         }
-    load_ = check_can_budget(cfg)
+    load_ = link_load(cfg, 4)
     return {"bus_load": {"nominal": load_.nominal, "worst": load_.worst, "streams": load_.lines}, "tasks": out}
 
 
@@ -104,9 +109,9 @@ def bench_delta(repeat: int) -> dict:
     for _ in range(repeat):
         traj, report = retime(q, limits, cfg.control_rate_hz)
         costs.append(report.compute_s)
-    with simulated_delta(cfg, limits.lower, limits.upper, traj.positions[0], None, traj.duration) as sim:
-        run = Executor(DeltaSerialDriver(dataclasses.replace(cfg, link=sim.link), joints), traj, cfg, limits).run()
-    load_ = check_serial_budget(cfg, joints)
+    with simulated_device(cfg, limits.lower, limits.upper, traj.positions[0], None, traj.duration) as sim:
+        run = execute(_prepared(traj, limits, cfg), open_driver(cfg, joints, link=sim.link, **sim.driver_options))
+    load_ = link_load(cfg, joints)
     return {"samples": len(traj.positions), "duration_s": traj.duration, "retiming_s": Spread.of(costs),
             "fault": run.fault, "deadline_misses": run.deadline_misses, "frames_sent": run.frames_sent,
             "wall_time_s": run.wall_time_s, "host_loop_interval_s": run.host_loop_interval_s,

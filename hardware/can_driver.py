@@ -19,7 +19,7 @@ from hidex.hardware import faults as F
 from hidex.hardware import protocol_can as P
 from hidex.hardware.busload import LinkLoad, Traffic, CanTiming, check_can_load
 from hidex.hardware.config import CanLink, CanStream, RobotConfig
-from hidex.hardware.driver import DeviceFeedback, Health
+from hidex.hardware.driver import DeviceFeedback, DeviceState, DriverKind, Health, register_driver
 
 _DRIVE_FAULT_KINDS = {
     P.DriveError.HOST_SILENT: F.HOST_SILENT,
@@ -27,8 +27,8 @@ _DRIVE_FAULT_KINDS = {
     P.DriveError.SEQUENCE: F.LINK_ERROR,
     P.DriveError.BAD_FRAME: F.LINK_ERROR,
 }
-_STATES = {P.DriveState.IDLE: "idle", P.DriveState.PLAYING: "playing", P.DriveState.DONE: "done",
-           P.DriveState.FAULT: "fault"}
+_STATES = {P.DriveState.IDLE: DeviceState.IDLE, P.DriveState.PLAYING: DeviceState.PLAYING,
+           P.DriveState.DONE: DeviceState.DONE, P.DriveState.FAULT: DeviceState.FAULT}
 
 
 def can_traffic(rate_hz: float, stream: CanStream) -> list[Traffic]:
@@ -212,3 +212,8 @@ class DDHandCanDriver:
             raise F.ExecutionFault(F.BUS_OFF, f"CAN {self.link.channel} is bus-off")
         return Health(_STATES[self.state], self.played, self.underruns, self.link_errors,
                       time.monotonic() - self.last_feedback, self.frames_sent)
+
+
+register_driver(DriverKind(
+    "ddhand", lambda config, joints, bus_factory=None: DDHandCanDriver(config, bus_factory), probe,
+    lambda config, joints: check_can_budget(config), joints=P.JOINTS))

@@ -1,30 +1,35 @@
-"""Stream a retimed joint trajectory through a driver, watch it, and stop safely on any fault.
+"""Stream a prepared trajectory through a driver, watch it, and stop safely on any fault.
+
+    report = execute(prepared, driver, listeners, fault)
 
 The host streams ahead into the device's queue (flow control by credits), checks every
 feedback against the target the device just played (tracking watchdog), aborts when
-feedback stops (feedback watchdog), brakes the device on a fault, and turns SIGINT/SIGTERM
-into a controlled stop: the plan is cut, a jerk-limited stop is appended and the device
-plays it out. Every outcome ends with a report, an event in the log and the log closed.
+feedback stops (feedback watchdog), brakes the device on a fault, and on a stop request
+(``stop``: the command line's SIGINT/SIGTERM handler, ``hidex.cli.interrupt``) makes a
+controlled stop: the plan is cut, a jerk-limited stop is appended and the device plays it
+out. Everything it does goes to its listeners (``hidex.hardware.listener``): the MCAP log,
+a progress bar, the simulation's outcome; every outcome ends with a report, ``on_end``.
 """
 
 from __future__ import annotations
 
 import os
 import signal
-import threading
 import time
-from dataclasses import asdict, dataclass
-from typing import Callable
+from collections.abc import Callable, Iterable
+from typing import Protocol
 
 import numpy as np
 
 from hidex.errors import HidexError
-from hidex.hardware import faults as F
 from hidex.hardware.config import RobotConfig, stream_slack_s
-from hidex.hardware.driver import Driver
-from hidex.hardware.faults import ExecutionFault, Injection
+from hidex.hardware.driver import DeviceState, Driver
+from hidex.hardware.faults import Drill, ExecutionFault, FaultKind, Injection
+from hidex.hardware.listener import Event, Feedback, Listener, RunReport, RunStart, Spread
+from hidex.hardware.prepare import PreparedRun, approach as approach_start
 from hidex.hardware.retiming import KinematicLimits, Trajectory, stop_samples
-from hidex.hardware.run_log import RunLog
+
+__all__ = ["execute", "Executor", "RunReport", "Spread", "StopRequest"]
 
 MAX_BATCH = 240  # samples sent per loop iteration at most (20 ms at 12 kHz; keeps feedback checks frequent)
 RESET_TIMEOUT_S = 2.0
@@ -32,97 +37,71 @@ SILENCE_DRILL_S = 1.5  # how long the host-silent drill keeps the host silent (w
 START_TOLERANCE = 1e-3  # rad or m: measured start farther than this from the stream's start is refused
 
 
-@dataclass
-class Spread:
-    """Median and spread of a measured quantity."""
+class StopRequest(Protocol):
+    """Asks a run to stop under control: ``signal`` is the signal number that asked, None while none did."""
 
-    median: float
-    p10: float
-    p90: float
-    p99: float
-    max: float
-    count: int
-
-    @staticmethod
-    def of(values) -> "Spread | None":
-        v = np.asarray(values, dtype=float)
-        if v.size == 0:
-            return None
-        q = np.percentile(v, [50, 10, 90, 99])
-        return Spread(*(float(x) for x in q), float(v.max()), int(v.size))
+    signal: int | None
 
 
-@dataclass
-class RunReport:
-    robot: str
-    control_rate_hz: float
-    frames_sent: int = 0
-    deadline_misses: int = 0
-    duration_s: float = 0.0  # device time played
-    planned_duration_s: float = 0.0
-    wall_time_s: float = 0.0
-    samples_sent: int = 0
-    samples_played: int = 0
-    max_joint_tracking_error: float | None = None
-    object_final_position_error: float | None = None  # needs physics (sim) or sensing (hardware)
-    object_final_rotation_error_rad: float | None = None
-    reached_goal: bool | None = None
-    fault: str | None = None
-    message: str = "completed"
-    injected_fault: str | None = None
-    link_errors: int = 0
-    queue_slack_s: float = 0.0  # how long the host may stall before a real-time device's queue runs dry
-    host_stalls_over_slack: int = 0  # host loop gaps longer than that (each an underrun risk on hardware)
-    host_loop_interval_s: Spread | None = None
-    queue_level: Spread | None = None
-
-    def to_json(self) -> dict:
-        return asdict(self)
+class _NoStop:
+    signal = None
 
 
-class _StopRequest:
-    """SIGINT/SIGTERM set a flag the loop polls; handlers are restored afterwards."""
+def execute(
+    prepared: PreparedRun,
+    driver: Driver,
+    listeners: Iterable[Listener] = (),
+    fault: Injection | None = None,
+    *,
+    config: RobotConfig | None = None,
+    approach: bool = True,
+    stop: StopRequest | None = None,
+    silence_drill_s: float = SILENCE_DRILL_S,
+) -> RunReport:
+    """Stream ``prepared`` through ``driver`` (opened and closed here) and return the report.
 
-    def __init__(self) -> None:
-        self.signal: int | None = None
-        self._old: dict[int, object] = {}
+    ``listeners`` hear everything the run does; ``fault`` is a drill to inject (simulation);
+    ``config`` defaults to the one ``prepared`` was made with (a simulation relaxes its
+    wall-clock watchdogs); ``approach``: a robot standing off the first sample (within
+    ``safety.max_approach``) is first moved there by a checked straight line, else refused;
+    ``stop``: a controlled stop when its ``signal`` is set (a fault drill ``sigint`` raises a
+    real SIGINT, so it needs one). A fault never raises: it is the report's ``fault``.
+    """
+    config = config if config is not None else prepared.config
+    if config is None:
+        raise ValueError("execute: the prepared run has no RobotConfig; pass config=")
 
-    def __enter__(self) -> "_StopRequest":
-        if threading.current_thread() is threading.main_thread():
-            for sig in (signal.SIGINT, signal.SIGTERM):
-                self._old[sig] = signal.signal(sig, self._handle)
-        return self
+    def lead_in(measured: np.ndarray) -> Trajectory:
+        return approach_start(prepared, measured, config, prepared.kinematics)
 
-    def _handle(self, signum, frame) -> None:
-        self.signal = signum
-
-    def __exit__(self, *exc) -> None:
-        for sig, old in self._old.items():
-            signal.signal(sig, old)
+    return Executor(driver, prepared.trajectory, config, prepared.limits, listeners, fault,
+                    lead_in if approach else None, silence_drill_s, stop).run()
 
 
 class Executor:
+    """One run (``execute`` builds it): the streaming loop, its watchdogs and its report."""
+
     def __init__(
         self,
         driver: Driver,
         trajectory: Trajectory,
         config: RobotConfig,
         limits: KinematicLimits,
-        log: RunLog | None = None,
+        listeners: Iterable[Listener] = (),
         injection: Injection | None = None,
-        progress: Callable[[float], None] | None = None,
         approach: Callable[[np.ndarray], Trajectory] | None = None,
         silence_drill_s: float = SILENCE_DRILL_S,
+        stop: StopRequest | None = None,
     ):
         self.driver = driver
         self.trajectory = trajectory
         self.config = config
         self.limits = limits
-        self.log = log
+        self.listeners = tuple(listeners)
         self.injection = injection
-        self.progress = progress
         self.approach = approach
         self.silence_drill_s = silence_drill_s
+        self.stop = stop if stop is not None else _NoStop()
         self.rate = config.control_rate_hz
         if abs(trajectory.rate_hz - self.rate) > 1e-9:
             raise ValueError(f"trajectory sampled at {trajectory.rate_hz} Hz, robot runs at {self.rate} Hz")
@@ -144,12 +123,14 @@ class Executor:
         self._muted = False
         self._muted_since: float | None = None
         try:
-            with _StopRequest() as stop, self.driver:
+            with self.driver:
+                for listener in self.listeners:
+                    listener.on_start(RunStart(self.config.kind, self.rate, len(self.stream), self.trajectory.duration))
                 self._event("info", "start", f"streaming {len(self.stream)} samples at {self.rate:g} Hz")
                 try:
-                    self._stream(stop)
-                except ExecutionFault as fault:
-                    if fault.kind != F.INTERRUPTED:
+                    self._stream(self.stop)
+                except BaseException as exc:  # a fault, or anything else (a bug, a second Ctrl-C): brake first
+                    if not (isinstance(exc, ExecutionFault) and exc.kind == FaultKind.INTERRUPTED):
                         self.driver.brake()
                     raise
                 finally:
@@ -159,22 +140,22 @@ class Executor:
             self._event("error", fault.kind, fault.message)
         finally:
             self._finish_report(started)
-            if self.log is not None:
-                self.log.report(self._played / self.rate if self._played > 0 else 0.0, self.report.to_json())
+            for listener in self.listeners:
+                listener.on_end(self.report)
         return self.report
 
-    def _stream(self, stop: _StopRequest) -> None:
+    def _stream(self, stop: StopRequest) -> None:
         d = self.driver
         measured = d.reset(RESET_TIMEOUT_S)
         offset = float(np.abs(measured - self.stream[0]).max())
         if offset > START_TOLERANCE:
             if self.approach is None:
-                raise ExecutionFault(F.DEVICE_FAULT, f"the robot is {offset:.4g} away from the trajectory start "
+                raise ExecutionFault(FaultKind.DEVICE_FAULT, f"the robot is {offset:.4g} away from the trajectory start "
                                                      f"(tolerance {START_TOLERANCE:g}); move it to the start first")
             try:
                 lead_in = self.approach(measured)
             except HidexError as exc:
-                raise ExecutionFault(F.PREFLIGHT, str(exc)) from None
+                raise ExecutionFault(FaultKind.PREFLIGHT, str(exc)) from None
             self._prepend(lead_in)
         sent = self._send(0, d.credits())
         d.start()
@@ -196,12 +177,12 @@ class Executor:
             if self._muted_since is not None:
                 self._end_silence_drill()
             elif health.feedback_age_s > self.config.safety.feedback_timeout_s:
-                raise ExecutionFault(F.DEVICE_SILENT, f"no feedback from the {self.config.kind} for "
+                raise ExecutionFault(FaultKind.DEVICE_SILENT, f"no feedback from the {self.config.kind} for "
                                                       f"{health.feedback_age_s:.3f} s (watchdog "
                                                       f"{self.config.safety.feedback_timeout_s:g} s)")
-            if health.state == "fault":
-                raise ExecutionFault(F.DEVICE_FAULT, f"the {self.config.kind} reports a fault")
-            if finished and health.state == "done" and health.played >= self.end:
+            if health.state == DeviceState.FAULT:
+                raise ExecutionFault(FaultKind.DEVICE_FAULT, f"the {self.config.kind} reports a fault")
+            if finished and health.state == DeviceState.DONE and health.played >= self.end:
                 break
             self._drills(sent)
             if sent <= self.end:
@@ -210,13 +191,11 @@ class Executor:
                 d.finish(self.end)
                 finished, finished_at = True, time.monotonic()
             elif time.monotonic() - finished_at > self.config.safety.done_timeout_s:
-                raise ExecutionFault(F.DEVICE_FAULT, f"the {self.config.kind} did not report the end of the stream "
+                raise ExecutionFault(FaultKind.DEVICE_FAULT, f"the {self.config.kind} did not report the end of the stream "
                                                      f"within {self.config.safety.done_timeout_s:g} s")
-            if self.progress is not None:
-                self.progress(max(self._played, 0) / max(self.end, 1))
         if stopping:
             name = signal.Signals(stop.signal).name
-            raise ExecutionFault(F.INTERRUPTED, f"{name}: stopped under control after "
+            raise ExecutionFault(FaultKind.INTERRUPTED, f"{name}: stopped under control after "
                                                 f"{self._played / self.rate:.3f} s of {self.trajectory.duration:.3f} s")
 
     def _prepend(self, lead_in: Trajectory) -> None:
@@ -237,8 +216,8 @@ class Executor:
         block = self.stream[first : first + count]
         self.driver.send(first, block)
         self.report.samples_sent = first + count
-        if self.log is not None:
-            self.log.targets(first, block)
+        for listener in self.listeners:
+            listener.on_targets(first, block)
         return first + count
 
     def _check_feedback(self, fb) -> None:
@@ -250,12 +229,14 @@ class Executor:
         self._max_error = max(self._max_error, error)
         self._levels.append(fb.queue_level)
         self._played = max(self._played, fb.index)
-        if self.log is not None:
-            self.log.feedback(fb.index, fb.positions, target, error, fb.queue_level)
+        sample = Feedback(fb.index, fb.index / self.rate, fb.positions, target, error, fb.queue_level,
+                          max(self._played, 0) / max(self.end, 1))
+        for listener in self.listeners:
+            listener.on_feedback(sample)
         bound = self.config.safety.tracking_error_bound
         if error > bound:
             joint = int(np.nanargmax(diff))
-            raise ExecutionFault(F.TRACKING_ERROR, f"joint {joint} is {error:.4g} from its target at "
+            raise ExecutionFault(FaultKind.TRACKING_ERROR, f"joint {joint} is {error:.4g} from its target at "
                                                    f"{fb.index / self.rate:.3f} s (bound {bound:g}); braked")
 
     def _controlled_stop(self, sent: int, signum: int) -> int:
@@ -278,12 +259,12 @@ class Executor:
         if self._inject_tick is None or self.injection is None:
             return
         kind = self.injection.kind
-        if kind == "host-silent" and sent >= self._inject_tick and not self._muted:
+        if kind == Drill.HOST_SILENT and sent >= self._inject_tick and not self._muted:
             self._muted = True
             self._muted_since = time.monotonic()
             self.driver.mute()
             self._event("warning", "drill", "host-silent: the host stops sending")
-        elif kind == "sigint" and self._played >= self._inject_tick:
+        elif kind == Drill.SIGINT and self._played >= self._inject_tick:
             self._inject_tick = None
             os.kill(os.getpid(), signal.SIGINT)
 
@@ -294,13 +275,14 @@ class Executor:
         self._muted_since = None
         self.driver.unmute()
         self.driver.receive(0.05)  # raises the device's fault (host-silent) if it braked
-        raise ExecutionFault(F.DEVICE_FAULT, f"host-silent drill: the {self.config.kind} did not brake after "
+        raise ExecutionFault(FaultKind.DEVICE_FAULT, f"host-silent drill: the {self.config.kind} did not brake after "
                                              f"{self.silence_drill_s:g} s of host silence")
 
     # ---- reporting -------------------------------------------------------------------------
     def _event(self, level: str, name: str, message: str) -> None:
-        if self.log is not None:
-            self.log.event(max(self._played, 0) / self.rate, level, name, message)
+        event = Event(max(self._played, 0) / self.rate, level, name, message)
+        for listener in self.listeners:
+            listener.on_event(event)
 
     def _finish_report(self, started: float) -> None:
         r = self.report

@@ -7,17 +7,17 @@ raises a ``HidexError`` naming the check, before a driver is even opened.
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import asdict, dataclass
 
 import numpy as np
 
 from hidex.hardware import preflight
+from hidex.hardware import driver
 from hidex.hardware.busload import LinkLoad
-from hidex.hardware.can_driver import check_can_budget
-from hidex.hardware.config import ChunkStream, Grip, RobotConfig
+from hidex.hardware.config import Grip, RobotConfig
 from hidex.hardware.fingertips import OBJECT_MOTION, FingertipPath, fingertip_path
 from hidex.hardware.retiming import Kinematics, KinematicLimits, RetimingReport, Trajectory, retime
-from hidex.hardware.serial_driver import check_serial_budget
 from hidex.plan import Plan
 from hidex.robots.base import RobotModel, SceneQueries
 from hidex.scenario.model import Scenario
@@ -33,6 +33,8 @@ class PreparedRun:
     interpolation_error: float | None  # chunked links only
     fingertips: FingertipPath | None = None
     warnings: tuple[str, ...] = ()  # what may go wrong although every check passed (preflight.force_warnings)
+    config: RobotConfig | None = None  # what it was prepared for (``execute`` streams with it by default)
+    kinematics: Kinematics | None = None  # the robot model it was checked with (also checks an approach)
 
     def timeline(self) -> tuple[list[tuple[float, np.ndarray]], list[float]]:
         """(time, object pose) of every object-motion waypoint, and the time each plan step is reached."""
@@ -63,9 +65,8 @@ class PreparedRun:
 
 
 def check_link(config: RobotConfig, joints: int) -> LinkLoad:
-    if isinstance(config.stream, ChunkStream):
-        return check_serial_budget(config, joints)
-    return check_can_budget(config)
+    """The link budget of the driver registered for ``config.kind``."""
+    return driver.link_load(config, joints)
 
 
 def prepare_joint_path(
@@ -91,7 +92,8 @@ def prepare_joint_path(
     preflight.check_deviation(report)
     preflight.check_samples(trajectory, limits, joint_names, kinematics)
     interpolation = preflight.check_interpolation(trajectory, config, kinematics)
-    return PreparedRun(trajectory, limits, report, joint_names, link_load, interpolation)
+    return PreparedRun(trajectory, limits, report, joint_names, link_load, interpolation, config=config,
+                       kinematics=kinematics)
 
 
 def prepare_plan(
@@ -113,8 +115,7 @@ def prepare_plan(
     joints = preflight.joint_waypoints(path, robot)
     lower, upper = robot.joint_limits()
     run = prepare_joint_path(joints, config, lower, upper, tuple(robot.joint_names), robot)
-    return PreparedRun(run.trajectory, run.limits, run.retiming, run.joint_names, run.link_load,
-                       run.interpolation_error, path, tuple(preflight.force_warnings(plan, grip)))
+    return dataclasses.replace(run, fingertips=path, warnings=tuple(preflight.force_warnings(plan, grip)))
 
 
 def approach(run: PreparedRun, measured: np.ndarray, config: RobotConfig, kinematics: Kinematics | None) -> Trajectory:

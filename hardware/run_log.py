@@ -17,6 +17,7 @@ import numpy as np
 from mcap.writer import Writer
 
 from hidex.hardware import foxglove as fg
+from hidex.hardware.listener import Event, Feedback, Listener, RunReport
 from hidex.hardware.plan_scene import nominal_timeline, scene_messages
 from hidex.plan import Plan
 from hidex.scenario.model import Scenario
@@ -87,8 +88,8 @@ class McapLog:
         self.close()
 
 
-class RunLog(McapLog):
-    """What the executor records; joint targets are decimated by ``decimation``."""
+class RunLog(McapLog, Listener):
+    """What a run records, as one of its listeners; joint targets are decimated by ``decimation``."""
 
     def __init__(self, path: Path | str, rate_hz: float, decimation: int, joint_names: tuple[str, ...] = ()):
         super().__init__(path, {"rate_hz": f"{rate_hz:g}", "joint_names": ",".join(joint_names)})
@@ -128,6 +129,19 @@ class RunLog(McapLog):
 
     def report(self, device_time_s: float, report: dict) -> None:
         self.write("/run/report", self.at(device_time_s), report)
+
+    # ---- as a listener of the run ------------------------------------------------------------
+    def on_targets(self, first_index: int, positions: np.ndarray) -> None:
+        self.targets(first_index, positions)
+
+    def on_feedback(self, feedback: Feedback) -> None:
+        self.feedback(feedback.index, feedback.positions, feedback.target, feedback.error, feedback.queue_level)
+
+    def on_event(self, event: Event) -> None:
+        self.event(event.time_s, event.level, event.name, event.message)
+
+    def on_end(self, report: RunReport) -> None:
+        self.report(report.duration_s, report.to_json())
 
 
 def write_plan_scene(plan: Plan, scenario: Scenario, path: Path | str, seconds_per_pose: float = 0.05) -> None:

@@ -20,7 +20,7 @@ from hidex.hardware import faults as F
 from hidex.hardware import protocol_serial as P
 from hidex.hardware.busload import LinkLoad, Traffic, check_serial_load
 from hidex.hardware.config import ChunkStream, RobotConfig, SerialLink
-from hidex.hardware.driver import DeviceFeedback, Health
+from hidex.hardware.driver import DeviceFeedback, DeviceState, DriverKind, Health, register_driver
 from hidex.hardware.serial_layout import module_layout
 
 _MODULE_FAULT_KINDS = {
@@ -30,8 +30,6 @@ _MODULE_FAULT_KINDS = {
     P.ModuleError.BAD_PACKET: F.LINK_ERROR,
 }
 BRAKE_REPEATS = 3
-_STATES = {P.ModuleState.IDLE: "idle", P.ModuleState.PLAYING: "playing", P.ModuleState.DONE: "done",
-           P.ModuleState.FAULT: "fault"}
 
 
 def chunk_packet_bytes(stream: ChunkStream) -> int:
@@ -247,10 +245,11 @@ class DeltaSerialDriver:
 
     def health(self) -> Health:
         states = {m.state for m in self.modules}
-        state = ("fault" if P.ModuleState.FAULT in states else "done" if states == {P.ModuleState.DONE}
-                 else "playing" if P.ModuleState.PLAYING in states else "idle")
+        state = (DeviceState.FAULT if P.ModuleState.FAULT in states else DeviceState.DONE
+                 if states == {P.ModuleState.DONE} else DeviceState.PLAYING if P.ModuleState.PLAYING in states
+                 else DeviceState.IDLE)
         played = min(min(m.tick for m in self.modules), self.next_index) - 1
-        if state == "done":
+        if state == DeviceState.DONE:
             played = self.next_index - 1
         return Health(state, played, sum(m.underruns for m in self.modules),
                       max(m.crc_errors for m in self.modules) + self.reader.errors,
@@ -271,3 +270,6 @@ class DeltaSerialDriver:
                 self._broadcast(P.PacketType.BRAKE)
         except F.ExecutionFault:
             pass
+
+
+register_driver(DriverKind("delta_array", DeltaSerialDriver, probe, check_serial_budget))

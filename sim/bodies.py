@@ -11,7 +11,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-import pybullet as pb
+from hidex.sim._pybullet import pb
 
 from hidex.geometry.rotation import rot_to_quat
 from hidex.geometry.shapes import Box, Cylinder, Shape

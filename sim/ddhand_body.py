@@ -26,7 +26,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-import pybullet as pb
+from hidex.sim._pybullet import pb
 
 from hidex.robots.ddhand import DDHandModel
 from hidex.sim.bodies import ROBOT_RGBA, contact_forces

@@ -16,7 +16,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-import pybullet as pb
+from hidex.sim._pybullet import pb
 
 from hidex.robots.base import RobotModel
 from hidex.sim.bodies import ROBOT_RGBA, contact_forces

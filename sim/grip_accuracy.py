@@ -59,7 +59,7 @@ def pressed(plan_path: Path, hold_s: float, rod_spheres: int, fixed: bool = True
     with Simulation(scenario, robot, config.control_rate_hz, settings) as sim:
         sim.dynamics.reset(row)
         if fixed:
-            import pybullet as pb
+            from hidex.sim._pybullet import pb
 
             c, body = sim.world.client, sim.world.object
             position, orientation = pb.getBasePositionAndOrientation(body, physicsClientId=c)

@@ -18,15 +18,18 @@ excursion the object came back from is not the cause of the miss) the run is cla
 from __future__ import annotations
 
 from dataclasses import asdict, dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from hidex.geometry.pose import PoseMetric, rotation_angle
-from hidex.hardware.executor import RunReport
+from hidex.hardware.listener import Listener, RunReport
 from hidex.hardware.prepare import PreparedRun
 from hidex.plan import Plan
 from hidex.scenario.model import Scenario
-from hidex.sim.simulation import Recording
+
+if TYPE_CHECKING:
+    from hidex.sim.simulation import Recording
 
 
 @dataclass
@@ -45,6 +48,23 @@ class PhysicsOutcome:
 
     def to_json(self) -> dict:
         return asdict(self)
+
+    def report_fields(self) -> dict:
+        """The run report's outcome fields (``RunReport.object_final_position_error`` …) from this outcome."""
+        return {"object_final_position_error": self.object_final_position_error,
+                "object_final_rotation_error_rad": self.object_final_rotation_error_rad,
+                "reached_goal": self.reached_goal}
+
+
+class OutcomeListener(Listener):
+    """Judges a simulated run when it ends (``judge``): ``outcome`` is then the ``PhysicsOutcome``."""
+
+    def __init__(self, recording: "Recording", prepared: PreparedRun, plan: Plan, scenario: Scenario):
+        self.recording, self.prepared, self.plan, self.scenario = recording, prepared, plan, scenario
+        self.outcome: PhysicsOutcome | None = None
+
+    def on_end(self, report: RunReport) -> None:
+        self.outcome = judge(report, self.recording, self.prepared, self.plan, self.scenario)
 
 
 def scenario_metric(scenario: Scenario) -> PoseMetric:

@@ -13,7 +13,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-import pybullet as pb
+from hidex.sim._pybullet import pb
 from PIL import Image, ImageDraw
 
 from hidex.errors import HidexError

@@ -12,18 +12,20 @@ the fingertips for the outcome and the video. Calibration passes a perturbed ``t
 from __future__ import annotations
 
 import dataclasses
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from hidex.calibration.rig_model import JointMap
 from hidex.hardware.config import ChunkStream, RobotConfig
-from hidex.hardware.executor import Executor, RunReport
+from hidex.hardware.driver import open_driver
+from hidex.hardware.executor import RunReport, StopRequest, execute
 from hidex.hardware.faults import Injection
-from hidex.hardware.prepare import PreparedRun, approach
-from hidex.hardware.protocol_serial import ACTUATORS
-from hidex.hardware.run_log import RunLog
-from hidex.hardware.serial_layout import module_layout
+from hidex.hardware.listener import Listener
+from hidex.hardware.prepare import PreparedRun
+from hidex.plan import Plan
 from hidex.robots.base import RobotModel
 from hidex.robots.ddhand import DDHandModel
 from hidex.scenario.model import Scenario
@@ -32,7 +34,11 @@ from hidex.sim.ddhand_body import DDHandBody, ServoGains
 from hidex.sim.fingertip_body import FingertipBody, TipServo, fingertip_radius_and_patch
 from hidex.sim.peers.dynamics import JointDynamics
 from hidex.sim.peers.encoders import Encoders
+from hidex.sim.peers.harness import device_blocks, simulated_device
 from hidex.sim.world import PhysicsSettings, World
+
+if TYPE_CHECKING:
+    from hidex.sim.outcome import PhysicsOutcome
 
 RECORD_HZ = 50.0  # object and fingertip samples per simulated second (outcome, video)
 COLLISION_FORCE_N = 0.05  # a robot body pressing on the environment harder than this has hit it
@@ -110,6 +116,7 @@ class SimRun:
     recording: Recording
     real_time_factor: float | None
     physics_hz: float
+    outcome: "PhysicsOutcome | None" = None  # with ``simulate(plan=...)``: did the object reach the goal
 
 
 def simulate(
@@ -120,9 +127,10 @@ def simulate(
     *,
     true_robot: RobotModel | None = None,
     true_joints: JointMap | None = None,
-    log: RunLog | None = None,
+    listeners: Iterable[Listener] = (),
     injection: Injection | None = None,
-    progress=None,
+    stop: StopRequest | None = None,
+    plan: Plan | None = None,
     settings: SimSettings = SimSettings(),
 ) -> SimRun:
     """Stream ``prepared`` through the wire into a pybullet robot built from ``true_robot`` (default ``robot``).
@@ -130,40 +138,44 @@ def simulate(
     ``robot`` is the model the host used for IK (it checks the approach); ``true_robot`` is
     the robot that is really there, and ``true_joints`` its encoders (``drive = sign · model +
     zero_offset``; default: the drive speaks model joints), so a rig believed with other zeros
-    or frames than the truth's shows what the miscalibration does to the object. Returns the
-    executor's report and the recording.
+    or frames than the truth's shows what the miscalibration does to the object. ``listeners``,
+    ``injection`` and ``stop`` go to ``execute``; with ``plan`` the run is also judged (an
+    ``OutcomeListener``: ``SimRun.outcome``). Returns the executor's report and the recording.
     """
-    from hidex.hardware.can_driver import DDHandCanDriver
-    from hidex.hardware.serial_driver import DeltaSerialDriver
-    from hidex.sim.peers.harness import simulated_ddhand, simulated_delta
+    from hidex.sim.outcome import OutcomeListener
 
     traj = prepared.trajectory
     home = traj.positions[0]
     config = simulated_host_config(config)
     lower, upper = prepared.limits.lower, prepared.limits.upper
     with Simulation(scenario, true_robot or robot, config.control_rate_hz, settings) as sim:
+        dynamics = _device_dynamics(sim, config, home, true_joints)
+        judge = OutcomeListener(sim.recording, prepared, plan, scenario) if plan is not None else None
+        with simulated_device(config, lower, upper, home, injection, traj.duration, SIM_HOST_STALL_GRACE_S,
+                              dynamics) as peer:
+            driver = open_driver(config, len(home), link=peer.link, **peer.driver_options)
+            run = dataclasses.replace(prepared, kinematics=robot)
+            report = execute(run, driver, [*listeners, *([judge] if judge else [])], injection, config=config,
+                             stop=stop)
+        return SimRun(report, sim.recording, sim.dynamics.real_time_factor, config.control_rate_hz * sim.substeps,
+                      judge.outcome if judge else None)
 
-        def execute(driver) -> RunReport:
-            lead_in = lambda measured: approach(prepared, measured, config, robot)  # noqa: E731
-            return Executor(driver, traj, config, prepared.limits, log, injection, progress, lead_in).run()
 
-        if config.kind == "ddhand":
-            dynamics = _encoders(sim.dynamics, true_joints, np.arange(len(home)), len(home))
-            dynamics.reset(home)
-            with simulated_ddhand(config, lower, upper, home, injection, traj.duration, dynamics=dynamics,
-                                  host_stall_grace_s=SIM_HOST_STALL_GRACE_S) as peer:
-                report = execute(DDHandCanDriver(dataclasses.replace(config, link=peer.link), peer.bus_factory))
-        else:
-            layout = [j for _, j in module_layout(len(home), config.stream)]
-            shared = SharedPhysics(sim.dynamics, layout)
-            modules = [_encoders(shared.module(i, ACTUATORS), true_joints, joints, ACTUATORS)
-                       for i, joints in enumerate(layout)]
-            sim.dynamics.reset(home if true_joints is None else true_joints.to_model(home))
-            with simulated_delta(config, lower, upper, home, injection, traj.duration,
-                                 dynamics=lambda index: modules[index], host_stall_grace_s=SIM_HOST_STALL_GRACE_S) as peer:
-                report = execute(DeltaSerialDriver(dataclasses.replace(config, link=peer.link), len(home)))
-        return SimRun(report, sim.recording, sim.dynamics.real_time_factor,
-                      config.control_rate_hz * sim.substeps)
+def _device_dynamics(sim: Simulation, config: RobotConfig, home: np.ndarray,
+                     true_joints: JointMap | None) -> Callable[[int], JointDynamics]:
+    """The physics each simulated controller moves (``device_blocks``), seen through the true encoders:
+    a controller whose joints are exactly the robot's drives the world itself; controllers of some
+    joints each (delta modules, their actuators padded) share it (``SharedPhysics``)."""
+    blocks = device_blocks(config, len(home))
+    if len(blocks) == 1 and blocks[0][1] == len(home):
+        joints, width = blocks[0]
+        whole = _encoders(sim.dynamics, true_joints, joints, width)
+        whole.reset(home)
+        return lambda index: whole
+    shared = SharedPhysics(sim.dynamics, [joints for joints, _ in blocks])
+    modules = [_encoders(shared.module(i, width), true_joints, joints, width) for i, (joints, width) in enumerate(blocks)]
+    sim.dynamics.reset(home if true_joints is None else true_joints.to_model(home))
+    return modules.__getitem__
 
 
 def simulated_host_config(config: RobotConfig) -> RobotConfig:

@@ -22,7 +22,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-import pybullet as pb
+from hidex.sim._pybullet import pb
 
 from hidex.scenario.model import Scenario
 from hidex.sim.bodies import ENVIRONMENT_RGBA, OBJECT_RGBA, collision_shape, solid_mass_properties, visual_shape

@@ -73,15 +73,14 @@ def test_a_robot_away_from_the_start_is_approached_first(ddhand_short):
     cfg = default_config("ddhand")
     home = traj.positions[0] + np.array([0.05, -0.03, 0.0, 0.02])
     from hidex.hardware.can_driver import DDHandCanDriver
-    from hidex.hardware.executor import Executor
-    from hidex.hardware.prepare import PreparedRun, approach
+    from hidex.hardware.executor import execute
+    from hidex.hardware.prepare import PreparedRun
     from hidex.sim.peers.harness import simulated_ddhand
     from test_hw_support import TEST_GRACE_S
 
-    run = PreparedRun(traj, lim, None, (), None, None)
+    run = PreparedRun(traj, lim, None, (), None, None, config=cfg)
     with simulated_ddhand(cfg, lim.lower, lim.upper, home, None, traj.duration, TEST_GRACE_S) as sim:
-        report = Executor(DDHandCanDriver(cfg, sim.bus_factory), traj, cfg, lim,
-                          approach=lambda measured: approach(run, measured, cfg, None)).run()
+        report = execute(run, DDHandCanDriver(cfg, sim.bus_factory))
         assert report.fault is None, report.message
         assert sim.peer.tick > len(traj.positions)
         assert np.allclose(sim.peer.target, traj.positions[-1], atol=C.ANGLE_LSB)
@@ -144,7 +143,8 @@ def _contacts(step):
 def test_the_joint_dynamics_backend_is_replaceable(ddhand_short):
     """The seam a physics backend plugs into: the drive moves whatever JointDynamics it is given."""
     from hidex.hardware.can_driver import DDHandCanDriver
-    from hidex.hardware.executor import Executor
+    from hidex.hardware.executor import execute
+    from hidex.hardware.prepare import PreparedRun
     from hidex.sim.peers.harness import simulated_ddhand
     from test_hw_support import TEST_GRACE_S
 
@@ -171,6 +171,7 @@ def test_the_joint_dynamics_backend_is_replaceable(ddhand_short):
     ideal = Ideal()
     with simulated_ddhand(cfg, lim.lower, lim.upper, traj.positions[0], None, traj.duration, TEST_GRACE_S,
                           dynamics=ideal) as sim:
-        report = Executor(DDHandCanDriver(cfg, sim.bus_factory), traj, cfg, lim).run()
+        report = execute(PreparedRun(traj, lim, None, (), None, None, config=cfg), DDHandCanDriver(cfg, sim.bus_factory),
+                         approach=False)
     assert report.fault is None and ideal.steps == len(traj.positions)
     assert report.max_joint_tracking_error <= C.ANGLE_LSB

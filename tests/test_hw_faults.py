@@ -123,8 +123,10 @@ def test_sigterm_mid_run_is_a_controlled_stop(ddhand_traj):
     import threading
     import time
 
+    from hidex.cli.interrupt import Interrupt
     from hidex.hardware.can_driver import DDHandCanDriver
-    from hidex.hardware.executor import Executor
+    from hidex.hardware.executor import execute
+    from hidex.hardware.prepare import PreparedRun
     from hidex.sim.peers.harness import simulated_ddhand
     from test_hw_support import TEST_GRACE_S
 
@@ -138,7 +140,9 @@ def test_sigterm_mid_run_is_a_controlled_stop(ddhand_traj):
 
         killer = threading.Thread(target=terminate_mid_run, daemon=True)
         killer.start()
-        report = Executor(DDHandCanDriver(cfg, sim.bus_factory), traj, cfg, lim).run()
+        with Interrupt(repeat="ignore") as stop:  # hidex-run's handler
+            report = execute(PreparedRun(traj, lim, None, (), None, None, config=cfg),
+                             DDHandCanDriver(cfg, sim.bus_factory), approach=False, stop=stop)
         killer.join(timeout=5)
         assert sim.settle(1.0)
         assert report.fault == "interrupted" and "SIGTERM" in report.message

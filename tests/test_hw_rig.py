@@ -59,7 +59,7 @@ def test_a_rig_sets_the_grip_and_a_zero_floor_is_allowed(tmp_path):
 def test_the_progress_bar_writes_to_stderr_as_it_is_when_the_bar_is_made(monkeypatch):
     import io
 
-    from hidex.hardware.progress import ProgressBar
+    from hidex.progress import ProgressBar
 
     class Terminal(io.StringIO):
         def isatty(self):

@@ -198,14 +198,19 @@ SETTLE_S = 1.0  # how long a device may take to brake on its own after the host 
 
 def _run(simulate, make_driver, traj, lim, injection, log_path, cfg, home):
     """Stream ``traj`` to the simulated device ``simulate`` starts; returns (report, the simulation)."""
-    from hidex.hardware.executor import Executor
+    from hidex.cli.interrupt import Interrupt
+    from hidex.hardware.executor import execute
+    from hidex.hardware.prepare import PreparedRun
     from hidex.hardware.run_log import RunLog
 
     start = traj.positions[0] if home is None else home
     with simulate(cfg, lim.lower, lim.upper, start, injection, traj.duration, TEST_GRACE_S) as sim:
         log = RunLog(log_path, cfg.control_rate_hz, cfg.log_decimation) if log_path else None
         try:
-            report = Executor(make_driver(sim), traj, cfg, lim, log, injection, silence_drill_s=TEST_SILENCE_S).run()
+            with Interrupt(repeat="ignore") as stop:  # the sigint drill's Ctrl-C, as hidex-run handles it
+                report = execute(PreparedRun(traj, lim, None, (), None, None, config=cfg), make_driver(sim),
+                                 [log] if log else [], injection, approach=False, stop=stop,
+                                 silence_drill_s=TEST_SILENCE_S)
         finally:
             if log is not None:
                 log.close()

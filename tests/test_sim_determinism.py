@@ -11,7 +11,8 @@ import pytest
 
 from hidex.hardware.can_driver import DDHandCanDriver
 from hidex.hardware.config import default_config
-from hidex.hardware.executor import Executor
+from hidex.hardware.executor import execute
+from hidex.hardware.prepare import PreparedRun
 from hidex.hardware.faults import Injection
 from hidex.hardware.retiming import retime
 from hidex.robots import make_robot
@@ -62,7 +63,8 @@ def _ddhand_run(trajectory, injection):
             import dataclasses
 
             driver = DDHandCanDriver(dataclasses.replace(config, link=peer.link), peer.bus_factory)
-            report = Executor(driver, trajectory, config, lim, injection=injection).run()
+            report = execute(PreparedRun(trajectory, lim, None, (), None, None, config=config), driver, (), injection,
+                             approach=False)
             peer.settle(2.0)
         return report, sim.recording, peer.peer.tick
 

@@ -39,6 +39,7 @@ from hidex.calibration.procedures import hardware_driver, jig_readings, record_s
 from hidex.calibration.rig_model import ProcedureRecord
 from hidex.calibration.rig_write import now_iso, read_document, write_rig
 from hidex.cli.common import load_plan, run_cli
+from hidex.cli.interrupt import Interrupt
 from hidex.errors import HidexError
 from hidex.hardware.config import RobotConfig, load_rig
 from hidex.hardware.driver import Driver
@@ -252,7 +253,8 @@ def record(args: argparse.Namespace) -> int:
             at_pose = lambda k: time.sleep(args.dwell)  # noqa: E731
         else:
             at_pose = lambda k: _ask(f"pose {k}: measure every fingertip (point {k})")  # noqa: E731
-        session = record_session(driver, stream_config, kin, targets, args.readings, at_pose)
+        with Interrupt(repeat="ignore") as stop:  # SIGINT/SIGTERM during a move: a controlled stop
+            session = record_session(driver, stream_config, kin, targets, args.readings, at_pose, stop)
     write_session(args.out, session, f"hidex-calibrate record {now_iso()} rig {args.rig}")
     out = {"procedure": "record", "poses": len(targets), "session": str(args.out)}
     if mock is not None:

@@ -36,33 +36,33 @@ import sys
 import time
 from collections.abc import Sequence
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from hidex.calibration.adapter import calibrated_robot
 from hidex.cli.common import (
     EXIT_BAD_INPUT, EXIT_INTERRUPTED, check_planner_options, check_writable, fail, load_plan, run_cli, warn,
 )
-from hidex.hardware.progress import ProgressBar
+from hidex.cli.interrupt import Interrupt
 from hidex.errors import HidexError
-from hidex.hardware import can_driver, serial_driver
-from hidex.hardware.can_driver import DDHandCanDriver
+from hidex.hardware import driver
 from hidex.hardware.config import JOINT_UNITS, ROBOT_KINDS, RobotConfig, default_config, load_rig
-from hidex.hardware.executor import Executor, RunReport
+from hidex.hardware.executor import RunReport, StopRequest, execute
 from hidex.hardware.faults import INJECTABLE, INTERRUPTED, ExecutionFault, Injection, parse_injection
+from hidex.hardware.listener import Listener, ProgressListener
 from hidex.hardware.preflight import PlanRefused
-from hidex.hardware.prepare import PreparedRun, approach, prepare_plan
+from hidex.hardware.prepare import PreparedRun, prepare_plan
 from hidex.hardware.run_log import RunLog
-from hidex.hardware.serial_driver import DeltaSerialDriver
+from hidex.progress import ProgressBar
 from hidex.robots import make_robot
-from hidex.robots.base import RobotModel
 from hidex.scenario import Scenario, load
 from hidex.scene.scene import Scene
 from hidex.sim.forked import default_workers
-from hidex.sim.outcome import judge
 from hidex.sim.perturb import Perturbation, draws, run_trials, summary
 from hidex.sim.perturb import add_arguments as add_trial_arguments
-from hidex.sim.render import check_image_path, check_video_path, run_keyframes, write_keyframes, write_video
-from hidex.sim.simulation import simulate
 from hidex.sim.rehearse import DEFAULT_ATTEMPTS, PlanFor, Rehearsal, planner, rehearse, simulated
+
+if TYPE_CHECKING:
+    from hidex.sim.outcome import PhysicsOutcome
 
 EXIT_FAULT = 1
 EXIT_CODES = """exit codes:
@@ -128,10 +128,13 @@ def run(args: argparse.Namespace) -> int:
     physics = not (args.hardware or args.no_physics)
     if (args.render or args.video) and not physics:
         return fail("--render and --video need the physics simulation (--sim without --no-physics)")
-    if args.render is not None:
-        check_image_path(args.render)
-    if args.video is not None:
-        check_video_path(args.video)
+    if args.render is not None or args.video is not None:  # pybullet loads for physics only
+        from hidex.sim.render import check_image_path, check_video_path
+
+        if args.render is not None:
+            check_image_path(args.render)
+        if args.video is not None:
+            check_video_path(args.video)
     for path, option in ((args.log, "--log"), (args.render, "--render"), (args.video, "--video")):
         check_writable(path, option)
     if args.trials < 0:
@@ -152,7 +155,7 @@ def run(args: argparse.Namespace) -> int:
     config = default_config(args.robot) if args.rig is None else load_rig(args.rig, args.robot)
     if args.hardware:  # the link first: a missing adapter need not wait for the planner
         try:
-            (can_driver.probe if config.kind == "ddhand" else serial_driver.probe)(config.link)
+            driver.probe(config)
         except ExecutionFault as fault:
             return fail(f"--hardware: {fault.message}; nothing was planned or moved")
     scenario, plan_for = _scenario_and_planner(args)
@@ -194,34 +197,32 @@ def run(args: argparse.Namespace) -> int:
                   "config_source": config.source, **prepared.info()})
         timeline, step_times = prepared.timeline()
         log.plan(plan, scenario, timeline, step_times, prepared.fingertips.points)
-        bar = ProgressBar(f"hidex-run {args.robot}", prepared.trajectory.duration)
-        if args.json:
-            bar.enabled = False
-        try:
+        bar = ProgressBar(f"hidex-run {args.robot}", prepared.trajectory.duration, enabled=not args.json)
+        listeners = [log, ProgressListener(bar)]
+        with Interrupt(repeat="ignore") as stop:  # SIGINT/SIGTERM: a controlled stop
             if physics:
-                run_ = simulate(prepared, scenario, config, robot, true_robot=truth, log=log, injection=injection,
-                                progress=bar)
-                report = run_.report
+                from hidex.sim.simulation import simulate
+
+                run_ = simulate(prepared, scenario, config, robot, true_robot=truth, listeners=listeners,
+                                injection=injection, stop=stop, plan=plan)
+                report, outcome = run_.report, run_.outcome
             else:
-                report, run_ = _execute(prepared, config, robot, log, injection, bar, args.hardware), None
-        finally:
-            bar.close()
+                report, outcome, run_ = _execute(prepared, config, listeners, injection, stop, args.hardware), None, None
     if run_ is not None:
-        outcome = judge(report, run_.recording, prepared, plan, scenario)
-        report.object_final_position_error = outcome.object_final_position_error
-        report.object_final_rotation_error_rad = outcome.object_final_rotation_error_rad
-        report.reached_goal = outcome.reached_goal
         extra["physics"] = {**outcome.to_json(), "real_time_factor": run_.real_time_factor,
                             "physics_hz": run_.physics_hz, "grip": None if grip is None else dataclasses.asdict(grip)}
-        if args.render is not None:
-            write_keyframes(args.render, scenario, truth, run_keyframes(run_.recording, prepared))
-        if args.video is not None:
-            write_video(args.video, scenario, truth, run_.recording)
+        if args.render is not None or args.video is not None:
+            from hidex.sim.render import run_keyframes, write_keyframes, write_video
+
+            if args.render is not None:
+                write_keyframes(args.render, scenario, truth, run_keyframes(run_.recording, prepared))
+            if args.video is not None:
+                write_video(args.video, scenario, truth, run_.recording)
         if args.trials:
             rows = run_trials(prepared, plan, scenario, config, robot, draws(spread, args.trials, args.trial_seed),
                               true_robot=truth, workers=default_workers())
             extra["robustness"] = summary(rows, spread, args.trial_seed)
-    return _output(report, prepared, log_path, args.json, extra)
+    return _output(report, outcome, prepared, log_path, args.json, extra)
 
 
 def _scenario_and_planner(args: argparse.Namespace) -> tuple[Scenario, PlanFor]:
@@ -236,28 +237,18 @@ def _scenario_and_planner(args: argparse.Namespace) -> tuple[Scenario, PlanFor]:
     return scenario, planner(scenario, args.time_limit)
 
 
-def _execute(prepared: PreparedRun, config: RobotConfig, robot: RobotModel, log: RunLog, injection: Injection | None,
-             progress: ProgressBar, hardware: bool) -> RunReport:
-    traj = prepared.trajectory
-    joints = traj.positions.shape[1]
-
-    def lead_in(measured):
-        return approach(prepared, measured, config, robot)
-
-    def execute(driver) -> RunReport:
-        return Executor(driver, traj, config, prepared.limits, log, injection, progress, lead_in).run()
-
+def _execute(prepared: PreparedRun, config: RobotConfig, listeners: list[Listener], injection: Injection | None,
+             stop: StopRequest, hardware: bool) -> RunReport:
+    """A run without physics: on the real robot, or against the protocol peers alone (``--no-physics``)."""
+    joints = prepared.trajectory.positions.shape[1]
     if hardware:
-        driver = DDHandCanDriver(config) if config.kind == "ddhand" else DeltaSerialDriver(config, joints)
-        return execute(driver)
-    from hidex.sim.peers.harness import simulated_ddhand, simulated_delta
+        return execute(prepared, driver.open_driver(config, joints), listeners, injection, config=config, stop=stop)
+    from hidex.sim.peers.harness import simulated_device
 
-    lower, upper = prepared.limits.lower, prepared.limits.upper
-    if config.kind == "ddhand":
-        with simulated_ddhand(config, lower, upper, traj.positions[0], injection, traj.duration) as sim:
-            return execute(DDHandCanDriver(dataclasses.replace(config, link=sim.link), sim.bus_factory))
-    with simulated_delta(config, lower, upper, traj.positions[0], injection, traj.duration) as sim:
-        return execute(DeltaSerialDriver(dataclasses.replace(config, link=sim.link), joints))
+    traj, limits = prepared.trajectory, prepared.limits
+    with simulated_device(config, limits.lower, limits.upper, traj.positions[0], injection, traj.duration) as peer:
+        device = driver.open_driver(config, joints, link=peer.link, **peer.driver_options)
+        return execute(prepared, device, listeners, injection, config=config, stop=stop)
 
 
 def _tracking(report: RunReport) -> str:
@@ -265,8 +256,10 @@ def _tracking(report: RunReport) -> str:
     return "not measured" if error is None else f"{error:.3g} {JOINT_UNITS.get(report.robot, '')}".rstrip()
 
 
-def _output(report: RunReport, prepared: PreparedRun, log_path: Path, as_json: bool, extra: dict) -> int:
-    out = {**report.to_json(), **extra}
+def _output(report: RunReport, outcome: PhysicsOutcome | None, prepared: PreparedRun, log_path: Path, as_json: bool,
+            extra: dict) -> int:
+    """The report (with the simulated outcome's fields when there is one), printed; the exit code."""
+    out = {**report.to_json(), **(outcome.report_fields() if outcome is not None else {}), **extra}
     out["log"] = str(log_path)
     out["path_deviation_m"] = prepared.retiming.max_deviation_m
     out["retiming_s"] = prepared.retiming.compute_s

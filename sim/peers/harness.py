@@ -3,6 +3,11 @@
 DDHand: a python-can virtual bus channel of its own, the drive peer in a thread. Delta
 array: a pty pair, the module peers in a thread behind the master side; the host opens
 the slave path with pyserial exactly as it opens a USB-serial adapter.
+
+Every simulated device yields the ``link`` the host's driver opens and the ``driver_options``
+it needs for it, so the host side is the real one: ``open_driver(config, joints,
+link=peer.link, **peer.driver_options)``. ``simulated_device`` starts the peer of
+``config.kind`` (the simulation's counterpart of the driver registry).
 """
 
 from __future__ import annotations
@@ -18,10 +23,12 @@ from typing import Callable, Iterator
 import can
 import numpy as np
 
+from hidex.errors import HidexError
 from hidex.hardware.config import CanLink, CanStream, ChunkStream, RobotConfig, SerialLink
-from hidex.hardware.faults import Injection
+from hidex.hardware.faults import Drill, Injection
 from hidex.hardware.protocol_can import DriveState
-from hidex.hardware.protocol_serial import ModuleState
+from hidex.hardware.protocol_serial import ACTUATORS, ModuleState
+from hidex.hardware.serial_layout import module_layout
 from hidex.sim.peers.ddhand_drive import DrivePeer, DriveSettings, serve as serve_drive
 from hidex.sim.peers.delta_module import ModuleBank, ModuleSettings, serve as serve_modules
 from hidex.sim.peers.dynamics import JointDynamics
@@ -35,6 +42,11 @@ class SimulatedDDHand:
     peer: DrivePeer
     link: CanLink
 
+    @property
+    def driver_options(self) -> dict:
+        """What ``open_driver`` passes the host's CAN driver: the in-process bus."""
+        return {"bus_factory": self.bus_factory}
+
     def settle(self, timeout_s: float) -> bool:
         """Wait until the drive is done or braked (it keeps running after the host leaves)."""
         return _wait(lambda: self.peer.state in (DriveState.DONE, DriveState.FAULT), timeout_s)
@@ -45,6 +57,11 @@ class SimulatedDelta:
     port: str
     bank: ModuleBank
     link: SerialLink
+
+    @property
+    def driver_options(self) -> dict:
+        """Nothing: the host opens the pty's path like any serial port."""
+        return {}
 
     def settle(self, timeout_s: float) -> bool:
         """Wait until every module is done or braked."""
@@ -100,7 +117,7 @@ def simulated_ddhand(
 
     def factory() -> can.BusABC:
         bus: can.BusABC = InProcessBus(channel=link.channel, fd=True)
-        if injection is not None and injection.kind == "bus-off":
+        if injection is not None and injection.kind == Drill.BUS_OFF:
             return BusOffAfter(bus, injection.tick(config.control_rate_hz, duration_s), link.node_id)
         return bus
 
@@ -154,3 +171,65 @@ def simulated_delta(
                 os.close(fd)
             except OSError:
                 pass  # already closed by a bus-off drill
+
+
+# ---- one entry point for every kind ------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class PeerKind:
+    """How to simulate one kind of device: its peer starter and the joint blocks its controllers own."""
+
+    start: Callable[..., object]  # a context manager like ``simulated_ddhand``
+    blocks: Callable[[RobotConfig, int], list[tuple[np.ndarray, int]]]  # (joints, width) per controller
+
+
+def _one_block(config: RobotConfig, joints: int) -> list[tuple[np.ndarray, int]]:
+    return [(np.arange(joints), joints)]
+
+
+def _module_blocks(config: RobotConfig, joints: int) -> list[tuple[np.ndarray, int]]:
+    return [(np.asarray(j), ACTUATORS) for _, j in module_layout(joints, config.stream)]
+
+
+def _ddhand(config, lower, upper, home, injection, duration_s, host_stall_grace_s, dynamics):
+    return simulated_ddhand(config, lower, upper, home, injection, duration_s, host_stall_grace_s,
+                            None if dynamics is None else dynamics(0))
+
+
+def _delta(config, lower, upper, home, injection, duration_s, host_stall_grace_s, dynamics):
+    return simulated_delta(config, lower, upper, home, injection, duration_s, host_stall_grace_s, dynamics)
+
+
+PEERS: dict[str, PeerKind] = {
+    "ddhand": PeerKind(_ddhand, _one_block),
+    "delta_array": PeerKind(_delta, _module_blocks),
+}
+
+
+def peer_kind(kind: str) -> PeerKind:
+    try:
+        return PEERS[kind]
+    except KeyError:
+        raise HidexError(f"robot: '{kind}' has no simulated device (choose one of {', '.join(PEERS)})") from None
+
+
+def device_blocks(config: RobotConfig, joints: int) -> list[tuple[np.ndarray, int]]:
+    """The joints each simulated controller of ``config.kind`` owns, and how wide its own joint vector is."""
+    return peer_kind(config.kind).blocks(config, joints)
+
+
+def simulated_device(
+    config: RobotConfig,
+    lower: np.ndarray,
+    upper: np.ndarray,
+    home: np.ndarray,
+    injection: Injection | None = None,
+    duration_s: float = 0.0,
+    host_stall_grace_s: float = 0.5,
+    dynamics: Callable[[int], JointDynamics] | None = None,
+):
+    """The simulated device of ``config.kind`` (a context manager yielding ``SimulatedDDHand`` /
+    ``SimulatedDelta``); ``dynamics(i)`` moves the joints of controller ``i`` (``device_blocks``)."""
+    return peer_kind(config.kind).start(config, lower, upper, home, injection, duration_s, host_stall_grace_s,
+                                        dynamics)
