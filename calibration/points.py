@@ -23,8 +23,9 @@ import numpy as np
 
 from hidex.errors import HidexError
 from hidex.files import UnreadableFile, read_text
+from hidex.units import LENGTH_UNITS, METRES_PER_UNIT
 
-UNITS = {"m": 1.0, "cm": 0.01, "mm": 0.001}
+UNITS = {u: METRES_PER_UNIT[u] for u in LENGTH_UNITS}  # metres per unit of a measured point (hidex.units)
 
 
 class PointsFileError(HidexError):

@@ -25,7 +25,7 @@ from hidex.geometry.pose import rotate_vectors
 from hidex.plan import FingerContact, Plan
 from hidex.hardware.config import Grip
 from hidex.robots.base import RobotModel, SceneQueries
-from hidex.scenario.model import METRES_PER_UNIT
+from hidex.units import METRES_PER_UNIT
 
 OBJECT_MOTION = 0
 RELOCATION = 1

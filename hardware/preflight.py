@@ -21,7 +21,8 @@ from hidex.hardware.fingertips import OBJECT_MOTION, FingertipPath, normal_force
 from hidex.hardware.retiming import POSITION_TOLERANCE, Kinematics, KinematicLimits, RetimingReport, Trajectory
 from hidex.plan import Plan
 from hidex.robots.base import RobotModel, SceneQueries
-from hidex.scenario.model import METRES_PER_UNIT, DDHand, Scenario
+from hidex.scenario.model import DDHand, Scenario
+from hidex.units import METRES_PER_UNIT
 from hidex.search.verify import verify_plan
 
 LIMIT_TOLERANCE = POSITION_TOLERANCE  # absolute, joint units: what retiming keeps to

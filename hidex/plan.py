@@ -11,13 +11,14 @@ from __future__ import annotations
 
 import json
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from hidex.files import MAX_PLAN_BYTES, UnreadableFile, read_text
+from hidex.units import Length, conversion
 
 SCHEMA = "hidex.plan/1"
 MAX_DEPTH = 32  # JSON nesting a plan may have (its own is 6 deep; statistics and settings add a few)
@@ -338,3 +339,25 @@ def _env_contact(contact: Any, where: str) -> None:
 def _short(value: Any) -> str:
     text = repr(value)
     return text if len(text) <= 40 else text[:37] + "..."
+
+
+def plan_in_units(plan: Plan, units: str) -> Plan:
+    """``plan`` with its lengths in ``units``; itself when they already are (forces keep their unit)."""
+    k = conversion(plan.units, units)
+    if k is None:
+        return plan
+    statistics = dict(plan.statistics)
+    if (statistics.get("grasp_centroid_distance") or -1.0) > 0:
+        statistics["grasp_centroid_distance"] = k.scalar(statistics["grasp_centroid_distance"])
+    return replace(plan, units=units, steps=[_step_in(s, k) for s in plan.steps], statistics=statistics)
+
+
+def _step_in(step: PlanStep, k: Length) -> PlanStep:
+    return replace(
+        step,
+        pose=k.pose(step.pose),
+        env_contacts=k.contacts(step.env_contacts),
+        fingers=[None if f is None else FingerContact(k(f.point), f.normal) for f in step.fingers],
+        fingertips=[None if p is None else k(p) for p in step.fingertips],
+        path=k.pose(step.path),
+    )

@@ -29,7 +29,7 @@ MIN_COMMANDED_N = 0.1  # fingers commanded less than this are left out: their ra
 def commanded_grips(plan, scenario, robot, grip) -> np.ndarray:
     """(F,) N: the grip each finger held at step 0 is commanded to press with (NaN: free)."""
     from hidex.hardware.fingertips import grip_depths
-    from hidex.scenario.model import METRES_PER_UNIT
+    from hidex.units import METRES_PER_UNIT
 
     depths = grip_depths(plan, robot, grip, scenario.friction.robot)[0]
     overlap = float(getattr(robot, "contact_overlap", 0.0))

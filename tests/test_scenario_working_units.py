@@ -8,7 +8,8 @@ import pytest
 
 from hidex.errors import ScenarioError
 from hidex.scenario import load
-from hidex.scenario.working_units import in_working_units, length_in, plan_in_units
+from hidex.plan import plan_in_units
+from hidex.scenario.working_units import in_working_units, length_in
 from hidex.search import plan_scenario
 from hidex.search.verify import verify_plan
 

@@ -26,6 +26,7 @@ from hidex.contact.modes import is_full
 from hidex.geometry.pose import PoseMetric, integrate_twist, limit_step, relative_twist
 from hidex.mechanics.projection import project_velocity
 from hidex.scene.types import Contacts
+from hidex.tolerances import PENETRATION, PROJECTION
 
 ContactSource = Callable[[np.ndarray], Contacts]
 CONTACT_MEMO = 8192  # contact sets remembered per integrator (by exact pose) before the memo starts over
@@ -42,8 +43,8 @@ class IntegrationSettings:
     back_and_forth: float = -1e-5  # ξ_prevᵀξ below this: the motion reversed
     shrink: float = 1.5
     min_step: float = 8e-4
-    drift: float = 0.02  # held contact |d| above this triggers a correction; also projection success
-    penetration: float = 0.05
+    drift: float = PROJECTION  # held contact |d| above this triggers a correction; also projection success
+    penetration: float = PENETRATION
     correction_iterations: int = 20
     correction_clip: float = 0.02
     target_separation: float = 1e-4

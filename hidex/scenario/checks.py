@@ -10,8 +10,9 @@ import numpy as np
 from hidex.errors import ScenarioError
 from hidex.scenario.model import FreeSpheres, Scenario
 from hidex.scenario.working_units import in_working_units, length_in, unit_label
+from hidex.tolerances import PENETRATION
 
-PENETRATION_LIMIT = 0.05  # the planner aborts deeper than this (docs/algorithm.md §3), working units
+PENETRATION_LIMIT = PENETRATION  # the planner aborts deeper than this (docs/algorithm.md §3), working units
 
 
 def check_scenario(scenario: Scenario, file: str, fields: Mapping[str, str] | None = None) -> None:

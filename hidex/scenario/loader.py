@@ -17,7 +17,6 @@ from hidex.scenario import assemble, options
 from hidex.scenario.checks import check_scenario
 from hidex.scenario.fields import Field, LoadContext, check_sections, describe
 from hidex.scenario.model import (
-    METRES_PER_UNIT,
     DDHand,
     DeltaArray,
     EnvironmentPart,
@@ -32,6 +31,7 @@ from hidex.scenario.model import (
 )
 from hidex.scenario.shipped import shipped_path
 from hidex.scenario.yamldoc import Origin, apply_overrides, merge, read_mapping
+from hidex.units import METRES_PER_UNIT
 
 FORMAT = "hidex/1"
 TOP_KEYS = (

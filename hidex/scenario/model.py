@@ -15,10 +15,10 @@ from typing import Literal
 import numpy as np
 
 from hidex.geometry.shapes import Shape
+from hidex.units import METRES_PER_UNIT  # noqa: F401 (the one table; imported from here too)
 
 Dynamics = Literal["quasistatic", "quasidynamic", "force_closure", "none"]
 Units = Literal["unitless", "m", "cm", "mm"]
-METRES_PER_UNIT: dict[str, float] = {"unitless": 1.0, "m": 1.0, "cm": 0.01, "mm": 0.001}
 
 
 @dataclass(frozen=True)

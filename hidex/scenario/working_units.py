@@ -16,74 +16,18 @@ length, and the inertia's rotational block with its square. The pose metric keep
 from __future__ import annotations
 
 from dataclasses import replace
-from decimal import Decimal
-from fractions import Fraction
 
 import numpy as np
 
 from hidex.geometry.shapes import Box, Cylinder, Ellipsoid, Mesh, Shape
-from hidex.plan import FingerContact, Plan, PlanStep
 from hidex.scenario.model import (
     DDHand, DeltaArray, EnvironmentPart, FreeSpheres, Goal, InitialContact, RobotSpec, Scenario,
 )
+from hidex.units import Length, contacts_in, conversion, length_in, pose_in, unit_label  # noqa: F401 (re-exported)
 
 WORKING_UNIT = "cm"
-_METRES = {"m": Fraction(1), "cm": Fraction(1, 100), "mm": Fraction(1, 1000)}
-
-
-class _Length:
-    """Multiply lengths by a power of ten exactly: each number's shortest decimal form times the
-    ratio, rounded once, so 0.034 m and 34 mm both become exactly the 3.4 cm a file in cm holds."""
-
-    def __init__(self, ratio: Fraction):
-        self.ratio = Decimal(ratio.numerator) / Decimal(ratio.denominator)
-
-    def scalar(self, x: float) -> float:
-        return float(Decimal(repr(float(x))) * self.ratio)
-
-    def __call__(self, x) -> np.ndarray:
-        values = np.asarray(x, dtype=float)
-        return np.array([self.scalar(v) for v in values.ravel()]).reshape(values.shape)
-
-    def pose(self, pose: np.ndarray) -> np.ndarray:
-        """A pose, or an (M, 7) array of them: positions converted, quaternions kept."""
-        out = np.array(pose, dtype=float)
-        out[..., :3] = self(out[..., :3])
-        return out
-
-
-def _conversion(from_units: str, to_units: str) -> _Length | None:
-    """None when nothing changes (the same unit, or unitless, which converts to nothing)."""
-    if from_units == to_units or from_units not in _METRES or to_units not in _METRES:
-        return None
-    return _Length(_METRES[from_units] / _METRES[to_units])
-
-
-def length_in(value: float, from_units: str, to_units: str) -> float:
-    """One length converted between units (unitless lengths stay as they are)."""
-    k = _conversion(from_units, to_units)
-    return float(value) if k is None else k.scalar(value)
-
-
-def unit_label(units: str) -> str:
-    """What follows a length in a message: " mm", or nothing for unitless lengths."""
-    return "" if units == "unitless" else f" {units}"
-
-
-def pose_in(pose: np.ndarray, from_units: str, to_units: str) -> np.ndarray:
-    """A pose (or an (M, 7) array of poses) with its position converted between units."""
-    k = _conversion(from_units, to_units)
-    return np.asarray(pose, dtype=float) if k is None else k.pose(pose)
-
-
-def contacts_in(contacts: list[dict], from_units: str, to_units: str) -> list[dict]:
-    """A contact list as the plan file and ``hidex-inspect`` write it (point, normal, distance), converted."""
-    k = _conversion(from_units, to_units)
-    return contacts if k is None else _contacts(contacts, k)
-
-
-def _contacts(contacts: list[dict], k: _Length) -> list[dict]:
-    return [{**c, "point": k(c["point"]).tolist(), "distance": k.scalar(c["distance"])} for c in contacts]
+_Length = Length  # the exact conversions are hidex.units'
+_conversion = conversion
 
 
 def in_working_units(scenario: Scenario) -> Scenario:
@@ -160,25 +104,3 @@ def _robot(robot: RobotSpec, k: _Length) -> RobotSpec:
                        workspace_radius=k.scalar(robot.workspace_radius),
                        workspace_height=k.scalar(robot.workspace_height))
     raise TypeError(f"unknown robot {type(robot).__name__}")
-
-
-def plan_in_units(plan: Plan, units: str) -> Plan:
-    """``plan`` with its lengths in ``units``; itself when they already are (forces keep their unit)."""
-    k = _conversion(plan.units, units)
-    if k is None:
-        return plan
-    statistics = dict(plan.statistics)
-    if (statistics.get("grasp_centroid_distance") or -1.0) > 0:
-        statistics["grasp_centroid_distance"] = k.scalar(statistics["grasp_centroid_distance"])
-    return replace(plan, units=units, steps=[_step(s, k) for s in plan.steps], statistics=statistics)
-
-
-def _step(step: PlanStep, k: _Length) -> PlanStep:
-    return replace(
-        step,
-        pose=k.pose(step.pose),
-        env_contacts=_contacts(step.env_contacts, k),
-        fingers=[None if f is None else FingerContact(k(f.point), f.normal) for f in step.fingers],
-        fingertips=[None if p is None else k(p) for p in step.fingertips],
-        path=k.pose(step.path),
-    )

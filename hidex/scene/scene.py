@@ -32,9 +32,10 @@ from hidex.scene.bodies import BoxBody, Placed, make_body
 from hidex.scene.clipping import distinct_rows
 from hidex.scene.robot_queries import BoxStack, point_distances, rods_collide, spheres_hit
 from hidex.scene.types import Contacts
+from hidex.tolerances import PROJECTION
 
 RELATIVE_TOLERANCE = 1e-6  # merge / collision tolerance, times the object's bounding radius
-MAX_TOUCH_DISTANCE = 0.02  # the planner's projection tolerance (docs/algorithm.md §3); the band must stay below
+MAX_TOUCH_DISTANCE = PROJECTION  # the planner's projection tolerance (docs/algorithm.md §3); the band must stay below
 TOUCH_FRACTION = 0.01  # default band: 1 % of the object's thinnest extent, at most 0.01
 
 

@@ -7,10 +7,10 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
-from hidex.plan import Plan
+from hidex.plan import Plan, plan_in_units
 from hidex.robots import make_robot
 from hidex.scenario.model import Scenario
-from hidex.scenario.working_units import in_working_units, plan_in_units
+from hidex.scenario.working_units import in_working_units
 from hidex.scene import Scene
 from hidex.search.level1 import L1Node, Level1, refine
 from hidex.search.level2 import L2Node, Level2, fingers_per_step, level1_features

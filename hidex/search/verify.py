@@ -24,10 +24,10 @@ from hidex.geometry.pose import rotate_vectors, transform_points, world_wrench_i
 from hidex.geometry.rotation import quat_to_rot
 from hidex.mechanics.constraints import cross_rows, environment_generators, velocity_constraints
 from hidex.mechanics.forces import H_TIME, RELAXED_BALANCE, _follows, _solve_clarabel
-from hidex.plan import FingerContact, Plan
+from hidex.plan import FingerContact, Plan, plan_in_units
 from hidex.robots import make_robot
 from hidex.scenario.model import Scenario
-from hidex.scenario.working_units import in_working_units, length_in, plan_in_units, unit_label
+from hidex.scenario.working_units import in_working_units, length_in, unit_label
 from hidex.scene import Scene
 from hidex.scene.scene import MAX_TOUCH_DISTANCE
 from hidex.scene.types import Contacts
@@ -36,9 +36,9 @@ from hidex.search.level3 import history_of
 from hidex.search.margins import Margins, StepMargin
 from hidex.search.states import ObjectState, SearchSettings
 from hidex.search.task import RELOCATION_H_TIME, Task
+from hidex.tolerances import PENETRATION  # the planner's penetration-abort depth
 
 CONTINUITY = 0.5  # largest pose-metric jump between consecutive dense poses (snapping included)
-PENETRATION = 0.05  # the planner's penetration-abort depth
 SAME_POINT = 1e-9
 UNIT_LENGTH = 1e-6  # |‖q‖ - 1| and |‖n‖ - 1| allowed for quaternions and normals
 SAME_POSE = 1e-6  # pose metric: where a path must start and end
