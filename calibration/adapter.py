@@ -18,7 +18,7 @@ from __future__ import annotations
 import numpy as np
 
 from hidex.calibration.kinematics import RobotKinematics, local_points, rig_kinematics, world_points
-from hidex.calibration.rig_model import RigCalibration
+from hidex.hardware.rig_model import RigCalibration
 from hidex.errors import HidexError
 from hidex.robots import make_robot
 from hidex.robots.base import IKResult, RobotModel

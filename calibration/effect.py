@@ -19,7 +19,7 @@ import numpy as np
 from hidex.calibration.adapter import calibrated_robot
 from hidex.calibration.kinematics import rig_kinematics, world_points
 from hidex.calibration.mock import mock_rig, sim_config
-from hidex.calibration.rig_model import RigCalibration
+from hidex.hardware.rig_model import RigCalibration
 from hidex.hardware.config import RobotConfig
 from hidex.hardware.executor import RunReport, execute
 from hidex.hardware.listener import Feedback, Listener

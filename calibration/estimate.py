@@ -18,7 +18,7 @@ import numpy as np
 from hidex.calibration.fitting import MeasurementError, fit_joint_map, fit_rigid
 from hidex.calibration.kinematics import HandKinematics, RobotKinematics, readings_to_world
 from hidex.calibration.points import MeasuredPoints, Session
-from hidex.calibration.rig_model import DeltaFrames, FingertipGeometry, HandFrame, JointMap, RigCalibration
+from hidex.hardware.rig_model import DeltaFrames, FingertipGeometry, HandFrame, JointMap, RigCalibration
 
 OUTLIER_FLOOR_FRACTION = 0.05  # a residual under 5 % of the tolerance is never an outlier
 

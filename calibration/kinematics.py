@@ -15,7 +15,7 @@ import dataclasses
 import numpy as np
 
 from hidex.calibration.fitting import apply_pose, inverse_pose
-from hidex.calibration.rig_model import JointMap, RigCalibration
+from hidex.hardware.rig_model import JointMap, RigCalibration
 from hidex.errors import HidexError
 from hidex.robots.ddhand import DDHandModel
 from hidex.robots.ddhand_kinematics import OK as HAND_OK

@@ -17,7 +17,7 @@ import numpy as np
 
 from hidex.calibration.kinematics import HandKinematics, RobotKinematics, rig_kinematics, world_points
 from hidex.calibration.poses import DELTA_JIG
-from hidex.calibration.rig_model import RigCalibration
+from hidex.hardware.rig_model import RigCalibration
 from hidex.hardware.config import ChunkStream, RobotConfig
 from hidex.hardware.driver import Driver, open_driver
 from hidex.sim.peers.dynamics import FirstOrderDynamics

@@ -12,7 +12,7 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 from hidex.calibration.kinematics import HandKinematics, RobotKinematics
-from hidex.calibration.rig_model import DeltaFrames, FingertipGeometry, HandFrame, JointMap, RigCalibration
+from hidex.hardware.rig_model import DeltaFrames, FingertipGeometry, HandFrame, JointMap, RigCalibration
 
 DEFAULT_JOINT_OFFSET = {"ddhand": 0.03, "delta_array": 0.002}  # rad (≈ 1.7°), m
 # Frame shifts: the delta's is small because a base more than ~1.5 mm off its nominal axis no

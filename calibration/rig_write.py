@@ -12,7 +12,7 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from hidex.calibration.rig_model import ProcedureRecord, RigCalibration
+from hidex.hardware.rig_model import ProcedureRecord, RigCalibration
 from hidex.hardware.config import load_rig, read_rig_document
 
 HEADER = "# Rig file written by hidex-calibrate (format: docs/calibration.md).\n"

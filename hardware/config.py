@@ -20,8 +20,8 @@ from typing import Any
 
 import numpy as np
 
-from hidex.calibration.rig_fields import CALIBRATION_KEYS, RigError, parse_calibration
-from hidex.calibration.rig_model import RigCalibration
+from hidex.hardware.rig_fields import CALIBRATION_KEYS, RigError, parse_calibration
+from hidex.hardware.rig_model import RigCalibration
 from hidex.errors import HidexError, ScenarioError
 from hidex.files import UnreadableFile, read_text
 from hidex.hardware.protocol_serial import ACTUATORS as P_SERIAL_ACTUATORS

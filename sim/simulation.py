@@ -18,7 +18,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from hidex.calibration.rig_model import JointMap
+from hidex.hardware.rig_model import JointMap
 from hidex.hardware.config import ChunkStream, RobotConfig
 from hidex.hardware.driver import open_driver
 from hidex.hardware.executor import RunReport, StopRequest, execute

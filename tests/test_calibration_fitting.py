@@ -26,7 +26,7 @@ from hidex.calibration.fitting import (
 from hidex.calibration.kinematics import rig_kinematics
 from hidex.calibration.estimate import estimate_joint_zeros
 from hidex.calibration.poses import jig_poses, measurement_poses
-from hidex.calibration.rig_model import JointMap, RigCalibration
+from hidex.hardware.rig_model import JointMap, RigCalibration
 
 SIGMAS = 4.5
 NAMES = ("j1", "j2", "j3", "j4")

@@ -18,7 +18,7 @@ from hidex.calibration.mock import mock_rig, sim_config
 from hidex.calibration.points import MeasuredPoints
 from hidex.calibration.poses import jig_poses, measurement_poses
 from hidex.calibration.procedures import jig_readings, record_session
-from hidex.calibration.rig_model import DeltaFrames, HandFrame, JointMap, RigCalibration
+from hidex.hardware.rig_model import DeltaFrames, HandFrame, JointMap, RigCalibration
 from hidex.hardware.config import default_config
 from test_calibration_fitting import SIGMAS, rotation_bound
 

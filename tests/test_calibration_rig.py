@@ -6,8 +6,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from hidex.calibration.rig_fields import RigError
-from hidex.calibration.rig_model import JointMap, ProcedureRecord
+from hidex.hardware.rig_fields import RigError
+from hidex.hardware.rig_model import JointMap, ProcedureRecord
 from hidex.calibration.rig_write import read_document, write_rig
 from hidex.cli.calibrate import main as calibrate
 from hidex.cli.run import main as run  # at import: its progress bar binds sys.stderr then

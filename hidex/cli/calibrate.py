@@ -36,7 +36,7 @@ from hidex.calibration.perturb import perturbed
 from hidex.calibration.points import read_points, read_session, write_points, write_session
 from hidex.calibration.poses import jig_poses, measurement_poses
 from hidex.calibration.procedures import hardware_driver, jig_readings, record_session
-from hidex.calibration.rig_model import ProcedureRecord
+from hidex.hardware.rig_model import ProcedureRecord
 from hidex.calibration.rig_write import now_iso, read_document, write_rig
 from hidex.cli.common import load_plan, run_cli
 from hidex.cli.interrupt import Interrupt

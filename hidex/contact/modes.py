@@ -19,7 +19,7 @@ import numpy as np
 
 from hidex.contact import covectors as cov
 from hidex.contact.frames import contact_jacobians, normal_rows
-from hidex.scene.types import Contacts
+from hidex.contact.types import Contacts
 
 CsMode = tuple[int, ...]
 FullMode = tuple[int, ...]

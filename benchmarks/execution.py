@@ -1,6 +1,6 @@
 """Execution-stack benchmark: retiming cost, host loop jitter, device queue depth, link load.
 
-    python -m hidex.hardware.bench [--reference-data DIR] [--seed N] [--repeat N] [--json]
+    python benchmarks/execution.py [--reference-data DIR] [--seed N] [--repeat N] [--json]
 
 The DDHand is measured on the shipped DDHand scenarios: each is planned with ``--seed``
 (default 0), its plan turned into fingertip and joint waypoints as ``hidex-run`` does, and the
@@ -121,7 +121,7 @@ def bench_delta(repeat: int) -> dict:
 
 
 def main(argv=None) -> int:
-    p = argparse.ArgumentParser(prog="python -m hidex.hardware.bench", description=__doc__.splitlines()[0])
+    p = argparse.ArgumentParser(prog="python benchmarks/execution.py", description=__doc__.splitlines()[0])
     p.add_argument("--reference-data", type=Path, metavar="DIR", default=None,
                    help="the reference release's data folder: time its saved DDHand plans instead of ours")
     p.add_argument("--seed", type=int, default=0, help="planner seed of the shipped DDHand scenarios (default 0)")

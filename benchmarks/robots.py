@@ -1,6 +1,6 @@
 """Benchmark of the robot models: vectorised trajectory IK and the planner's hot-loop checks.
 
-Run ``python -m hidex.robots.bench [--samples 10000] [--repeats 21]``; prints one line per
+Run ``python benchmarks/robots.py [--samples 10000] [--repeats 21]``; prints one line per
 measurement with the median and the interquartile range over the repeats. Inputs are random
 but seeded, and drawn where each robot can reach so the IK does its full work.
 """

@@ -1,4 +1,4 @@
-"""Scenario loading speed: ``python -m hidex.scenario.bench [--repeat N] [--assets DIR] [FOLDER ...]``.
+"""Scenario loading speed: ``python benchmarks/scenario_loading.py [--repeat N] [--assets DIR] [FOLDER ...]``.
 
 Times ``load`` (parse, validate, read assets, start-penetration check) for every shipped
 scenario and for any reference task folders given, and prints the median and the

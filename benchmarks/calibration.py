@@ -1,4 +1,4 @@
-"""Recovered-versus-true errors of the procedures on mock rigs: ``python -m hidex.calibration.bench [SEEDS]``.
+"""Recovered-versus-true errors of the procedures on mock rigs: ``python benchmarks/calibration.py [SEEDS]``.
 
 Per seed and robot: hide a perturbed truth (``perturb`` defaults) in the mock devices, run the
 jig procedure and a measurement session through the drivers, fit, and compare with the truth:
@@ -12,9 +12,11 @@ from __future__ import annotations
 import dataclasses
 import sys
 import time
+from pathlib import Path
 
 import numpy as np
 
+import hidex.calibration
 from hidex.calibration.estimate import estimate_frames, estimate_joint_zeros
 from hidex.calibration.kinematics import readings_to_world, rig_kinematics, world_points
 from hidex.calibration.mock import mock_rig, sim_config
@@ -23,9 +25,9 @@ from hidex.calibration.points import MeasuredPoints
 from hidex.calibration.poses import jig_poses, measurement_poses
 from hidex.calibration.procedures import jig_readings, record_session
 from hidex.hardware.config import JOINT_UNITS, default_config, load_rig
-from hidex.calibration.rig_model import RigCalibration
+from hidex.hardware.rig_model import RigCalibration
 
-RIGS = __file__.rsplit("/", 1)[0] + "/rigs"
+RIGS = str(Path(hidex.calibration.__file__).parent / "rigs")  # the shipped example rigs
 NOISE = {"ddhand": (2e-4, 5e-5), "delta_array": (2e-5, 5e-4)}
 
 

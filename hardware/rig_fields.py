@@ -19,7 +19,7 @@ from pathlib import Path
 
 import numpy as np
 
-from hidex.calibration.rig_model import (
+from hidex.hardware.rig_model import (
     PROCEDURES,
     DeltaFrames,
     FingertipGeometry,
