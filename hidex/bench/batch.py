@@ -15,7 +15,7 @@ from collections.abc import Callable, Iterator
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 from pathlib import Path
 
-from hidex.bench.progress import Progress
+from hidex.progress import ProgressBar
 from hidex.bench.runs import FIELDS, Run, execute
 from hidex.errors import HidexError
 
@@ -67,12 +67,14 @@ def run_batch(runs: list[Run], csv_path: Path, workers: int, ray_address: str | 
     done = {row["key"] for row in existing}
     todo = [r for r in runs if r.key not in done]
     sink = CsvSink(csv_path, existing)
-    bar = Progress(len(todo), len(runs) - len(todo), enabled=progress)
+    bar = ProgressBar("hidex-bench", len(todo), unit="runs", eta=True, enabled=progress)
+    resumed = f", {len(runs) - len(todo)} resumed" if len(todo) < len(runs) else ""
+    bar.update(0, resumed, force=True)
     try:
         results = _ray_results(todo, ray_address) if ray_address else _local_results(todo, workers)
         for row in results:
             sink.write(row)
-            bar.advance()
+            bar.update(bar.done + 1, resumed, force=bar.done + 1 == len(todo))
     finally:
         bar.close()
         sink.close()

@@ -26,6 +26,7 @@ from hidex.bench.experiments import (
 )
 from hidex.bench.report import SPREAD, fig5_summary, format_fig5, format_table, plot_fig5, summarise, write_json
 from hidex.cli.common import check_planner_options, fail, run_cli
+from hidex.cli.interrupt import Interrupt
 from hidex.errors import HidexError
 from hidex.scenario.fields import assets_folder
 
@@ -160,17 +161,10 @@ def run(args: argparse.Namespace) -> int:
     return 0
 
 
-def _stop(signum, frame) -> None:
-    raise KeyboardInterrupt
-
-
 def main(argv: Sequence[str] | None = None) -> int:
     # A scheduler's SIGTERM stops a batch like Ctrl-C: finished rows are in the CSV, the pool shuts down.
-    previous = signal.signal(signal.SIGTERM, _stop)
-    try:
+    with Interrupt((signal.SIGTERM,), abort=True):
         return run_cli(build_parser(), run, argv)
-    finally:
-        signal.signal(signal.SIGTERM, previous)
 
 
 if __name__ == "__main__":

@@ -17,8 +17,6 @@ import json
 import math
 import signal
 import sys
-import threading
-import time
 from collections.abc import Sequence
 from pathlib import Path
 
@@ -26,7 +24,9 @@ from hidex.cli.common import (
     EXIT_INTERRUPTED, add_scenario_argument, check_planner_options, check_writable, fail, load_plan, load_scenario,
     run_cli, warn,
 )
+from hidex.cli.interrupt import Interrupt
 from hidex.plan import Plan
+from hidex.progress import ProgressBar
 from hidex.scenario import Scenario, list_scenarios
 from hidex.scenario.checks import scenario_warnings
 from hidex.search import PlanResult, SearchSettings, plan_scenario
@@ -119,31 +119,11 @@ def plan(args: argparse.Namespace, scenario: Scenario) -> int:
     return EXIT_INTERRUPTED if interrupted() else 1
 
 
-class InterruptStops:
+def InterruptStops() -> Interrupt:
     """While planning, the first Ctrl-C stops the search where it is and keeps the best plan found
-    so far (an anytime planner's answer); a second one aborts as usual."""
-
-    def __enter__(self) -> "InterruptStops":
-        self.requested = False
-        # Only the main thread may set handlers; elsewhere (main() called from a thread) Ctrl-C
-        # keeps its usual meaning.
-        self._installed = threading.current_thread() is threading.main_thread()
-        if self._installed:
-            self._previous = signal.signal(signal.SIGINT, self._interrupt)
-        return self
-
-    def __exit__(self, *exc) -> None:
-        if self._installed:
-            signal.signal(signal.SIGINT, self._previous)
-
-    def __call__(self) -> bool:
-        return self.requested
-
-    def _interrupt(self, signum, frame) -> None:
-        if self.requested:
-            raise KeyboardInterrupt
-        self.requested = True
-        print("\nstopping: keeping the best plan found so far (Ctrl-C again to abort)", file=sys.stderr)
+    so far (an anytime planner's answer); a second one aborts as usual (the commands' one handler,
+    ``hidex.cli.interrupt``; in a thread other than the main one Ctrl-C keeps its usual meaning)."""
+    return Interrupt((signal.SIGINT,), "\nstopping: keeping the best plan found so far (Ctrl-C again to abort)")
 
 
 def grip_warnings(plan_: Plan | None) -> list[str]:
@@ -199,25 +179,19 @@ def _json_safe(stats: dict) -> dict:
 
 
 class ProgressLine:
-    """A live status line on stderr while planning (terminals only), refreshed at most 10 times a second."""
+    """A live status line on stderr while planning (terminals only), refreshed at most 10 times a second:
+    the commands' one progress line (``hidex.progress.ProgressBar``) without a total, wiped at the end."""
 
     def __init__(self):
-        self.last = 0.0
+        self.bar = ProgressBar("", keep=False)
 
     def __call__(self, l1) -> None:
-        now = time.perf_counter()
-        if now - self.last < 0.1:
-            return
-        self.last = now
         solved = "solved" if l1.clock.first_solution is not None else "searching"
-        sys.stderr.write(
-            f"\r  {l1.clock.elapsed():6.1f} s  nodes {l1.node_count:5d}  best reward {l1.best_reward:.3f}  {solved}  "
-        )
-        sys.stderr.flush()
+        self.bar.update(0, f"  {l1.clock.elapsed():6.1f} s  nodes {l1.node_count:5d}  best reward "
+                           f"{l1.best_reward:.3f}  {solved}  ")
 
     def close(self) -> None:
-        sys.stderr.write("\r" + " " * 72 + "\r")
-        sys.stderr.flush()
+        self.bar.close()
 
 
 def print_list() -> None:
