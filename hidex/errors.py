@@ -4,7 +4,12 @@ from __future__ import annotations
 
 
 class HidexError(Exception):
-    """Base of every error HiDex reports to a user (exit code 2: bad input)."""
+    """Base of every error HiDex reports to a user (exit code 2: bad input).
+
+    A subclass may set another ``exit_code``: ``hidex.hardware.faults.ExecutionFault``, a run
+    stopped by a fault or a device that cannot be reached, is 1. ``hidex.cli.common.run_cli``
+    prints the one-line message and returns the code.
+    """
 
     exit_code = 2
 

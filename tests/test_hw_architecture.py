@@ -163,3 +163,20 @@ def test_pybullet_loads_for_the_physics_simulation_only(tmp_path):
     out = subprocess.run([sys.executable, "-c", "import sys, hidex.sim.simulation; print('pybullet' in sys.modules)"],
                          capture_output=True, text=True, timeout=120, cwd=REPO)
     assert out.stdout.strip() == "True"  # the physics simulation does load it
+
+
+def test_the_one_signal_handler_requests_once_then_aborts_or_ignores():
+    import signal
+
+    from hidex.cli.interrupt import Interrupt
+
+    before = signal.getsignal(signal.SIGTERM)
+    with Interrupt(repeat="ignore") as stop:
+        assert not stop() and stop.signal is None
+        signal.raise_signal(signal.SIGTERM)
+        signal.raise_signal(signal.SIGINT)  # a second one while stopping: ignored
+        assert stop() and stop.signal == signal.SIGTERM
+    assert signal.getsignal(signal.SIGTERM) is before
+    with Interrupt((signal.SIGTERM,), abort=True):
+        with pytest.raises(KeyboardInterrupt):
+            signal.raise_signal(signal.SIGTERM)
