@@ -19,6 +19,8 @@ from hidex.cli import plan as plan_cli
 from hidex.cli import run as run_cli
 from hidex.plan import Plan, PlanFormatError
 
+# a real plan of tests/data/fuzz/card.yaml; after a planner change that alters its controls, record it
+# again: hidex-plan tests/data/fuzz/card.yaml --seed 1 --out tests/data/fuzz/card_plan.json
 PLAN = json.loads((DATA / "card_plan.json").read_text())
 GEOMETRY = ("pose", "path", "fingers")  # what verify re-checks: a change there is never a valid plan
 
