@@ -8,7 +8,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from hidex.mechanics.forces import ForceProblem, optimal_forces
-from hidex.mechanics.interior import ROOM, interior_forces
+from hidex.mechanics.interior import ROOM, UTILISATION, interior_forces
 from hidex.scene.types import Contacts
 
 NO_CONTACTS = Contacts(np.zeros((0, 3)), np.zeros((0, 3)), np.zeros(0), np.zeros(0, dtype=int))
@@ -30,7 +30,7 @@ def wrench_of(points, forces) -> np.ndarray:
     return np.concatenate((forces.sum(axis=0), np.cross(points, forces).sum(axis=0)))
 
 
-def test_a_pinch_squeezes_to_the_bound_where_minimum_norm_sits_on_the_cone():
+def test_a_pinch_squeezes_until_it_uses_half_of_each_cone_where_minimum_norm_uses_all():
     owner = np.array([0, 1])
     least = optimal_forces(pinch(), owner, 2.0)
     assert utilisation(least.robot[0], PINCH_NORMALS[0], 0.8) == pytest.approx(1.0, abs=1e-4)
@@ -38,10 +38,11 @@ def test_a_pinch_squeezes_to_the_bound_where_minimum_norm_sits_on_the_cone():
     assert np.allclose(wrench_of(PINCH_POINTS, room.robot) + WEIGHT, 0, atol=1e-6)
     normal_forces = np.einsum("ij,ij->i", room.robot, PINCH_NORMALS)
     assert np.all(normal_forces <= 2.0 + 1e-6)
-    # the pyramid's best is a squeeze to the bound (u* = 0.5 / (2 · 0.8) in the worst pyramid
-    # direction, up to √2 better); the circular cone at u* + ROOM then needs less squeeze
+    # each finger carries half the weight by friction, using UTILISATION of its cone: the squeeze
+    # 0.5 / (0.8 · UTILISATION) = 1.25 N, below the bound, and no more
     for k in range(2):
-        assert utilisation(room.robot[k], PINCH_NORMALS[k], 0.8) <= 0.5 / (2.0 * 0.8) + ROOM + 1e-4
+        assert utilisation(room.robot[k], PINCH_NORMALS[k], 0.8) == pytest.approx(UTILISATION, abs=1e-4)
+    assert normal_forces == pytest.approx(0.5 / (0.8 * UTILISATION), abs=1e-4)
 
 
 @settings(max_examples=20, deadline=None)
@@ -63,9 +64,9 @@ def test_a_block_resting_on_the_table_needs_no_finger():
                      np.zeros(4), np.zeros(4, dtype=int))
     problem = ForceProblem(table, (0, 0, 0, 0), np.array([[-0.5, 0, 0]]), np.array([[1.0, 0, 0]]), WEIGHT, 0.4, 0.8)
     room = interior_forces(problem, np.array([0]), 2.0)
-    # no friction is needed (u* = 0): the finger carries at most a sliver the least norm spreads onto it
-    assert np.linalg.norm(room.robot) < 0.01
-    assert room.env[:, 2].sum() == pytest.approx(1.0, abs=0.01)
+    # the table carries it: a finger beside it presses nothing (it would push the box)
+    assert np.linalg.norm(room.robot) < 1e-3  # a thousandth of the weight: the environment weight's trade
+    assert room.env[:, 2].sum() == pytest.approx(1.0, abs=1e-3)
 
 
 def test_a_weight_nothing_can_hold_has_no_forces():

@@ -2,10 +2,13 @@
 
 The force checks only ask whether some balance exists; the minimum-norm balance sits on the
 friction cones' edges, where an open-loop execution slips at the first disturbance. The
-controls take instead the balance that uses the smallest fraction u* of friction on every
-sticking contact (the same u* the friction margin reports, ``hidex.mechanics.margins``), a
-little more for numerical room, and of those the one of least norm: fingers press as hard as
-the robot may (``finger_bound``) where that buys friction room, and no harder where it does not.
+controls take instead the balance with the least finger forces that uses at most a fraction κ
+of friction on every sticking contact: κ = ``UTILISATION`` (half of every cone) where the step allows it,
+else the least fraction u* it needs (the u* the friction margin reports,
+``hidex.mechanics.margins``) and a little more for numerical room. Fingers then squeeze, up to
+the robot's bound (``finger_bound``), as much as that room needs and no more: the most squeeze
+the bound allows measured worse on the delta array (passage_2: a 1.32 N pinch left the block
+behind where 0.8 N carried it; docs/simulation.md).
 
 This runs once per step of a finished plan, so it is written with cvxpy over the true
 (circular) cones; the search's inner checks stay on NNLS and Clarabel directly.
@@ -21,18 +24,24 @@ from hidex.mechanics.constraints import Generators, cross_rows, environment_gene
 from hidex.mechanics.forces import ContactForces, ForceProblem
 from hidex.mechanics.margins import friction_margin, quasistatic_holds
 
-ROOM = 0.05  # fraction of μ added to u*: the solution keeps off the shrunk cones' edges by rounding
+UTILISATION = 0.5  # the fraction of every sticking cone the controls use where they can
+ROOM = 0.05  # fraction of μ added to u* where a step needs more: off the shrunk cones' edges by rounding
+# The least norm is the fingers': the environment carries what it can, so a finger presses no harder
+# than the step needs (weighing all contacts alike spread a resting box's weight onto a finger
+# beside it, which then pushed it). The environment's share gets this small weight, which only
+# makes its split unique.
+ENVIRONMENT_WEIGHT = 1e-3
 BALANCE_RESIDUAL = 1e-6  # relative: a solver answer balancing worse than this is no answer
 
 
 def interior_forces(problem: ForceProblem, fingers_of_points: np.ndarray | None = None,
                     finger_bound: float = 0.0) -> ContactForces | None:
-    """The least-norm balance inside min(1, u* + ROOM) of every sticking cone, within each
-    finger's normal-force bound (> 0); None when the step balances in no way."""
+    """The least-norm balance inside κ = min(1, max(UTILISATION, u* + ROOM)) of every sticking cone,
+    within each finger's normal-force bound (> 0); None when the step balances in no way."""
     u = _utilisation(problem, fingers_of_points, finger_bound)
     if u is None:
         return None
-    return _least_norm(problem, min(1.0, u + ROOM), fingers_of_points, finger_bound)
+    return _least_norm(problem, min(1.0, max(UTILISATION, u + ROOM)), fingers_of_points, finger_bound)
 
 
 def _sticking(problem: ForceProblem) -> tuple[np.ndarray, np.ndarray]:
@@ -86,8 +95,9 @@ def _groups(problem: ForceProblem, gens: Generators, fingers_of_points) -> list[
 
 
 def _least_norm(problem: ForceProblem, kappa: float, fingers_of_points, finger_bound: float) -> ContactForces | None:
-    """min Σ‖f‖² over the balances inside κ of every circular sticking cone (sliding friction as in
-    the checks' generators), each finger's normal force at most ``finger_bound`` (> 0)."""
+    """min Σ‖f_robot‖² (+ ENVIRONMENT_WEIGHT Σ‖f_env‖²) over the balances inside κ of every circular
+    sticking cone (sliding friction as in the checks' generators), each finger's normal force at most
+    ``finger_bound`` (> 0)."""
     k = len(problem.env)
     stick, slide = _sticking(problem)
     points = np.vstack((problem.env.points[stick], problem.robot_points))
@@ -108,7 +118,7 @@ def _least_norm(problem: ForceProblem, kappa: float, fingers_of_points, finger_b
         for rows in _finger_rows(problem, fingers_of_points):
             if finger_bound > 0:
                 constraints.append(cp.sum(local[len(stick) + rows, 2]) <= finger_bound)
-        objective = cp.sum_squares(local)
+        objective = cp.sum_squares(local[len(stick):]) + ENVIRONMENT_WEIGHT * cp.sum_squares(local[: len(stick)])
     sliding = None
     if len(slide):
         sliding = environment_generators(problem.env, _only(problem.mode, k, slide), problem.mu_env,
@@ -116,7 +126,7 @@ def _least_norm(problem: ForceProblem, kappa: float, fingers_of_points, finger_b
         lam = cp.Variable(len(sliding))
         wrenches.append(sliding.wrenches @ lam)
         constraints.append(lam >= 0)
-        objective = objective + cp.sum_squares(sliding.forces.T @ lam)
+        objective = objective + ENVIRONMENT_WEIGHT * cp.sum_squares(sliding.forces.T @ lam)
     if not wrenches:
         return None
     constraints.append(cp.sum(wrenches) == -problem.external_wrench)
