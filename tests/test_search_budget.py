@@ -105,11 +105,11 @@ def test_a_slow_machine_plans_the_same_plan(monkeypatch):
 
 
 def test_robustness_scores_a_weak_hold_down_and_a_firm_one_fully():
-    from hidex.search.level2 import HOLDING_TARGET, ROBUST_FLOOR, robust_factor
+    from hidex.search.level2 import ROBUST_FLOOR, robust_factor
 
     assert robust_factor(0.0) == ROBUST_FLOOR and robust_factor(-1.0) == ROBUST_FLOOR
-    assert robust_factor(HOLDING_TARGET) == robust_factor(1.0) == 1.0
-    values = [robust_factor(m) for m in np.linspace(0, HOLDING_TARGET, 11)]
+    assert robust_factor(1.0) == robust_factor(2.0) == 1.0
+    values = [robust_factor(m) for m in np.linspace(0, 1, 11)]
     assert all(a < b for a, b in zip(values, values[1:]))
 
 
@@ -118,6 +118,7 @@ def test_a_plan_reports_its_margins_in_the_statistics_and_on_every_step():
     result = plan_scenario(scenario, seed=0)
     st = result.statistics
     assert 0.0 <= st["friction_margin"] <= 1.0 and 0.0 <= st["holding_margin"] <= 1.0
+    assert 0.0 <= st["holding_robustness"] <= 1.0
     steps = result.plan.steps
     assert all(s.margins is not None and 0.0 <= s.margins["friction"] <= 1.0 for s in steps)
     assert min(s.margins["friction"] for s in steps) == pytest.approx(st["friction_margin"])

@@ -21,6 +21,7 @@ from __future__ import annotations
 from collections.abc import Callable, Sequence
 
 import numpy as np
+from scipy import sparse
 from scipy.optimize import linprog
 
 from hidex.mechanics.forces import balances, balances_within
@@ -71,25 +72,22 @@ def wrench_margin(W: np.ndarray, f_ext: np.ndarray, directions: np.ndarray, grou
                   bound: float = 0.0, cap: float = WRENCH_MARGIN_CAP) -> float:
     """The largest ε ≤ ``cap`` such that the generators balance ``f_ext + ε d`` for every column d
     of ``directions``, λ ≥ 0 and each finger group at most ``bound`` (> 0); 0 when ``f_ext``
-    itself is not balanced. One LP per direction: max t s.t. W λ + t d = −f_ext."""
+    itself is not balanced. One LP over all directions at once: a block of λ_d per direction
+    with W λ_d + ε d = −f_ext, maximising the shared ε."""
     n = W.shape[1]
+    k = directions.shape[1]
     if n == 0:
         return 0.0
-    bounded = bound > 0 and len(groups) > 0
+    A_eq = sparse.hstack((sparse.block_diag([sparse.csr_matrix(W)] * k), sparse.csr_matrix(directions.T.reshape(-1, 1))))
     A_ub = b_ub = None
-    if bounded:
-        A_ub = np.zeros((len(groups), n + 1))
+    if bound > 0 and len(groups) > 0:
+        S = np.zeros((len(groups), n))
         for i, g in enumerate(groups):
-            A_ub[i, g] = 1.0
-        b_ub = np.full(len(groups), bound)
-    c = np.zeros(n + 1)
+            S[i, g] = 1.0
+        A_ub = sparse.hstack((sparse.block_diag([sparse.csr_matrix(S)] * k), sparse.csr_matrix((len(groups) * k, 1))))
+        b_ub = np.full(len(groups) * k, bound)
+    c = np.zeros(n * k + 1)
     c[-1] = -1.0
-    bounds = [(0, None)] * n + [(0, cap)]
-    worst = cap
-    for d in directions.T:
-        res = linprog(c, A_ub=A_ub, b_ub=b_ub, A_eq=np.hstack((W, d[:, None])), b_eq=-f_ext, bounds=bounds,
-                      method="highs")
-        if res.status != 0:
-            return 0.0
-        worst = min(worst, float(res.x[-1]))
-    return worst
+    res = linprog(c, A_ub=A_ub, b_ub=b_ub, A_eq=A_eq.tocsr(), b_eq=np.tile(-np.asarray(f_ext, dtype=float), k),
+                  bounds=[(0, None)] * (n * k) + [(0, cap)], method="highs")
+    return float(res.x[-1]) if res.status == 0 else 0.0

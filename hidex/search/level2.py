@@ -41,6 +41,9 @@ STICKING_READ = 0.05  # a step this close (relative) to its sticking projection 
 # need, hidex.search.margins) scores less; in physics such holds let the object fall while the
 # other fingers move (docs/simulation.md, robustness margins).
 HOLDING_TARGET = 0.5
+# ... and whose hold resists less than this disturbance (object weights, or weight × characteristic
+# length), in any direction: a hold balanced on an edge tips at the first push
+HOLDING_WRENCH_TARGET = 0.5
 ROBUST_FLOOR = 0.25
 
 
@@ -578,11 +581,21 @@ class Level2:
         others relocate from ``before`` to ``after`` at t (1 when none relocates)."""
         if not relocating(before, after) or self.task.dynamics == "none":
             return 1.0
-        return self.margins.step(after, t, before).holding_friction
+        return self.margins.friction(staying(before, after), t, True)
+
+    def holding_robustness(self, before: FingerSet, after: FingerSet, t: int) -> float:
+        """How well the fingers that stay hold the object while the others relocate: their friction
+        margin against HOLDING_TARGET and their wrench margin against HOLDING_WRENCH_TARGET, the
+        weaker of the two, in [0, 1] (1 when none relocates)."""
+        if not relocating(before, after) or self.task.dynamics == "none":
+            return 1.0
+        held = staying(before, after)
+        friction = self.margins.friction(held, t, True) / HOLDING_TARGET
+        return min(1.0, friction, self.margins.wrench(held, t, True) / HOLDING_WRENCH_TARGET)
 
     def path_margin(self, path: list[L2Node]) -> float:
-        """A contact sequence's weakest hold: the least ``holding_margin`` over its relocations."""
-        return min((self.holding_margin(a.fingers, b.fingers, b.t) for a, b in zip(path, path[1:]) if b.t > 0),
+        """A contact sequence's weakest hold: the least ``holding_robustness`` over its relocations."""
+        return min((self.holding_robustness(a.fingers, b.fingers, b.t) for a, b in zip(path, path[1:]) if b.t > 0),
                    default=1.0)
 
     # ---- features and rewards (§10) ----
@@ -625,10 +638,10 @@ def fingers_per_step(path: list[L2Node], T: int) -> list[FingerSet]:
     return out
 
 
-def robust_factor(margin: float) -> float:
-    """What a contact sequence's holding margin does to its reward: full reward from
-    ``HOLDING_TARGET`` up, down to ``ROBUST_FLOOR`` of it for a hold on the cones' edges."""
-    return ROBUST_FLOOR + (1.0 - ROBUST_FLOOR) * min(1.0, max(margin, 0.0) / HOLDING_TARGET)
+def robust_factor(robustness: float) -> float:
+    """What a contact sequence's weakest hold (``Level2.path_margin``, in [0, 1]) does to its
+    reward: full reward for a firm hold, down to ``ROBUST_FLOOR`` of it for one on the cones' edges."""
+    return ROBUST_FLOOR + (1.0 - ROBUST_FLOOR) * min(1.0, max(robustness, 0.0))
 
 
 def level1_features(task: Task, traj: list[ObjectState], finger_change_ratio: float) -> Level1Features:

@@ -60,7 +60,13 @@ def weakest(margins: list[StepMargin]) -> PlanMargin:
 
 
 class Margins:
-    """The margins of finger sets along one Level-2 trajectory, memoised per (fingers, t)."""
+    """The margins of finger sets along one Level-2 trajectory, memoised per (fingers, t, holding).
+
+    The friction margin costs a few NNLS problems, the wrench margin one LP over twelve
+    directions, so Level 2 asks the first of every candidate relocation and the second only of
+    the relocations of complete contact sequences. ``with_wrench=False``: ``step`` reports no
+    wrench margin (0) and never solves for one.
+    """
 
     def __init__(self, l2, with_wrench: bool = True):
         self.l2 = l2
@@ -68,7 +74,8 @@ class Margins:
         self.with_wrench = with_wrench
         weight = float(np.linalg.norm(self.task.scenario.object.weight[:3])) or 1.0
         self.directions = disturbance_directions(weight, self.task.characteristic_length)
-        self._memo: dict[tuple, tuple[float, float]] = {}
+        self._friction: dict[tuple, float] = {}
+        self._wrench: dict[tuple, float] = {}
 
     # ---- generators with a fraction κ of friction ----
     def _columns(self, fingers: FingerSet, pose: np.ndarray, contacts, mode, twist,
@@ -88,13 +95,9 @@ class Margins:
                           np.concatenate(owners))
         return gens, finger_columns([g.wrenches.shape[1] for g in parts])
 
-    def _config(self, fingers: FingerSet, t: int, holding: bool) -> tuple[float, float]:
-        """(friction, wrench) margins of ``fingers`` at step t: in the step's motion, or holding
-        the object still with the environment sticking."""
-        key = (fingers, t, holding)
-        hit = self._memo.get(key)
-        if hit is not None:
-            return hit
+    def _question(self, t: int, holding: bool):
+        """(contacts, mode, twist, external wrench) of step t's check: its motion, or holding the
+        object still with the environment sticking."""
         task, st = self.task, self.l2.steps[t]
         contacts = self.l2.traj[t].contacts
         if holding:
@@ -103,10 +106,19 @@ class Margins:
             slow = float(np.linalg.norm(st.twist)) < 1e-6
             mode = st.qs_mode if (task.dynamics != "quasidynamic" or slow) else st.qd_mode
             twist = st.twist
-        f_ext = task.external_wrench(st.pose)
+        return contacts, mode, twist, task.external_wrench(st.pose)
+
+    def friction(self, fingers: FingerSet, t: int, holding: bool) -> float:
+        """The friction margin of ``fingers`` at step t (in motion, or ``holding`` it still)."""
+        key = (fingers, t, holding)
+        hit = self._friction.get(key)
+        if hit is not None:
+            return hit
+        task, pose = self.task, self.l2.steps[t].pose
+        contacts, mode, twist, f_ext = self._question(t, holding)
         bound = task.max_finger_force
-        g0, groups = self._columns(fingers, st.pose, contacts, mode, twist, 0.0)
-        g1, _ = self._columns(fingers, st.pose, contacts, mode, twist, 1.0)
+        g0, groups = self._columns(fingers, pose, contacts, mode, twist, 0.0)
+        g1, _ = self._columns(fingers, pose, contacts, mode, twist, 1.0)
         if task.dynamics == "quasidynamic" and not holding and float(np.linalg.norm(twist)) >= 1e-6:
             opts = task.scenario.planner.rrt
 
@@ -118,20 +130,33 @@ class Margins:
                                          finger_bound=bound)
         else:
             holds = quasistatic_holds(g0.wrenches, g1.wrenches, f_ext, groups, bound)
-        fm = friction_margin(holds)
-        wm = wrench_margin(g1.wrenches, f_ext, self.directions, groups, bound) if self.with_wrench else 0.0
-        self._memo[key] = (fm, wm)
-        return fm, wm
+        self._friction[key] = hit = friction_margin(holds)
+        return hit
+
+    def wrench(self, fingers: FingerSet, t: int, holding: bool) -> float:
+        """The wrench margin of ``fingers`` at step t (in motion, or ``holding`` it still), weights."""
+        key = (fingers, t, holding)
+        hit = self._wrench.get(key)
+        if hit is not None:
+            return hit
+        contacts, mode, twist, f_ext = self._question(t, holding)
+        g1, groups = self._columns(fingers, self.l2.steps[t].pose, contacts, mode, twist, 1.0)
+        self._wrench[key] = hit = wrench_margin(g1.wrenches, f_ext, self.directions, groups,
+                                                self.task.max_finger_force)
+        return hit
 
     def step(self, fingers: FingerSet, t: int, before: FingerSet | None) -> StepMargin:
         """The margins of step t held by ``fingers``, having come from ``before`` (None: no change)."""
         if self.task.dynamics == "none":
             return StepMargin(1.0, WRENCH_MARGIN_CAP)
-        fm, wm = self._config(fingers, t, False)
+
+        def both(f: FingerSet, holding: bool) -> tuple[float, float]:
+            return self.friction(f, t, holding), self.wrench(f, t, holding) if self.with_wrench else 0.0
+
+        fm, wm = both(fingers, False)
         if before is None or not relocating(before, fingers):
             return StepMargin(fm, wm)
-        hf, hw = self._config(staying(before, fingers), t, True)
-        return StepMargin(fm, wm, hf, hw)
+        return StepMargin(fm, wm, *both(staying(before, fingers), True))
 
     def along(self, fingers_per_step: list[FingerSet], initial: FingerSet) -> list[StepMargin]:
         out = []
@@ -139,4 +164,3 @@ class Margins:
             before = fingers_per_step[t - 1] if t > 0 else initial
             out.append(self.step(f, t, before if f != before else None))
         return out
-

@@ -94,12 +94,14 @@ def statistics_of(l1: Level1, leaf: L1Node, final: tuple[Level2, list[L2Node]] |
         "time_limit_hit": clock.elapsed() > clock.limit,
         "rollouts": clock.rollouts,
         "first_solution_rollout": clock.first_solution_rollout,
-        "holding_margin": None,
         "friction_margin": None,
+        "holding_margin": None,
+        "holding_robustness": None,
     }
     if final is None:
         return stats
     l2, path = final
+    per_step = fingers_per_step(path, len(l2.traj))
     feats = level1_features(task, l2.traj, 0.0)
     length = task.scenario.planner.grasp_measure_length
     grasp = l2.level2_features(path).grasp_centroid_distance
@@ -111,9 +113,10 @@ def statistics_of(l1: Level1, leaf: L1Node, final: tuple[Level2, list[L2Node]] |
         env_contact_changes=int(feats.env_contact_changes),
         grasp_centroid_distance=grasp * length if length > 0 else -1.0,
         level2_nodes=l2.nodes,
-        holding_margin=l2.path_margin(path),
-        friction_margin=min(l2.margins.step(f, t, None).friction
-                            for t, f in enumerate(fingers_per_step(path, len(l2.traj)))),
+        friction_margin=min(l2.margins.friction(f, t, False) for t, f in enumerate(per_step)),
+        holding_margin=min((l2.holding_margin(a, b, t) for t, (a, b) in enumerate(zip(per_step, per_step[1:]), 1)
+                            if a != b), default=1.0),
+        holding_robustness=l2.path_margin(path),
     )
     return stats
 
