@@ -366,3 +366,13 @@ def test_hidex_plan_runs_from_a_thread_without_its_ctrl_c_handler(tmp_path):
     worker.start()
     worker.join(60)
     assert codes == [0]
+
+
+def test_a_plan_the_final_check_refuses_is_not_returned(monkeypatch):
+    """The planner checks its plan as hidex-plan --verify would; a refusal is no solution, with the reason."""
+    import hidex.search.planner as planner
+
+    monkeypatch.setattr(planner, "verify_plan", lambda plan, scenario, settings=None: ["step 3: made up"])
+    result = planner.plan_scenario(load("pick_card"), seed=1)
+    assert not result.solved and result.plan is None and not result.statistics["solved"]
+    assert result.failure == "the final check refused the plan: step 3: made up"

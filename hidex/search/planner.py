@@ -17,6 +17,7 @@ from hidex.search.level2 import L2Node, Level2, fingers_per_step, level1_feature
 from hidex.search.level3 import check_steps, make_plan
 from hidex.search.states import Clock, SearchSettings
 from hidex.search.task import Task
+from hidex.search.verify import verify_plan
 
 
 DEFAULT_TIME_LIMIT = 300.0  # seconds: the wall-time safety cap when the caller gives none (budgets count work)
@@ -191,4 +192,12 @@ def _plan_working(
     planner = {"seed": seed, "time_limit_s": clock.limit, "settings": asdict(settings)}
     # Wall-clock figures stay out of the file, so one seed gives the same plan byte for byte.
     recorded = {k: v for k, v in stats.items() if k not in WALL_CLOCK_STATISTICS}
-    return PlanResult(True, make_plan(task, l2, path, seed, planner, recorded), stats)
+    plan = make_plan(task, l2, path, seed, planner, recorded)
+    # The plan as a file, checked from scratch like hidex-plan --verify and hidex-run's pre-flight:
+    # a plan the planner returns is one they accept (a kept contact drifting past the projection
+    # tolerance over a step's dense path, flip_pinch under quasistatic mechanics, was not).
+    problems = verify_plan(plan, scenario, settings)
+    if problems:
+        stats["solved"] = False
+        return PlanResult(False, None, stats, f"the final check refused the plan: {problems[0]}")
+    return PlanResult(True, plan, stats)
