@@ -108,6 +108,7 @@ def prepare_plan(
     hand-made plans only: every command verifies.
     """
     preflight.check_identity(plan, scenario, config.kind)
+    config.limits.per_joint(len(robot.joint_names))  # a rig that cannot fit the robot is named before the plan
     if verify:
         preflight.check_plan(plan, scenario, source)
     path = fingertip_path(plan, robot, scene, grip, scenario.friction.robot)

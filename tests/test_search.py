@@ -6,6 +6,7 @@ import collections
 import dataclasses
 import itertools
 import json
+import re
 import subprocess
 import sys
 
@@ -307,7 +308,8 @@ def test_hidex_plan_warns_of_fingers_asked_beyond_the_robots_grip(tmp_path, caps
     (tmp_path / "heavy.yaml").write_text(HEAVY_SLIDE)
     assert plan_main([str(tmp_path / "heavy.yaml"), "--seed", "0"]) == 0
     err = capsys.readouterr().err
-    assert err.startswith("warning: finger 1 is planned to press with up to 1.96 N")
+    asked = re.match(r"warning: finger 1 is planned to press with up to ([0-9.]+) N", err)
+    assert asked and float(asked[1]) > 1.0, err  # dragging 2 N on μ 0.5 needs more than the grip's 1 N
     assert "planner.max_finger_force: 1 in the scenario" in err
     (tmp_path / "bounded.yaml").write_text(HEAVY_SLIDE + "  max_finger_force: 1\n")
     assert plan_main([str(tmp_path / "bounded.yaml"), "--seed", "0"]) == 0

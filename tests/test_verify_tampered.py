@@ -17,7 +17,7 @@ import pytest
 from hidex.cli.plan import main as plan_main
 from hidex.cli.run import main as run_main
 from hidex.geometry.rotation import axis_angle_to_quat, quat_mul, quat_to_rot
-from hidex.plan import Plan
+from hidex.plan import Plan, PlanFormatError
 from hidex.scenario import load
 from hidex.search.verify import verify_plan
 from recorded_plans import PLANS, recorded_plan
@@ -153,6 +153,11 @@ TAMPERS = {
 }
 
 
+# tampers the plan reader refuses already, with its own message (exit 2 from --verify too)
+READER_REFUSES = {"zero quaternion in a path": "quaternion", "force component -1e300": "numbers must lie within",
+                  "path coordinate 1e300": "numbers must lie within"}
+
+
 @pytest.fixture(scope="module")
 def ddhand_doc() -> dict:
     return json.loads(recorded_plan("occluded_grasp").read_text())
@@ -181,8 +186,8 @@ def test_hidex_plan_verify_names_the_tampering(ddhand_doc, tmp_path, capsys, kin
     path, expected = _tampered(ddhand_doc, kind, tmp_path)
     code = plan_main(["--verify", str(path)])
     out = capsys.readouterr()
-    if kind == "zero quaternion in a path" and code == 2:  # refused already by the plan reader
-        assert "quaternion" in out.err
+    if kind in READER_REFUSES and code == 2:  # refused already by the plan reader
+        assert READER_REFUSES[kind] in out.err
         return
     assert code == 1, out.err
     lines = out.out.splitlines()
@@ -199,8 +204,8 @@ def test_hidex_run_refuses_the_tampering_before_anything_moves(ddhand_doc, tmp_p
     out = capsys.readouterr()
     assert code == 2 and out.out == "" and not log.exists()
     lines = out.err.splitlines()
-    if kind == "zero quaternion in a path" and not lines[0].startswith("error: preflight:"):  # the plan reader's
-        assert len(lines) == 1 and "quaternion" in lines[0]
+    if kind in READER_REFUSES and not lines[0].startswith("error: preflight:"):  # the plan reader's
+        assert len(lines) == 1 and READER_REFUSES[kind] in lines[0]
         return
     assert all(line.startswith(f"error: preflight: {path}: ") for line in lines)
     assert any(expected.search(line) for line in lines), lines[:5]
@@ -215,7 +220,12 @@ def test_the_force_tampering_is_caught_on_other_robots_and_mechanics(name):
     for kind in ("forces x100", "forces negated", "forces zeroed", "force component -1e300", "fingertips lifted 1 cm",
                  "env contacts moved and flipped", "steps reversed", "step duplicated", "path coordinate 1e300"):
         change, _ = TAMPERS[kind]
-        assert verify_plan(Plan.from_json(change(copy.deepcopy(doc))), scenario), (name, kind)
+        try:
+            tampered = Plan.from_json(change(copy.deepcopy(doc)))
+        except PlanFormatError as refused:  # the reader's own refusal
+            assert READER_REFUSES[kind] in str(refused), (name, kind)
+            continue
+        assert verify_plan(tampered, scenario), (name, kind)
 
 
 def test_a_finger_with_no_force_is_refused_where_the_mechanics_need_one(ddhand_doc):

@@ -16,7 +16,7 @@ from pathlib import Path
 FOLDER = Path(__file__).resolve().parent / "plans"
 # scenario -> seed: two DDHand tasks (quasistatic, relocations with holding forces; occluded_grasp's
 # plate leaves the table), a delta-array one, a free-sphere one in unitless lengths, a quasidynamic one
-PLANS = {"occluded_grasp": 0, "peg_in_hole_side": 3, "passage_6": 0, "pick_card": 0, "block_flip": 0}
+PLANS = {"occluded_grasp": 4, "peg_in_hole_side": 3, "passage_6": 0, "pick_card": 0, "block_flip": 0}
 
 
 def record(name: str, seed: int, folder: Path = FOLDER):
