@@ -153,6 +153,19 @@ class UnderACeiling(TableAndBox):
         return hit | (np.asarray(centres, dtype=float).reshape(-1, 3)[:, 2] + radius > self.ceiling_z)
 
 
+class InASlot(TableAndBox):
+    """TableAndBox between two walls, |x| ≥ ``walls_x`` up to ``top_z``."""
+
+    def __init__(self, walls_x: float, top_z: float, **kw):
+        super().__init__(**kw)
+        self.walls_x, self.top_z = walls_x, top_z
+
+    def spheres_collide(self, object_pose, centres, radius, check_object=True):
+        hit = super().spheres_collide(object_pose, centres, radius, check_object)
+        c = np.asarray(centres, dtype=float).reshape(-1, 3)
+        return hit | ((np.abs(c[:, 0]) + radius > self.walls_x) & (c[:, 2] - radius < self.top_z))
+
+
 LEFT = np.array([-1.0, 0.0, 0.0]), np.array([1.0, 0.0, 0.0])
 RIGHT = np.array([1.0, 0.0, 0.0]), np.array([-1.0, 0.0, 0.0])
 
@@ -200,6 +213,19 @@ def test_centred_placement_is_the_reference_clearance_model():
     centred = make_robot(FreeSpheres(count=2, radius=0.2, placement="centred")).fingertip_positions(IDENTITY, p, n)
     np.testing.assert_allclose(outside[0], [0.7, 0.0, 0.0])
     np.testing.assert_allclose(centred[0], [0.5, 0.0, 0.0])
+
+
+def test_centred_relocation_paths_start_and_end_on_the_contact_points():
+    """A centred (clearance) sphere relocates from where it is, on the contact point, to the next
+    one; it used to be routed to a point r outside, so in a slot narrower than 2r (peg_out_hole's
+    0.6 for r = 0.36) every arrival collided with the wall."""
+    robot = make_robot(FreeSpheres(count=2, radius=0.36, placement="centred"))
+    scene = InASlot(walls_x=1.6, top_z=2.0, table_z=0.0, half_extents=(1.0, 1.0, 1.0))  # walls 0.6 off ±x
+    path = robot.relocation_path(ON_TABLE, 0, LEFT, RIGHT, scene)
+    assert path is not None
+    np.testing.assert_allclose(path[0], [-1.0, 0.0, 1.0])
+    np.testing.assert_allclose(path[-1], [1.0, 0.0, 1.0])
+    assert not scene.spheres_collide(ON_TABLE, path[1:], 0.36 * 0.98, check_object=False).any()
 
 
 def test_sphere_contacts_do_not_depend_on_the_pose_as_declared():

@@ -146,11 +146,11 @@ class FreeSpheresModel(SphereFingertipRobot):
     def _corners(self, pose, start, end, distance: float, free_position) -> list[np.ndarray]:
         """[where the sphere is, the backed-off point (a start only), the approach point, the contact]."""
         R, t = pose_frame(pose)
-        r = self.spec.radius
+        offset = self.tips.offset  # r outside the surface; 0 for the reference's centred clearance sphere
 
         def centre_and_approach(contact):
             p, n = (np.asarray(v, dtype=float) for v in contact)
-            centre = R @ (p - r * n) + t
+            centre = R @ (p - offset * n) + t
             return centre, centre - distance * (R @ n)
 
         end_centre, end_approach = centre_and_approach(end)
