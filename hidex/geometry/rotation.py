@@ -33,8 +33,9 @@ def quat_conj(q: np.ndarray) -> np.ndarray:
 
 
 def quat_to_rot(q: np.ndarray) -> np.ndarray:
-    """Rotation matrix of a unit quaternion."""
-    x, y, z, w = q
+    """Rotation matrix of a unit quaternion (plain-float arithmetic: the same bits as numpy scalars,
+    without their per-operation cost)."""
+    x, y, z, w = q.tolist() if isinstance(q, np.ndarray) else (float(v) for v in q)
     xx, yy, zz = x * x, y * y, z * z
     xy, xz, yz = x * y, x * z, y * z
     wx, wy, wz = w * x, w * y, w * z

@@ -229,6 +229,14 @@ class DDHandModel:
         R, _ = pose_frame(pose)
         return R.T @ self._rod_axis
 
+    def contact_key(self, pose: np.ndarray) -> bytes:
+        """Bytes that determine ``point_contacts`` at ``pose`` besides the points: the rod axis in the
+        object frame (horizontal rods), nothing (vertical ones). Under the planar motion the axis is
+        the plane's normal and the same at every pose, so callers cache the contacts across poses."""
+        if self.spec.finger_type != "horizontal":
+            return b""
+        return self.rod_axis_in_object(pose).tobytes()
+
     def point_contacts(self, pose: np.ndarray, points: np.ndarray, normals: np.ndarray):
         """Line contact (horizontal rods): patches at p ± L/2 along the rod; vertical: one patch at p."""
         active = np.flatnonzero(active_fingers(points, normals))

@@ -73,14 +73,13 @@ class UniformFingerSets:
         actives = np.minimum(np.searchsorted(cumulative, rng.random(count), side="right"), n)
         finger_order = np.argsort(rng.random((count, n)), axis=1)
         point_order = np.argsort(rng.random((count, m)), axis=1)[:, :n]
-        out = []
-        for a, fingers, points in zip(actives.tolist(), finger_order.tolist(), point_order.tolist()):
-            chosen = sorted(fingers[:a])
-            f = [-1] * n
-            for k, p in zip(chosen, points[:a]):
-                f[k] = p
-            out.append(tuple(f))
-        return out
+        # The first ``a`` fingers of each order are placed, in ascending finger order, on the
+        # first ``a`` points of the point order (one numpy pass instead of a loop per draw).
+        chosen = np.zeros((count, n), dtype=bool)
+        np.put_along_axis(chosen, finger_order, np.arange(n)[None, :] < actives[:, None], axis=1)
+        rank = np.cumsum(chosen, axis=1) - 1
+        sets = np.where(chosen, np.take_along_axis(point_order, np.maximum(rank, 0), axis=1), -1)
+        return list(map(tuple, sets.tolist()))
 
     def draw_within(self, rng: np.random.Generator, count: int, allowed: np.ndarray) -> list[FingerSet]:
         """Up to ``count`` uniform draws among the sets whose finger k touches only points with

@@ -37,6 +37,7 @@ from hidex.search.states import Clock
 
 PRUNING_SAMPLES = 100  # finger sets tried by the relaxation "exists a feasible robot contact"
 RELOCATION_H_TIME = 1.0
+UNION_MEMO = 1024  # finger stacks of the union balance remembered (up to ~50 kB each) before the memo starts over
 MIN_CHECK_TWIST = 1e-6  # weighted norm below which a desired twist is "at rest" and left as it is
 
 
@@ -102,6 +103,7 @@ class Task:
         self._contact_memo: dict[tuple, tuple[np.ndarray, np.ndarray]] = {}
         self._wrench_memo: dict[tuple, np.ndarray] = {}
         self._env_memo: dict[tuple, np.ndarray] = {}
+        self._union_memo: dict[tuple, tuple[np.ndarray, np.ndarray]] = {}
         self._reach_memo: dict[bytes, np.ndarray] = {}
         self._move_memo: dict[tuple, bool] = {}
         park = getattr(robot, "park_positions", None)  # where fingers that never touched the object wait
@@ -231,7 +233,13 @@ class Task:
         return hit
 
     def _orientation_key(self, pose: np.ndarray) -> bytes:
-        return pose[3:].tobytes() if self.robot.contacts_depend_on_orientation else b""
+        """What the robot's point contacts depend on at ``pose``: the robot's own key where it has one
+        (the DDHand's rod axis in the object frame, bitwise the same at every pose of a planar
+        motion), else the orientation (or nothing, for contacts that ignore it)."""
+        if not self.robot.contacts_depend_on_orientation:
+            return b""
+        key = getattr(self.robot, "contact_key", None)
+        return pose[3:].tobytes() if key is None else key(pose)
 
     def robot_point_contacts(self, fingers: FingerSet, pose: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Object-frame point contacts of a finger set (the robot's contact model: point, patch or line)."""
@@ -397,14 +405,10 @@ class Task:
         forces use, most loaded first.
         """
         points = np.flatnonzero(reach.any(axis=0))
-        first = reach.argmax(axis=0)
-        blocks = [self._env_wrenches(contacts, full, twist)]
-        owner = [np.full(blocks[0].shape[1], -1)]
-        for i in points:
-            w = self._finger_wrenches(int(first[i]), int(i), pose)
-            blocks.append(w)
-            owner.append(np.full(w.shape[1], i))
-        W, owner_all = np.hstack(blocks), np.concatenate(owner)
+        env = self._env_wrenches(contacts, full, twist)
+        fingers, finger_owner = self._union_fingers(pose, points, reach.argmax(axis=0)[points])
+        W = np.hstack((env, fingers))
+        owner_all = np.concatenate((np.full(env.shape[1], -1), finger_owner))
         f_ext = self.external_wrench(pose)
         if W.shape[1] == 0:
             return None
@@ -412,10 +416,29 @@ class Task:
         if res > BALANCE_TOL * (1.0 + float(np.linalg.norm(f_ext))):
             return None
         load: dict[int, float] = {}
-        for i, v in zip(owner_all.tolist(), lam.tolist()):
-            if i >= 0 and v > 0:
-                load[i] = load.get(i, 0.0) + v
+        used = np.flatnonzero((owner_all >= 0) & (lam > 0))  # in column order, as a scan of every column
+        for i, v in zip(owner_all[used].tolist(), lam[used].tolist()):
+            load[i] = load.get(i, 0.0) + v
         return sorted(load, key=lambda i: -load[i])
+
+    def _union_fingers(self, pose: np.ndarray, points: np.ndarray, fingers: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The union's finger columns: each point's wrenches (finger ``fingers[j]`` on ``points[j]``)
+        side by side, and each column's point. Memoised by what they depend on — the points, their
+        fingers and the robot's contact key — so poses that differ only in position (every pose of
+        a planar motion, for the DDHand) share one stack instead of rebuilding it per pose."""
+        orientation = self._orientation_key(pose)
+        key = (orientation, points.tobytes(), fingers.tobytes())
+        hit = self._union_memo.get(key)
+        if hit is None:
+            blocks = [self._finger_wrenches(int(k), int(i), pose) for k, i in zip(fingers, points)]
+            if blocks:
+                hit = (np.hstack(blocks), np.concatenate([np.full(b.shape[1], i) for b, i in zip(blocks, points)]))
+            else:
+                hit = (np.zeros((6, 0)), np.zeros(0, dtype=int))
+            if len(self._union_memo) >= UNION_MEMO:
+                self._union_memo.clear()
+            self._union_memo[key] = hit
+        return hit
 
     def _assign(self, support: list[int], reach: np.ndarray) -> FingerSet | None:
         """Give each support point its own finger that can reach it (small backtracking search)."""
