@@ -21,6 +21,7 @@ from hidex.errors import ScenarioError
 from hidex.geometry.shapes import Box, Cylinder, Ellipsoid
 from hidex.scenario import load
 from hidex.scenario.model import DDHand, DeltaArray, FreeSpheres, MCTSOptions, PlannerOptions, RRTOptions
+from hidex.search import plan_scenario
 from tests.conftest import FOLDERS
 
 OURS = sorted(p.parent.name for p in FOLDERS.glob("*/setup.yaml"))
@@ -37,12 +38,26 @@ def edited_copy(tmp_path: Path, name: str, edit) -> Path:
 
 
 def file_points(name: str, file: str, size) -> np.ndarray:
-    rows = np.loadtxt(FOLDERS / name / "assets" / file, delimiter=",", ndmin=2)
+    return file_points_of(FOLDERS / name, file, size)
+
+
+def file_points_of(folder: Path, file: str, size) -> np.ndarray:
+    rows = np.loadtxt(folder / "assets" / file, delimiter=",", ndmin=2)
     return rows[:, :3] * np.asarray(size, dtype=float)
 
 
+def plan_to_first_solution(scenario, seed: int):
+    """``plan_scenario`` stopped once a first solution exists (its plan finalised as usual)."""
+    found = [False]
+
+    def progress(l1) -> None:
+        found[0] = found[0] or l1.best_reward > 0
+
+    return plan_scenario(scenario, seed=seed, progress=progress, stop=lambda: found[0])
+
+
 def test_our_folders_are_the_ones_listed():
-    assert OURS == ["card", "cube", "ddhand_lift", "ddhand_peg", "delta_push", "prism", "roller", "shelf"]
+    assert OURS == ["card", "cube", "ddhand_lift", "ddhand_peg", "delta_push", "prism", "roller", "shelf", "well"]
 
 
 @pytest.mark.parametrize("name", OURS)
@@ -225,6 +240,24 @@ def test_an_ellipsoid_object(tmp_path):
     assert s.object.shape == Ellipsoid((0.8, 0.5, 1.0)) and len(s.object.surface) == 40
 
 
+def test_well_points_off_the_surface_move_onto_it():
+    """The file's (0, 0, 1) scales to 1 above the peg's top face; a contact point of ours lies on the
+    surface, so it moves to the nearest surface point (here along its normal: the top centre)."""
+    s = load(FOLDERS / "well")
+    np.testing.assert_allclose(s.object.surface.points[-1], [0, 0, 1])
+    np.testing.assert_allclose(s.object.surface.normals[-1], [0, 0, -1])
+    np.testing.assert_allclose(s.object.surface.points[:-1], file_points("well", "well_points.csv", [1, 1, 2])[:-1])
+
+
+def test_well_fingertip_radius_is_a_clearance_and_the_folder_plans():
+    """0.18 is the reference's clearance sphere on the contact point (wider than the 0.15 gap beside
+    the peg, narrower than the 0.3 left once the peg leans on a wall): the folder plans as written."""
+    s = load(FOLDERS / "well")
+    assert s.robot == FreeSpheres(count=3, radius=0.18, patch_contact=True, placement="centred")
+    result = plan_to_first_solution(s, seed=1)
+    assert result.solved, result.failure
+
+
 def test_setup_yaml_path_and_folder_load_the_same():
     a = load(FOLDERS / "card")
     b = load(str(FOLDERS / "card" / "setup.yaml"))
@@ -301,11 +334,23 @@ def test_reference_bookshelf_disabled_directions_keep_all_four_points(reference_
     np.testing.assert_allclose(s.planner.rrt.sampling.position_lower, [-1, -6, 0])
 
 
-def test_reference_peg_out_hole_keeps_the_reference_ninth_point(reference_data):
+def test_reference_peg_out_hole_ninth_point_moves_onto_the_top_face(reference_data):
     s = load(reference_data / "peg_out_hole")
     assert len(s.object.surface) == 9
-    np.testing.assert_allclose(s.object.surface.points[-1], [0, 0, 4])  # 2 above the top face, as shipped
-    assert s.robot.radius == 0.36 and s.planner.refine_enabled and s.planner.refine_distance == 2.0
+    # the file's (0, 0, 1) scales to (0, 0, 4), 2 above the top face: moved along its normal onto it
+    np.testing.assert_allclose(s.object.surface.points[-1], [0, 0, 2])
+    np.testing.assert_allclose(s.object.surface.normals[-1], [0, 0, -1])
+    np.testing.assert_allclose(s.object.surface.points[:8], file_points_of(reference_data / "peg_out_hole",
+                                                                          "unit_cube_surface_contacts.csv", [2, 2, 4])[:8])
+    assert s.robot.radius == 0.36 and s.robot.placement == "centred"  # the reference's clearance radius
+    assert s.planner.refine_enabled and s.planner.refine_distance == 2.0
+
+
+def test_reference_peg_out_hole_plans_as_written(reference_data):
+    """The folder as the reference means it (clearance radius 0.36 in a 0.3 gap) plans; it had no
+    plan within 30 s while a centred sphere's relocations were routed r outside the surface."""
+    result = plan_to_first_solution(load(reference_data / "peg_out_hole"), seed=1)
+    assert result.solved, result.failure
 
 
 def test_reference_reorient_subsamples_400_points_to_100_deterministically(reference_data):

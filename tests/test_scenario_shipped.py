@@ -133,10 +133,7 @@ def test_shipped_scenario_has_the_reference_numbers(shipped, reference_data, nam
     assert_same([(p.shape, p.pose) for p in ours.environment], [(p.shape, p.pose) for p in theirs.environment])
     if name == "block_flip":  # sampled instead of the reference's 400-point file
         assert len(ours.object.surface) == len(theirs.object.surface) == 100
-    elif name == "peg_out_hole":  # deliberate fix of the reference's ninth point
-        assert_same(ours.object.surface.points[:8], theirs.object.surface.points[:8])
-        np.testing.assert_allclose(ours.object.surface.points[8], [0, 0, 2])
-    else:
+    else:  # peg_out_hole's ninth point too: the folder loader moves it onto the top face, as shipped
         assert_same(ours.object.surface, theirs.object.surface, "surface")
 
 

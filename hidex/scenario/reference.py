@@ -7,6 +7,11 @@ Semantics: docs/tasks.md, Reference task folders. Where we differ from the refer
   and never removes the last point.
 * ``contact_file: "none"`` samples the shape's surface area-uniformly (seed 0); the
   reference draws random mesh vertices with their vertex normals.
+* A contact-file point off a primitive's surface (peg_out_hole's ninth, 2 above the top face)
+  moves onto it, its normal kept; the reference uses such a point as it is.
+* ``free_sphere_robot.radius`` is the reference's clearance sphere centred on the contact point
+  (``placement="centred"``), collided with the environment only, and its relocations start and
+  end on the contact points.
 * ``initial_contact_locations`` are appended as candidates (finger 1 first; the reference
   appends them in reverse) *and* kept as ``Scenario.initial_contacts`` (bug B14 dropped them).
 * No ``environment`` means no environment (the reference adds a dummy box far away).
@@ -26,7 +31,7 @@ import numpy as np
 
 from hidex.errors import ScenarioError
 from hidex.geometry.pose import identity_pose
-from hidex.geometry.shapes import Box, Cylinder, Ellipsoid, Shape
+from hidex.geometry.shapes import Box, Cylinder, Ellipsoid, Mesh, Shape
 from hidex.scenario import assemble, options
 from hidex.scenario.checks import check_scenario
 from hidex.scenario.fields import Field, LoadContext, check_sections, sections_from_leaves
@@ -43,10 +48,13 @@ from hidex.scenario.model import (
     Scenario,
     SurfacePoints,
 )
+from hidex.scenario.surface import ON_SURFACE
 from hidex.scenario.yamldoc import Origin, apply_overrides, read_mapping
+from hidex.scene.bodies import make_body
 
 SETUP_FILE = "setup.yaml"
 SUBSET_SEED = 0
+SURFACE_PROJECTION_STEPS = 8  # closest-point steps onto a primitive (a box or cylinder needs one)
 
 # Our option name (model.PlannerOptions, dotted) → the reference key path.
 OPTION_KEYS = {
@@ -195,7 +203,7 @@ def surface_points(root: Field, spec: Field, body: Shape) -> SurfacePoints:
             raise ScenarioError(root.file, "maximum_surface_contact_points", "needed to sample a contact_file 'none'")
         return assemble.sampled_points(file, body, max_count, disabled, SUBSET_SEED)
     negate = spec.get("negate_contact_normal")
-    return assemble.filtered_points(
+    return onto_surface(assemble.filtered_points(
         file,
         assemble.points_table(file, skip_malformed=True),
         shape=body,
@@ -204,7 +212,31 @@ def surface_points(root: Field, spec: Field, body: Shape) -> SurfacePoints:
         disabled=disabled,
         max_count=max_count,
         seed=SUBSET_SEED,
-    )
+    ), body)
+
+
+def onto_surface(points: SurfacePoints, body: Shape) -> SurfacePoints:
+    """Points of a primitive's contact file moved onto its surface where they lie off it (normals kept).
+
+    The reference takes a file point as the contact point wherever it lies (peg_out_hole's
+    ninth point, (0, 0, 1) on the unit cube, is 2 above the peg's top face once scaled); a
+    finger of ours touches the surface. The point moves to the nearest surface point — for
+    that one, along its normal, to the top face's centre, so the normal force acts on the same
+    line. Mesh files are moved onto the mesh by ``assemble.filtered_points`` already.
+    """
+    if isinstance(body, Mesh) or len(points) == 0:
+        return points
+    sdf = make_body(body).signed_distance
+    moved = points.points.copy()
+    for _ in range(SURFACE_PROJECTION_STEPS):
+        distance, gradient = sdf(moved)
+        off = np.abs(distance) > ON_SURFACE * body.bounding_radius()
+        if not off.any():
+            break
+        moved[off] -= distance[off, None] * gradient[off]
+    if np.array_equal(moved, points.points):
+        return points
+    return SurfacePoints(moved, points.normals)
 
 
 # ---- environment -------------------------------------------------------------------------------

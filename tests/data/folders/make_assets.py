@@ -85,6 +85,16 @@ def prism_points(mesh: trimesh.Trimesh) -> np.ndarray:
     return rows
 
 
+def well_points() -> np.ndarray:
+    """Side-face points of the unit cube at two heights near the top, and one point ABOVE the top
+    face (the reference takes file points as they are; the loader moves it onto the surface)."""
+    rows = []
+    for z in (0.3, 0.4):
+        rows += [[0, 0.5, z, 0, -1, 0], [0, -0.5, z, 0, 1, 0], [0.5, 0, z, -1, 0, 0], [-0.5, 0, z, 1, 0, 0]]
+    rows.append([0, 0, 1, 0, 0, -1])
+    return np.array(rows, dtype=float)
+
+
 def main() -> None:
     write_points(HERE / "card" / "assets" / "edge_points.csv",
                  [[0.3, 0, 0.5, 0, 0, -1], [0.3, 0, -0.5, 0, 0, 1], [0.45, 0, 0.5, 0, 0, -1], [0.45, 0, -0.5, 0, 0, 1]],
@@ -97,6 +107,8 @@ def main() -> None:
                      "six points along each edge of the unit square in the x-z plane")
     write_points(HERE / "delta_push" / "assets" / "sides.csv", xy_sides(5),
                  "five points along each side face of the unit cube at z = 0")
+    write_points(HERE / "well" / "assets" / "well_points.csv", well_points(),
+                 "side points near the top of the unit cube, and one point above its top face")
     mesh = prism()
     (HERE / "prism" / "assets").mkdir(parents=True, exist_ok=True)
     mesh.export(HERE / "prism" / "assets" / "prism.stl", file_type="stl_ascii")
