@@ -21,7 +21,6 @@ from dataclasses import dataclass
 import clarabel
 import numpy as np
 from scipy import sparse
-from scipy.optimize import nnls
 
 from hidex.contact.modes import has_sliding
 from hidex.mechanics.constraints import (
@@ -30,6 +29,7 @@ from hidex.mechanics.constraints import (
     sticking_generators,
     velocity_constraints,
 )
+from hidex.mechanics.nnls import nnls
 from hidex.scene.types import Contacts
 
 BALANCE_TOL = 1e-7  # NNLS residual (relative to 1 + |f_ext|) that counts as exact balance

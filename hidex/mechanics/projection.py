@@ -12,11 +12,11 @@ as in the reference.
 from __future__ import annotations
 
 import numpy as np
-from scipy.optimize import nnls
 
 from hidex.contact.covectors import RANK_TOL
 from hidex.contact.modes import is_full
 from hidex.mechanics.constraints import velocity_constraints
+from hidex.mechanics.nnls import nnls
 from hidex.scene.types import Contacts
 
 

@@ -12,7 +12,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.optimize import nnls
 
 from hidex.contact.modes import CsMode, cs_modes, has_sliding, mode_from_velocity, with_cs
 from hidex.geometry.pose import PoseMetric, limit_step, world_wrench_in_object
@@ -29,6 +28,7 @@ from hidex.mechanics.forces import (
     quasidynamic_with,
 )
 from hidex.mechanics.integrate import IntegrationSettings, Integrator
+from hidex.mechanics.nnls import nnls
 from hidex.robots.base import RobotModel
 from hidex.scenario.model import Scenario
 from hidex.scene.types import Contacts
@@ -37,6 +37,7 @@ from hidex.search.states import Clock
 
 PRUNING_SAMPLES = 100  # finger sets tried by the relaxation "exists a feasible robot contact"
 RELOCATION_H_TIME = 1.0
+CONTACT_KEY_MEMO = 65536  # poses whose robot contact key is remembered
 UNION_MEMO = 1024  # finger stacks of the union balance remembered (up to ~50 kB each) before the memo starts over
 MIN_CHECK_TWIST = 1e-6  # weighted norm below which a desired twist is "at rest" and left as it is
 
@@ -104,6 +105,8 @@ class Task:
         self._wrench_memo: dict[tuple, np.ndarray] = {}
         self._env_memo: dict[tuple, np.ndarray] = {}
         self._union_memo: dict[tuple, tuple[np.ndarray, np.ndarray]] = {}
+        self._contact_key = getattr(robot, "contact_key", None)
+        self._contact_keys: dict[bytes, bytes] = {}
         self._reach_memo: dict[bytes, np.ndarray] = {}
         self._move_memo: dict[tuple, bool] = {}
         park = getattr(robot, "park_positions", None)  # where fingers that never touched the object wait
@@ -238,8 +241,15 @@ class Task:
         motion), else the orientation (or nothing, for contacts that ignore it)."""
         if not self.robot.contacts_depend_on_orientation:
             return b""
-        key = getattr(self.robot, "contact_key", None)
-        return pose[3:].tobytes() if key is None else key(pose)
+        if self._contact_key is None:
+            return pose[3:].tobytes()
+        at = pose.tobytes()
+        key = self._contact_keys.get(at)
+        if key is None:
+            if len(self._contact_keys) >= CONTACT_KEY_MEMO:
+                self._contact_keys.clear()
+            key = self._contact_keys[at] = self._contact_key(pose)
+        return key
 
     def robot_point_contacts(self, fingers: FingerSet, pose: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Object-frame point contacts of a finger set (the robot's contact model: point, patch or line)."""
