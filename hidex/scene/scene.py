@@ -102,7 +102,7 @@ class Scene:
         paired = {p.index for p in self._box_pairs}
         self._other = [i for i in range(len(self.parts)) if i not in paired]
         self._other_env = [i for i in range(len(self.parts)) if i not in boxes]
-        self._rod_geometry: dict[tuple[float, float], fcl.Cylinder] = {}
+        self._rod_geometry: dict[tuple[float, float], tuple[fcl.Cylinder, float]] = {}
         # Whether a robot body hits the object depends only on where it is in the object's frame,
         # and a fingertip on surface point i is always at the same place there: cache the answers
         # (they cost ~40 ms for a mesh object's inside test, µs for a lookup).
@@ -291,12 +291,20 @@ class Scene:
         r = max(radius - self.tolerance, 0.0)
         half = max(0.5 * length - self.tolerance, 0.0)
         key = (r, 2.0 * half)
-        if key not in self._rod_geometry:
-            self._rod_geometry[key] = fcl.Cylinder(*key)
-        rod = self._rod_geometry[key]
+        geometry = self._rod_geometry.get(key)
+        if geometry is None:
+            # the rod and how far from its centre it reaches (rods_collide's bounding-box test)
+            geometry = self._rod_geometry[key] = (fcl.Cylinder(*key), float(np.hypot(r, half)))
+        rod, reach = geometry
         hit = np.zeros(len(centres), dtype=bool)
-        for target in self._placed:
-            rows = np.flatnonzero(~hit)
+        # Only parts whose bounding box comes within the rods' reach can be hit (the test
+        # rods_collide starts with, here in plain floats over the few rods of a query).
+        points = centres.tolist()
+        for target, (lo, hi) in zip(self._placed, self._bounds):
+            near = [all(lo[a] - reach <= p[a] <= hi[a] + reach for a in range(3)) for p in points]
+            if not any(near):
+                continue
+            rows = np.flatnonzero(~hit & np.array(near))
             if len(rows):
                 hit[rows] = rods_collide(target, centres[rows], axes[rows], r, half, rod)
         rows = np.flatnonzero(~hit & np.isfinite(centres).all(axis=1))
