@@ -35,8 +35,11 @@ class SphereFingertips:
         """World sphere centres (…, n, 3) of an assignment; NaN rows for free fingers."""
         active = active_fingers(points, normals)
         R, t = pose_frame(pose)
-        centres = (np.nan_to_num(points) - self.offset * np.nan_to_num(normals)) @ R.T + t
-        return np.where(active[..., None], centres, np.nan)
+        # Free rows are NaN in the output whatever they hold; zeroing them (not nan_to_num, 3× dearer)
+        # leaves every active row's arithmetic as it was.
+        on = active[..., None]
+        centres = (np.where(on, points, 0.0) - self.offset * np.where(on, normals, 0.0)) @ R.T + t
+        return np.where(on, centres, np.nan)
 
     def collide(self, scene: SceneQueries, pose: np.ndarray, centres: np.ndarray, check_object: bool = True) -> np.ndarray:
         """(k,) bool: which world sphere centres (k, 3) hit the environment (and the object)."""

@@ -34,6 +34,14 @@ def distinct(f: FingerSet) -> bool:
     return len(used) == len(set(used))
 
 
+def distinct_rows(sets: np.ndarray) -> np.ndarray:
+    """``distinct`` for every row of a (B, n_fingers) array of point indices, as a (B,) bool."""
+    if sets.shape[1] < 2:
+        return np.ones(len(sets), dtype=bool)
+    ordered = np.sort(sets, axis=1)
+    return ~((ordered[:, 1:] == ordered[:, :-1]) & (ordered[:, 1:] >= 0)).any(axis=1)
+
+
 def relocating(before: FingerSet, after: FingerSet) -> list[int]:
     """The fingers that leave their point going from ``before`` to ``after`` (to another, or free)."""
     return [k for k, (a, b) in enumerate(zip(before, after)) if a >= 0 and a != b]

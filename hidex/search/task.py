@@ -32,7 +32,7 @@ from hidex.mechanics.nnls import nnls
 from hidex.robots.base import RobotModel
 from hidex.scenario.model import Scenario
 from hidex.scene.types import Contacts
-from hidex.search.fingers import FingerSet, UniformFingerSets, distinct, is_free
+from hidex.search.fingers import FingerSet, UniformFingerSets, distinct_rows, is_free
 from hidex.search.states import Clock
 
 PRUNING_SAMPLES = 100  # finger sets tried by the relaxation "exists a feasible robot contact"
@@ -492,15 +492,19 @@ class Task:
                 fingers, pose, contacts, full, twist
             ):
                 return fingers
-        sets = [
-            f
-            for f in dict.fromkeys(self.candidate_sets(pose, PRUNING_SAMPLES))
-            if all(i < 0 or reach[k, i] for k, i in enumerate(f))
-        ]
+        sets = self._reachable_sets(list(dict.fromkeys(self.candidate_sets(pose, PRUNING_SAMPLES))), reach)
         for fingers, reachable in zip(sets, self.robot_feasible_many(sets, pose)):
             if reachable and self.mechanics(fingers, pose, contacts, full, twist):
                 return fingers
         return None
+
+    def _reachable_sets(self, sets: list[FingerSet], reach: np.ndarray) -> list[FingerSet]:
+        """The sets whose every placed finger reaches its point (``reach``: (n_fingers, n_points)), in order."""
+        if not sets:
+            return []
+        idx = np.array(sets)
+        ok = ((idx < 0) | reach[np.arange(self.n_fingers), np.maximum(idx, 0)]).all(axis=1)
+        return [f for f, keep in zip(sets, ok.tolist()) if keep]
 
     def candidate_sets(self, pose: np.ndarray, count: int) -> list[FingerSet]:
         """The empty set, then ``count`` draws from the scenario's pose-only sampler (§9.3)."""
@@ -524,4 +528,5 @@ class Task:
                 continue
             on = self.rng.random(count) < 0.9
             columns.append(np.where(on, reach[self.rng.integers(len(reach), size=count)], -1))
-        return [f for f in map(tuple, np.stack(columns, axis=1).tolist()) if distinct(f)]
+        sets = np.stack(columns, axis=1)
+        return [f for f, keep in zip(map(tuple, sets.tolist()), distinct_rows(sets).tolist()) if keep]
