@@ -44,7 +44,13 @@ _FAST = _routine_agrees()
 
 
 def nnls(A: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, float]:
-    """argmin ‖A x − b‖ over x ≥ 0, and the residual norm (``scipy.optimize.nnls``)."""
+    """argmin ‖A x − b‖ over x ≥ 0, and the residual norm (``scipy.optimize.nnls``).
+
+    A problem with no columns answers x = [], ‖b‖ (scipy 1.17's routine frees memory twice and
+    aborts the process on it; the planner's callers never ask one).
+    """
+    if np.shape(A)[-1] == 0:
+        return np.zeros(0), float(np.linalg.norm(np.asarray(b, dtype=float)))
     if _FAST:
         A = np.asarray(A, dtype=np.float64, order="C")
         b = np.asarray(b, dtype=np.float64)
