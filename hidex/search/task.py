@@ -38,7 +38,8 @@ from hidex.search.states import Clock
 PRUNING_SAMPLES = 100  # finger sets tried by the relaxation "exists a feasible robot contact"
 RELOCATION_H_TIME = 1.0
 CONTACT_KEY_MEMO = 65536  # poses whose robot contact key is remembered
-UNION_MEMO = 1024  # finger stacks of the union balance remembered (up to ~50 kB each) before the memo starts over
+UNION_MEMO = 1024
+STACK_MEMO = 16384  # finger sets whose stacked generators are remembered  # finger stacks of the union balance remembered (up to ~50 kB each) before the memo starts over
 MIN_CHECK_TWIST = 1e-6  # weighted norm below which a desired twist is "at rest" and left as it is
 
 
@@ -105,6 +106,7 @@ class Task:
         self._wrench_memo: dict[tuple, np.ndarray] = {}
         self._env_memo: dict[tuple, np.ndarray] = {}
         self._union_memo: dict[tuple, tuple[np.ndarray, np.ndarray]] = {}
+        self._stack_memo: dict[tuple, tuple] = {}
         self._contact_key = getattr(robot, "contact_key", None)
         self._contact_keys: dict[bytes, bytes] = {}
         self._reach_memo: dict[bytes, np.ndarray] = {}
@@ -294,15 +296,33 @@ class Task:
                         mode: tuple[int, ...], twist: np.ndarray) -> tuple[Generators, list[slice]]:
         """Env generators then each finger's, with contact owners numbered across all of them; and
         each finger's columns in them (``finger_columns``)."""
-        parts = [self._env_generators(contacts, mode, twist)]
-        parts += [self._finger_generators(k, i, pose) for k, i in enumerate(fingers) if i >= 0]
-        offset, owners = len(contacts), [parts[0].owner]
-        for g in parts[1:]:
-            owners.append(g.owner + offset)
-            offset += int(g.owner.max()) + 1 if len(g.owner) else 0
-        gens = Generators(np.hstack([g.wrenches for g in parts]), np.vstack([g.forces for g in parts]),
-                          np.concatenate(owners))
-        return gens, finger_columns([g.wrenches.shape[1] for g in parts])
+        env = self._env_generators(contacts, mode, twist)
+        wrenches, forces, owners, widths = self._fingers_stack(fingers, pose)
+        gens = Generators(np.hstack((env.wrenches, wrenches)), np.vstack((env.forces, forces)),
+                          np.concatenate((env.owner, owners + len(contacts))))
+        return gens, finger_columns([env.wrenches.shape[1], *widths])
+
+    def _fingers_stack(self, fingers: FingerSet, pose: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, list[int]]:
+        """A finger set's generators side by side (wrenches, forces, owners numbered from 0 across
+        the fingers, each finger's width), memoised by the set and the robot's contact key: the
+        quasidynamic checks ask the same set again at every pose of a planar motion."""
+        key = (fingers, self._orientation_key(pose))
+        hit = self._stack_memo.get(key)
+        if hit is None:
+            parts = [self._finger_generators(k, i, pose) for k, i in enumerate(fingers) if i >= 0]
+            offset, owners = 0, []
+            for g in parts:
+                owners.append(g.owner + offset)
+                offset += int(g.owner.max()) + 1 if len(g.owner) else 0
+            if parts:
+                hit = (np.hstack([g.wrenches for g in parts]), np.vstack([g.forces for g in parts]),
+                       np.concatenate(owners), [g.wrenches.shape[1] for g in parts])
+            else:
+                hit = (np.zeros((6, 0)), np.zeros((0, 3)), np.zeros(0, dtype=int), [])
+            if len(self._stack_memo) >= STACK_MEMO:
+                self._stack_memo.clear()
+            self._stack_memo[key] = hit
+        return hit
 
     # ---- mechanics ----
     def mechanics(
@@ -322,11 +342,11 @@ class Task:
         if hit is not None:
             return hit
         if self.dynamics == "quasistatic":
-            blocks = [self._env_wrenches(contacts, full_mode, twist)]
-            blocks += [self._finger_wrenches(k, i, pose) for k, i in enumerate(fingers) if i >= 0]
-            W, f_ext = np.hstack(blocks), self.external_wrench(pose)
-            if self.max_finger_force > 0 and len(blocks) > 1:
-                ok = balances_within(W, f_ext, finger_columns([b.shape[1] for b in blocks]), self.max_finger_force)
+            env = self._env_wrenches(contacts, full_mode, twist)
+            finger_wrenches, _, _, widths = self._fingers_stack(fingers, pose)
+            W, f_ext = np.hstack((env, finger_wrenches)), self.external_wrench(pose)
+            if self.max_finger_force > 0 and widths:
+                ok = balances_within(W, f_ext, finger_columns([env.shape[1], *widths]), self.max_finger_force)
             else:
                 ok = balances(W, f_ext)
             self._mechanics_memo[key] = ok
