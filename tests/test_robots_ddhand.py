@@ -402,3 +402,27 @@ def test_relocation_tolerates_a_slightly_yawed_hand(yaw):
         assert path is not None and np.isfinite(path).all()
     steep = np.array([0.5, -1.7, 0.0]), np.array([0.0, 1.0, 0.0])  # the rod along y still pokes into a y face
     assert not yawed.collision_feasibility(HELD, *one(1, *steep), scene)
+
+
+def test_the_single_set_kinematic_check_answers_as_the_batch():
+    """``kinematic_ok`` (plain floats, one set) gives ``kinematic_feasibility``'s answer everywhere,
+    limits and pair rules included: seeded sets on the outline at poses turned about hand y."""
+    spec, start = ddhand_spec_from_setup(FOLDERS / "ddhand_lift")
+    outline = box_outline(0.05)
+    robot = make_robot(spec, metres_per_unit=0.01, surface=outline)
+    rng = np.random.default_rng(7)
+    answers = []
+    for _ in range(3000):
+        pose = np.asarray(start, dtype=float).copy()
+        pose[[0, 2]] += rng.normal(0.0, 1.0, 2)
+        angle = rng.uniform(-math.pi, math.pi)
+        pose[3:] = [0.0, math.sin(angle / 2), 0.0, math.cos(angle / 2)]
+        points, normals = np.full((2, 3), np.nan), np.zeros((2, 3))
+        for f in range(2):
+            if rng.random() < 0.85:
+                i = int(rng.integers(len(outline.points)))
+                points[f], normals[f] = outline.points[i], outline.normals[i]
+        expected = bool(robot.kinematic_feasibility(pose, points, normals))
+        assert robot.kinematic_ok(pose, points, normals) is expected
+        answers.append(expected)
+    assert 0.1 < np.mean(answers) < 0.9  # both answers are exercised

@@ -25,6 +25,8 @@ finger with no target (a NaN row) is sent to its park point, ``DDHandGeometry.pa
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from hidex.errors import HidexError
@@ -52,6 +54,7 @@ from hidex.robots.ddhand_kinematics import (
 )
 from hidex.robots.paths import FREE_CLEARANCE, LIFT_FRACTIONS, path_length, polylines
 from hidex.robots.surface_walk import surface_walk
+from hidex.robots.two_link import ELBOW_REFERENCE
 from hidex.scenario.model import DDHand, SurfacePoints
 
 DIRECTIONS = (1, -1)  # counter-clockwise and clockwise about the hand y axis
@@ -60,6 +63,23 @@ DIRECTIONS = (1, -1)  # counter-clockwise and clockwise about the hand y axis
 ROUTE_OFFSETS = (1.0, 0.6, 0.4)
 MIN_ROUTE_OFFSET = 1.5
 ROD_TILT_TOLERANCE = 0.05  # |rod axis · contact normal| a rod contact tolerates (≈ 3°; calibrated yaws ≈ 0.01)
+
+
+def _finger_ok(g: DDHandGeometry, a: float, b: float, qx: float, qz: float) -> bool:
+    """``finger_joints`` (through ``two_link_ik``) of one base-frame target in plain floats: OK or not."""
+    rho2 = qx * qx + qz * qz
+    if not (rho2 > (a - b) ** 2 and rho2 < (a + b) ** 2):
+        return False
+    cos_phi = min(max((rho2 - a * a - b * b) / (2.0 * a * b), -1.0), 1.0)
+    phi = ELBOW_REFERENCE * math.acos(cos_phi)
+    theta1 = math.atan2(qz, qx) - math.atan2(b * math.sin(phi), a + b * cos_phi)
+    theta2 = math.pi - (math.pi - (theta1 + phi)) % (2.0 * math.pi)
+    theta1 = theta2 - phi
+    if abs(a * math.sin(theta1 - theta2)) < g.link_clearance:
+        return False
+    if g.distal_lever * math.sin(theta2 + g.distal_phase) < g.distal_clearance:
+        return False
+    return not (theta1 < g.corner_theta1 and theta2 > g.corner_theta2)
 
 
 class DDHandModel:
@@ -128,6 +148,31 @@ class DDHandModel:
         points, normals = as_batch(points, normals, 2)
         codes, pair, _ = self._feasibility_codes(pose, points, normals)
         return (codes == OK).all(axis=1) & (pair == OK)
+
+    def kinematic_ok(self, pose: np.ndarray, points: np.ndarray, normals: np.ndarray) -> bool:
+        """``kinematic_feasibility`` of one assignment (2, 3) as a bool: the hand-frame points as
+        numpy computes them for a batch, the rest in plain floats (the same operations, so the
+        same answers, at a third of the cost of a batch of one)."""
+        active = active_fingers(points, normals).tolist()
+        if not any(active):
+            return True
+        batch = np.where(np.array(active)[None, :, None], points[None], 0.0)  # (1, 2, 3), as a batch is
+        hand = self._hand_points(pose, batch)[0].tolist()
+        g = self.geometry
+        a, b, c = g.proximal, g.distal, g.half_spacing
+        for f, (on, offset) in enumerate(zip(active, self._offsets_x.tolist())):
+            if not on:
+                continue
+            qx = hand[f][0] / self.scale + offset
+            qx = (qx if f == 0 else -qx) + c
+            qz = hand[f][2] / self.scale + g.end_offset_z
+            if not _finger_ok(g, a, b, qx, qz):
+                return False
+        if active[0] and active[1]:
+            (x0, _, z0), (x1, _, z1) = hand
+            if x1 < x0 - BOUNDARY_TOLERANCE or float(np.hypot(x1 - x0, z1 - z0)) < self.min_separation:
+                return False
+        return True
 
     def kinematic_feasibility(self, pose: np.ndarray, points: np.ndarray, normals: np.ndarray) -> Feasibility:
         points, normals = as_batch(points, normals, 2)

@@ -108,6 +108,7 @@ class Task:
         self._union_memo: dict[tuple, tuple[np.ndarray, np.ndarray]] = {}
         self._stack_memo: dict[tuple, tuple] = {}
         self._contact_key = getattr(robot, "contact_key", None)
+        self._kinematic_ok = getattr(robot, "kinematic_ok", None)  # a robot's bool fast path for one set
         self._contact_keys: dict[bytes, bytes] = {}
         self._reach_memo: dict[bytes, np.ndarray] = {}
         self._move_memo: dict[tuple, bool] = {}
@@ -190,9 +191,9 @@ class Task:
         if hit is not None:
             return hit
         a = self.assignment(fingers)
-        ok = bool(self.robot.kinematic_feasibility(pose, a.points, a.normals)) and bool(
-            self.robot.collision_feasibility(pose, a.points, a.normals, self.scene)
-        )
+        kinematic = bool(self._kinematic_ok(pose, a.points, a.normals)) if self._kinematic_ok is not None else bool(
+            self.robot.kinematic_feasibility(pose, a.points, a.normals))
+        ok = kinematic and bool(self.robot.collision_feasibility(pose, a.points, a.normals, self.scene))
         self._robot_memo[key] = ok
         return ok
 
