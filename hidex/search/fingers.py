@@ -34,6 +34,14 @@ def distinct(f: FingerSet) -> bool:
     return len(used) == len(set(used))
 
 
+def distinct_rows(sets: np.ndarray) -> np.ndarray:
+    """``distinct`` for every row of a (B, n_fingers) array of point indices, as a (B,) bool."""
+    if sets.shape[1] < 2:
+        return np.ones(len(sets), dtype=bool)
+    ordered = np.sort(sets, axis=1)
+    return ~((ordered[:, 1:] == ordered[:, :-1]) & (ordered[:, 1:] >= 0)).any(axis=1)
+
+
 def relocating(before: FingerSet, after: FingerSet) -> list[int]:
     """The fingers that leave their point going from ``before`` to ``after`` (to another, or free)."""
     return [k for k, (a, b) in enumerate(zip(before, after)) if a >= 0 and a != b]
@@ -73,14 +81,13 @@ class UniformFingerSets:
         actives = np.minimum(np.searchsorted(cumulative, rng.random(count), side="right"), n)
         finger_order = np.argsort(rng.random((count, n)), axis=1)
         point_order = np.argsort(rng.random((count, m)), axis=1)[:, :n]
-        out = []
-        for a, fingers, points in zip(actives.tolist(), finger_order.tolist(), point_order.tolist()):
-            chosen = sorted(fingers[:a])
-            f = [-1] * n
-            for k, p in zip(chosen, points[:a]):
-                f[k] = p
-            out.append(tuple(f))
-        return out
+        # The first ``a`` fingers of each order are placed, in ascending finger order, on the
+        # first ``a`` points of the point order (one numpy pass instead of a loop per draw).
+        chosen = np.zeros((count, n), dtype=bool)
+        np.put_along_axis(chosen, finger_order, np.arange(n)[None, :] < actives[:, None], axis=1)
+        rank = np.cumsum(chosen, axis=1) - 1
+        sets = np.where(chosen, np.take_along_axis(point_order, np.maximum(rank, 0), axis=1), -1)
+        return list(map(tuple, sets.tolist()))
 
     def draw_within(self, rng: np.random.Generator, count: int, allowed: np.ndarray) -> list[FingerSet]:
         """Up to ``count`` uniform draws among the sets whose finger k touches only points with

@@ -12,7 +12,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.optimize import nnls
 
 from hidex.contact.modes import CsMode, cs_modes, has_sliding, mode_from_velocity, with_cs
 from hidex.geometry.pose import PoseMetric, limit_step, world_wrench_in_object
@@ -29,14 +28,18 @@ from hidex.mechanics.forces import (
     quasidynamic_with,
 )
 from hidex.mechanics.integrate import IntegrationSettings, Integrator
+from hidex.mechanics.nnls import nnls
 from hidex.robots.base import RobotModel
 from hidex.scenario.model import Scenario
 from hidex.scene.types import Contacts
-from hidex.search.fingers import FingerSet, UniformFingerSets, distinct, is_free
+from hidex.search.fingers import FingerSet, UniformFingerSets, distinct_rows, is_free
 from hidex.search.states import Clock
 
 PRUNING_SAMPLES = 100  # finger sets tried by the relaxation "exists a feasible robot contact"
 RELOCATION_H_TIME = 1.0
+CONTACT_KEY_MEMO = 65536  # poses whose robot contact key is remembered
+UNION_MEMO = 1024
+STACK_MEMO = 16384  # finger sets whose stacked generators are remembered  # finger stacks of the union balance remembered (up to ~50 kB each) before the memo starts over
 MIN_CHECK_TWIST = 1e-6  # weighted norm below which a desired twist is "at rest" and left as it is
 
 
@@ -102,6 +105,11 @@ class Task:
         self._contact_memo: dict[tuple, tuple[np.ndarray, np.ndarray]] = {}
         self._wrench_memo: dict[tuple, np.ndarray] = {}
         self._env_memo: dict[tuple, np.ndarray] = {}
+        self._union_memo: dict[tuple, tuple[np.ndarray, np.ndarray]] = {}
+        self._stack_memo: dict[tuple, tuple] = {}
+        self._contact_key = getattr(robot, "contact_key", None)
+        self._kinematic_ok = getattr(robot, "kinematic_ok", None)  # a robot's bool fast path for one set
+        self._contact_keys: dict[bytes, bytes] = {}
         self._reach_memo: dict[bytes, np.ndarray] = {}
         self._move_memo: dict[tuple, bool] = {}
         park = getattr(robot, "park_positions", None)  # where fingers that never touched the object wait
@@ -183,9 +191,9 @@ class Task:
         if hit is not None:
             return hit
         a = self.assignment(fingers)
-        ok = bool(self.robot.kinematic_feasibility(pose, a.points, a.normals)) and bool(
-            self.robot.collision_feasibility(pose, a.points, a.normals, self.scene)
-        )
+        kinematic = bool(self._kinematic_ok(pose, a.points, a.normals)) if self._kinematic_ok is not None else bool(
+            self.robot.kinematic_feasibility(pose, a.points, a.normals))
+        ok = kinematic and bool(self.robot.collision_feasibility(pose, a.points, a.normals, self.scene))
         self._robot_memo[key] = ok
         return ok
 
@@ -231,7 +239,20 @@ class Task:
         return hit
 
     def _orientation_key(self, pose: np.ndarray) -> bytes:
-        return pose[3:].tobytes() if self.robot.contacts_depend_on_orientation else b""
+        """What the robot's point contacts depend on at ``pose``: the robot's own key where it has one
+        (the DDHand's rod axis in the object frame, bitwise the same at every pose of a planar
+        motion), else the orientation (or nothing, for contacts that ignore it)."""
+        if not self.robot.contacts_depend_on_orientation:
+            return b""
+        if self._contact_key is None:
+            return pose[3:].tobytes()
+        at = pose.tobytes()
+        key = self._contact_keys.get(at)
+        if key is None:
+            if len(self._contact_keys) >= CONTACT_KEY_MEMO:
+                self._contact_keys.clear()
+            key = self._contact_keys[at] = self._contact_key(pose)
+        return key
 
     def robot_point_contacts(self, fingers: FingerSet, pose: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Object-frame point contacts of a finger set (the robot's contact model: point, patch or line)."""
@@ -276,15 +297,33 @@ class Task:
                         mode: tuple[int, ...], twist: np.ndarray) -> tuple[Generators, list[slice]]:
         """Env generators then each finger's, with contact owners numbered across all of them; and
         each finger's columns in them (``finger_columns``)."""
-        parts = [self._env_generators(contacts, mode, twist)]
-        parts += [self._finger_generators(k, i, pose) for k, i in enumerate(fingers) if i >= 0]
-        offset, owners = len(contacts), [parts[0].owner]
-        for g in parts[1:]:
-            owners.append(g.owner + offset)
-            offset += int(g.owner.max()) + 1 if len(g.owner) else 0
-        gens = Generators(np.hstack([g.wrenches for g in parts]), np.vstack([g.forces for g in parts]),
-                          np.concatenate(owners))
-        return gens, finger_columns([g.wrenches.shape[1] for g in parts])
+        env = self._env_generators(contacts, mode, twist)
+        wrenches, forces, owners, widths = self._fingers_stack(fingers, pose)
+        gens = Generators(np.hstack((env.wrenches, wrenches)), np.vstack((env.forces, forces)),
+                          np.concatenate((env.owner, owners + len(contacts))))
+        return gens, finger_columns([env.wrenches.shape[1], *widths])
+
+    def _fingers_stack(self, fingers: FingerSet, pose: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, list[int]]:
+        """A finger set's generators side by side (wrenches, forces, owners numbered from 0 across
+        the fingers, each finger's width), memoised by the set and the robot's contact key: the
+        quasidynamic checks ask the same set again at every pose of a planar motion."""
+        key = (fingers, self._orientation_key(pose))
+        hit = self._stack_memo.get(key)
+        if hit is None:
+            parts = [self._finger_generators(k, i, pose) for k, i in enumerate(fingers) if i >= 0]
+            offset, owners = 0, []
+            for g in parts:
+                owners.append(g.owner + offset)
+                offset += int(g.owner.max()) + 1 if len(g.owner) else 0
+            if parts:
+                hit = (np.hstack([g.wrenches for g in parts]), np.vstack([g.forces for g in parts]),
+                       np.concatenate(owners), [g.wrenches.shape[1] for g in parts])
+            else:
+                hit = (np.zeros((6, 0)), np.zeros((0, 3)), np.zeros(0, dtype=int), [])
+            if len(self._stack_memo) >= STACK_MEMO:
+                self._stack_memo.clear()
+            self._stack_memo[key] = hit
+        return hit
 
     # ---- mechanics ----
     def mechanics(
@@ -304,11 +343,11 @@ class Task:
         if hit is not None:
             return hit
         if self.dynamics == "quasistatic":
-            blocks = [self._env_wrenches(contacts, full_mode, twist)]
-            blocks += [self._finger_wrenches(k, i, pose) for k, i in enumerate(fingers) if i >= 0]
-            W, f_ext = np.hstack(blocks), self.external_wrench(pose)
-            if self.max_finger_force > 0 and len(blocks) > 1:
-                ok = balances_within(W, f_ext, finger_columns([b.shape[1] for b in blocks]), self.max_finger_force)
+            env = self._env_wrenches(contacts, full_mode, twist)
+            finger_wrenches, _, _, widths = self._fingers_stack(fingers, pose)
+            W, f_ext = np.hstack((env, finger_wrenches)), self.external_wrench(pose)
+            if self.max_finger_force > 0 and widths:
+                ok = balances_within(W, f_ext, finger_columns([env.shape[1], *widths]), self.max_finger_force)
             else:
                 ok = balances(W, f_ext)
             self._mechanics_memo[key] = ok
@@ -397,14 +436,10 @@ class Task:
         forces use, most loaded first.
         """
         points = np.flatnonzero(reach.any(axis=0))
-        first = reach.argmax(axis=0)
-        blocks = [self._env_wrenches(contacts, full, twist)]
-        owner = [np.full(blocks[0].shape[1], -1)]
-        for i in points:
-            w = self._finger_wrenches(int(first[i]), int(i), pose)
-            blocks.append(w)
-            owner.append(np.full(w.shape[1], i))
-        W, owner_all = np.hstack(blocks), np.concatenate(owner)
+        env = self._env_wrenches(contacts, full, twist)
+        fingers, finger_owner = self._union_fingers(pose, points, reach.argmax(axis=0)[points])
+        W = np.hstack((env, fingers))
+        owner_all = np.concatenate((np.full(env.shape[1], -1), finger_owner))
         f_ext = self.external_wrench(pose)
         if W.shape[1] == 0:
             return None
@@ -412,10 +447,29 @@ class Task:
         if res > BALANCE_TOL * (1.0 + float(np.linalg.norm(f_ext))):
             return None
         load: dict[int, float] = {}
-        for i, v in zip(owner_all.tolist(), lam.tolist()):
-            if i >= 0 and v > 0:
-                load[i] = load.get(i, 0.0) + v
+        used = np.flatnonzero((owner_all >= 0) & (lam > 0))  # in column order, as a scan of every column
+        for i, v in zip(owner_all[used].tolist(), lam[used].tolist()):
+            load[i] = load.get(i, 0.0) + v
         return sorted(load, key=lambda i: -load[i])
+
+    def _union_fingers(self, pose: np.ndarray, points: np.ndarray, fingers: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The union's finger columns: each point's wrenches (finger ``fingers[j]`` on ``points[j]``)
+        side by side, and each column's point. Memoised by what they depend on — the points, their
+        fingers and the robot's contact key — so poses that differ only in position (every pose of
+        a planar motion, for the DDHand) share one stack instead of rebuilding it per pose."""
+        orientation = self._orientation_key(pose)
+        key = (orientation, points.tobytes(), fingers.tobytes())
+        hit = self._union_memo.get(key)
+        if hit is None:
+            blocks = [self._finger_wrenches(int(k), int(i), pose) for k, i in zip(fingers, points)]
+            if blocks:
+                hit = (np.hstack(blocks), np.concatenate([np.full(b.shape[1], i) for b, i in zip(blocks, points)]))
+            else:
+                hit = (np.zeros((6, 0)), np.zeros(0, dtype=int))
+            if len(self._union_memo) >= UNION_MEMO:
+                self._union_memo.clear()
+            self._union_memo[key] = hit
+        return hit
 
     def _assign(self, support: list[int], reach: np.ndarray) -> FingerSet | None:
         """Give each support point its own finger that can reach it (small backtracking search)."""
@@ -459,15 +513,19 @@ class Task:
                 fingers, pose, contacts, full, twist
             ):
                 return fingers
-        sets = [
-            f
-            for f in dict.fromkeys(self.candidate_sets(pose, PRUNING_SAMPLES))
-            if all(i < 0 or reach[k, i] for k, i in enumerate(f))
-        ]
+        sets = self._reachable_sets(list(dict.fromkeys(self.candidate_sets(pose, PRUNING_SAMPLES))), reach)
         for fingers, reachable in zip(sets, self.robot_feasible_many(sets, pose)):
             if reachable and self.mechanics(fingers, pose, contacts, full, twist):
                 return fingers
         return None
+
+    def _reachable_sets(self, sets: list[FingerSet], reach: np.ndarray) -> list[FingerSet]:
+        """The sets whose every placed finger reaches its point (``reach``: (n_fingers, n_points)), in order."""
+        if not sets:
+            return []
+        idx = np.array(sets)
+        ok = ((idx < 0) | reach[np.arange(self.n_fingers), np.maximum(idx, 0)]).all(axis=1)
+        return [f for f, keep in zip(sets, ok.tolist()) if keep]
 
     def candidate_sets(self, pose: np.ndarray, count: int) -> list[FingerSet]:
         """The empty set, then ``count`` draws from the scenario's pose-only sampler (§9.3)."""
@@ -491,4 +549,5 @@ class Task:
                 continue
             on = self.rng.random(count) < 0.9
             columns.append(np.where(on, reach[self.rng.integers(len(reach), size=count)], -1))
-        return [f for f in map(tuple, np.stack(columns, axis=1).tolist()) if distinct(f)]
+        sets = np.stack(columns, axis=1)
+        return [f for f, keep in zip(map(tuple, sets.tolist()), distinct_rows(sets).tolist()) if keep]
