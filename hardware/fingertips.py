@@ -100,8 +100,8 @@ def grip_depths(plan: Plan, robot: RobotModel, grip: Grip | None, friction: floa
     along its contact's inward normal (negative: held off it), so that it presses with the plan's force.
 
     depth = min(max(f·n, floor), max_force) / stiffness − contact_overlap, with f the finger's
-    planned force (world, at step t) and n its inward normal there. The planned forces sit on
-    the friction-cone boundary (minimum-norm), so a grasp needs a margin: while two or more
+    planned force (world, at step t) and n its inward normal there. The planned forces have room in
+    the friction cones, but a force of almost nothing has no room to give, so a grasp gets a floor: while two or more
     fingers hold the object, each that can squeeze it (``squeezing`` with the fingertip
     friction ``friction``: against another finger or the environment) presses with at least
     ``grip.min_force``; so does a lone finger that pins the object against an environment

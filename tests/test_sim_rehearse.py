@@ -93,16 +93,16 @@ def test_hidex_run_refuses_a_plan_that_fails_in_simulation_before_anything_moves
 
 
 def test_hidex_run_replans_until_a_plan_holds_up_and_runs_that_one(tmp_path, capsys):
-    """passage_2 seed 8's plan slips in physics (docs/simulation.md); the second attempt's reaches the goal."""
+    """passage_2 seed 0's plan slips in physics; the second attempt's reaches the goal."""
     from hidex.cli.run import main
 
-    code = main(["--robot", "delta_array", "passage_2", "--seed", "8", "--rehearse", "1", "--time-limit", "30",
+    code = main(["--robot", "delta_array", "passage_2", "--seed", "0", "--rehearse", "1", "--time-limit", "30",
                  "--log", str(tmp_path / "run.mcap"), "--json"])
     assert code == 0
     report = json.loads(capsys.readouterr().out)
     check = report["rehearsal"]
     assert check["passed"] and check["chosen"] == 1 and check["worlds"] == 2
-    assert [a["seed"] for a in check["attempts"]] == [8, attempt_seed(8, 1)]
+    assert [a["seed"] for a in check["attempts"]] == [0, attempt_seed(0, 1)]
     assert check["attempts"][0]["causes"] == ["slip"] and check["attempts"][1]["causes"] == ["reached", "reached"]
     assert report["physics"]["reached_goal"]
 
