@@ -3,7 +3,7 @@
     python benchmarks/soak_stream.py [--minutes 30] [--fault-rate 0.5] [--seed 0] [--json OUT]
 
 Runs ``hidex-run --plan PLAN --no-physics --json --log RUN.mcap`` again and again, alternating
-the recorded DDHand and delta-array plans of tests/data/plans (the protocol peers on the
+the recorded DDHand and delta-array plans of tests/data/plans (every robot plan there) (the protocol peers on the
 virtual CAN FD bus and the pty serial line, their first-order joints standing in for physics),
 until the time is up. With probability ``--fault-rate`` a run gets one fault drill
 (``--inject-fault KIND@SECONDS``, kind and time drawn). Each run is checked:
@@ -32,7 +32,18 @@ from pathlib import Path
 import numpy as np
 
 PLANS = Path(__file__).resolve().parents[1] / "tests" / "data" / "plans"
-RUNS = (("ddhand", "occluded_grasp-0.json"), ("ddhand", "peg_in_hole_side-3.json"), ("delta_array", "passage_6-0.json"))
+ROBOT_KINDS = ("ddhand", "delta_array")
+
+
+def recorded_runs() -> list[tuple[str, str]]:
+    """(robot, plan file name) of every recorded plan for a robot (tests/data/record_plans.py)."""
+    runs = []
+    for path in sorted(PLANS.glob("*.json")):
+        kind = json.loads(path.read_text())["robot"]["kind"]
+        if kind in ROBOT_KINDS:
+            runs.append((kind, path.name))
+    return runs
+
 DRILLS = ("host-silent", "device-silent", "bus-off", "corrupt-frame", "drop-bytes", "stuck-joint", "sigint")
 
 
@@ -93,10 +104,11 @@ def main(argv: list[str] | None = None) -> int:
     args = p.parse_args(argv)
     rng = np.random.default_rng(args.seed)
     rows: list[dict] = []
+    runs = recorded_runs()
     ends = time.monotonic() + 60.0 * args.minutes
     with tempfile.TemporaryDirectory() as tmp:
         while time.monotonic() < ends:
-            robot, name = RUNS[len(rows) % len(RUNS)]
+            robot, name = runs[len(rows) % len(runs)]
             drill = None
             if rng.random() < args.fault_rate:
                 drill = (str(rng.choice(DRILLS)), float(rng.uniform(0.2, 3.0)))

@@ -9,8 +9,10 @@ so reports, logs and JSON carry the same text as ever.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from enum import StrEnum
+
+import numpy as np
 
 from hidex.errors import HidexError
 
@@ -58,6 +60,7 @@ PREFLIGHT = FaultKind.PREFLIGHT
 class Injection:
     kind: Drill
     at_s: float | None  # plan time; None = halfway through the trajectory
+    joint: int = 0  # the joint a stuck-joint drill holds (``aimed`` picks it)
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "kind", Drill(self.kind))  # "bus-off" is accepted for Drill.BUS_OFF
@@ -65,6 +68,15 @@ class Injection:
     def tick(self, rate_hz: float, duration_s: float) -> int:
         at = 0.5 * duration_s if self.at_s is None else self.at_s
         return max(0, int(round(at * rate_hz)))
+
+    def aimed(self, positions: np.ndarray, rate_hz: float) -> "Injection":
+        """A stuck-joint drill on the joint that travels furthest after it starts (``positions``: the
+        trajectory's samples at ``rate_hz``): a joint the plan keeps still would never show it."""
+        if self.kind != Drill.STUCK_JOINT or len(positions) < 2:
+            return self
+        start = min(self.tick(rate_hz, (len(positions) - 1) / rate_hz), len(positions) - 2)
+        travel = np.abs(np.diff(positions[start:], axis=0)).sum(axis=0)
+        return replace(self, joint=int(np.argmax(travel)))
 
 
 def parse_injection(text: str) -> Injection:

@@ -148,6 +148,7 @@ def simulate(
     home = traj.positions[0]
     config = simulated_host_config(config)
     lower, upper = prepared.limits.lower, prepared.limits.upper
+    injection = injection and injection.aimed(traj.positions, traj.rate_hz)
     with Simulation(scenario, true_robot or robot, config.control_rate_hz, settings) as sim:
         dynamics = _device_dynamics(sim, config, home, true_joints)
         judge = OutcomeListener(sim.recording, prepared, plan, scenario) if plan is not None else None

@@ -72,6 +72,27 @@ def test_fault_kinds_are_enums_that_serialise_as_their_old_strings():
                                        "stuck-joint", "sigint"]
 
 
+def test_a_stuck_joint_drill_holds_a_joint_that_moves_after_it():
+    """A joint the plan keeps still from the drill on would never show the fault (passage_6 joint 0)."""
+    t = np.linspace(0.0, 1.0, 101)[:, None]
+    positions = np.hstack([np.where(t < 0.5, t, 0.5), np.zeros_like(t), np.where(t < 0.5, 0.0, 0.2 * (t - 0.5))])
+    assert Injection(Drill.STUCK_JOINT, 0.2).aimed(positions, 100.0).joint == 0
+    assert Injection(Drill.STUCK_JOINT, 0.6).aimed(positions, 100.0).joint == 2
+    assert Injection(Drill.STUCK_JOINT, None).aimed(positions, 100.0).joint == 2  # halfway: after the switch
+    assert Injection(Drill.BUS_OFF, 0.6).aimed(positions, 100.0).joint == 0
+
+
+@pytest.mark.parametrize("at_s", [0.69, 2.0])
+def test_a_stuck_joint_drill_on_the_delta_array_stops_the_run(tmp_path, capsys, at_s):
+    from hidex.cli.run import main
+    from recorded_plans import recorded_plan
+
+    code = main(["--robot", "delta_array", "--plan", str(recorded_plan("passage_6")), "--no-physics", "--json",
+                 "--log", str(tmp_path / "run.mcap"), "--inject-fault", f"stuck-joint@{at_s}"])
+    report = json.loads(capsys.readouterr().out)
+    assert code == 1 and report["fault"] == "tracking-error"
+
+
 class Recorder(Listener):
     def __init__(self):
         self.calls = []

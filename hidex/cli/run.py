@@ -246,6 +246,7 @@ def _execute(prepared: PreparedRun, config: RobotConfig, listeners: list[Listene
     from hidex.sim.peers.harness import simulated_device
 
     traj, limits = prepared.trajectory, prepared.limits
+    injection = injection and injection.aimed(traj.positions, traj.rate_hz)
     with simulated_device(config, limits.lower, limits.upper, traj.positions[0], injection, traj.duration) as peer:
         device = driver.open_driver(config, joints, link=peer.link, **peer.driver_options)
         return execute(prepared, device, listeners, injection, config=config, stop=stop)

@@ -247,12 +247,21 @@ class ModuleBank:
             return 0  # start a stretch only when it can be finished: the host then never samples mid-way
         return min(max_ticks, to_boundary, ready)
 
+    def _module_of(self, joint: int) -> tuple["ModulePeer", int]:
+        """The module driving the plan's ``joint``, and its actuator (modules in layout order)."""
+        for module in self.modules.values():
+            used = int(np.count_nonzero(~np.isnan(module.lower)))  # its actuators in use, the first ones
+            if joint < used:
+                return module, joint
+            joint -= used
+        raise ValueError(f"no module drives joint {joint}")
+
     def play(self, max_ticks: int, hold_when_empty: bool) -> int:
         """Advance the modules: in lockstep, or each on its own once the host stalled (``hold_when_empty``)."""
         if self.fault.kind == "stuck-joint" and self.tick >= self.fault.at_tick:
-            first = next(iter(self.modules.values()))
-            if first.stuck is None:
-                first.stuck = (self.fault.joint, float(first.dynamics.positions[self.fault.joint]))
+            module, actuator = self._module_of(self.fault.joint)
+            if module.stuck is None:
+                module.stuck = (actuator, float(module.dynamics.positions[actuator]))
         if hold_when_empty:
             return sum(m.play(max_ticks, m.waiting) for m in self.modules.values())
         n = self._lockstep_ticks(max_ticks)

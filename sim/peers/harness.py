@@ -81,7 +81,7 @@ def _wait(condition: Callable[[], bool], timeout_s: float) -> bool:
 def _peer_fault(injection: Injection | None, rate_hz: float, duration_s: float, link_kind: str) -> PeerFault:
     if injection is None or injection.kind not in PEER_KINDS or injection.kind == link_kind:
         return PeerFault()
-    return PeerFault(injection.kind, injection.tick(rate_hz, duration_s))
+    return PeerFault(injection.kind, injection.tick(rate_hz, duration_s), injection.joint)
 
 
 @contextmanager
