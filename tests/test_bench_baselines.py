@@ -142,6 +142,6 @@ def _fingers(step) -> list:
 @pytest.mark.slow
 def test_cmgmp_is_deterministic_per_seed(pick_card_cmgmp):
     scenario, result = pick_card_cmgmp
-    again = plan_cmgmp(scenario, seed=1, time_limit=30)
+    again = plan_cmgmp(scenario, seed=1)
     assert json.dumps(again.plan.to_json()) == json.dumps(result.plan.to_json())
 

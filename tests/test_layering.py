@@ -42,6 +42,8 @@ UPWARD = {
     ("hidex/scenario/checks.py", "hidex.contact"): "… its contact modes",
     ("hidex/scenario/checks.py", "hidex.robots"): "… its robot models",
     ("hidex/scenario/checks.py", "hidex.search"): "… and its Task (whether anything can hold the object at the start)",
+    ("hidex/scenario/reference.py", "hidex.scene"): "a reference contact file's points off a primitive move onto it "
+                                                    "by the scene's own signed distance",
 }
 
 

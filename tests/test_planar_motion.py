@@ -59,7 +59,7 @@ def test_samples_turn_the_start_about_the_plane_normal(yawed_slide):
 
 @pytest.mark.parametrize("seed", [0, 1])
 def test_a_yawed_object_plans_and_stays_in_the_hands_plane(yawed_slide, seed):
-    result = plan_scenario(yawed_slide, seed=seed, time_limit=10)
+    result = plan_scenario(yawed_slide, seed=seed)
     assert result.solved, result.failure
     assert verify_plan(result.plan, yawed_slide) == []
     for step in result.plan.steps:

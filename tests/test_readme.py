@@ -18,7 +18,7 @@ def test_the_readme_example_scenario_validates_and_plans(tmp_path):
     path = tmp_path / "tip_against_wall.yaml"
     path.write_text(example)
     scenario = load(path)
-    result = plan_scenario(scenario, seed=1, time_limit=30)
+    result = plan_scenario(scenario, seed=1)
     assert result.solved, result.failure
     assert verify_plan(result.plan, scenario) == []
 

@@ -64,7 +64,7 @@ def test_the_same_task_in_m_cm_and_mm_gives_the_same_plan():
     plans = {}
     for path in ("passage_2", IN_MM, IN_M):
         scenario = load(path)
-        result = plan_scenario(scenario, seed=0, time_limit=20)
+        result = plan_scenario(scenario, seed=0)
         assert result.solved, f"{path}: {result.failure}"
         assert result.plan.units == scenario.units
         assert verify_plan(result.plan, scenario) == []
@@ -85,7 +85,7 @@ def test_the_same_task_in_m_cm_and_mm_gives_the_same_plan():
 
 
 def test_a_plan_converts_there_and_back():
-    plan = plan_scenario(load(IN_MM), seed=0, time_limit=20).plan
+    plan = plan_scenario(load(IN_MM), seed=0).plan
     back = plan_in_units(plan_in_units(plan, "cm"), "mm")
     assert back.units == "mm"
     for a, b in zip(plan.steps, back.steps):
@@ -96,7 +96,7 @@ def test_a_plan_converts_there_and_back():
 
 def test_verify_names_a_plan_in_other_units():
     scenario = load(IN_MM)
-    plan = plan_scenario(scenario, seed=0, time_limit=20).plan
+    plan = plan_scenario(scenario, seed=0).plan
     assert any("plan lengths are in 'cm'" in p for p in verify_plan(plan_in_units(plan, "cm"), scenario))
 
 
@@ -117,7 +117,7 @@ def test_length_in():
 
 def test_verify_measures_penetration_in_the_scenarios_unit():
     scenario = load(IN_MM)
-    plan = plan_scenario(scenario, seed=0, time_limit=20).plan
+    plan = plan_scenario(scenario, seed=0).plan
     sunk = plan.steps[1]
     sunk.path = sunk.path.copy()
     sunk.path[:, 2] -= 1.0  # 1 mm further into the table (it rests 1 µm in): twice the planner's 0.05 cm

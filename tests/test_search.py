@@ -74,7 +74,7 @@ def test_refined_states_carry_the_mode_of_their_edge():
 
 def test_ddhand_plans_keep_the_object_in_the_hand_plane():
     scenario = load("peg_in_hole_upward")
-    result = plan_scenario(scenario, seed=1, time_limit=20)
+    result = plan_scenario(scenario, seed=1)
     assert result.solved, result.failure
     poses = np.vstack([np.atleast_2d(step.path) for step in result.plan.steps])
     assert np.allclose(poses[:, 1], scenario.start[1], atol=1e-9)  # no motion along the rods
@@ -149,7 +149,7 @@ def test_level2_prefers_a_finger_set_that_can_hand_the_object_over():
 @pytest.fixture(scope="module")
 def pick_card_plan():
     scenario = load("pick_card")
-    return scenario, plan_scenario(scenario, seed=1, time_limit=20)
+    return scenario, plan_scenario(scenario, seed=1)
 
 
 def test_pick_card_solves_and_the_plan_verifies(pick_card_plan):
@@ -181,7 +181,7 @@ def test_verify_rejects_a_tampered_plan(pick_card_plan):
 @pytest.mark.parametrize("name", ["planar_reorient_5"])
 def test_robot_tasks_solve_and_verify(name):
     scenario = load(name)
-    result = plan_scenario(scenario, seed=1, time_limit=20)
+    result = plan_scenario(scenario, seed=1)
     assert result.solved, result.failure
     assert verify_plan(result.plan, scenario) == []
     # Level 3 gives the force of each finger that stays while others relocate, exactly there
@@ -205,7 +205,7 @@ def test_robot_tasks_solve_and_verify(name):
 
 def test_plans_start_on_the_initial_contacts():
     scenario = load("peg_in_hole_side")
-    result = plan_scenario(scenario, seed=1, time_limit=30)
+    result = plan_scenario(scenario, seed=1)
     assert result.solved, result.failure
     assert verify_plan(result.plan, scenario) == []
     first = result.plan.steps[0].fingers
@@ -215,8 +215,8 @@ def test_plans_start_on_the_initial_contacts():
 
 def test_the_same_seed_gives_the_same_plan_byte_for_byte():
     scenario = load("planar_reorient_5")
-    a = plan_scenario(scenario, seed=2, time_limit=30).plan.to_json()
-    b = plan_scenario(scenario, seed=2, time_limit=30).plan.to_json()
+    a = plan_scenario(scenario, seed=2).plan.to_json()
+    b = plan_scenario(scenario, seed=2).plan.to_json()
     assert json.dumps(a) == json.dumps(b)
 
 
@@ -264,7 +264,7 @@ SOLVE = ["pick_card", "bookshelf", "peg_out_hole", "block_flip", "occluded_grasp
 def test_every_reference_task_solves_on_three_seeds(name):
     scenario = load(name)
     for seed in (1, 2, 3):
-        result = plan_scenario(scenario, seed=seed, time_limit=30)
+        result = plan_scenario(scenario, seed=seed)
         assert result.solved, f"{name} seed {seed}: {result.failure}"
         assert verify_plan(result.plan, scenario) == [], f"{name} seed {seed}"
 
@@ -319,7 +319,7 @@ def test_hidex_plan_warns_of_fingers_asked_beyond_the_robots_grip(tmp_path, caps
 def test_a_stopped_search_returns_the_best_plan_found_so_far():
     """Anytime: stopped as soon as a first solution exists, the plan is that one, and it verifies."""
     scenario = load("occluded_grasp")
-    full = plan_scenario(scenario, seed=0, time_limit=30)
+    full = plan_scenario(scenario, seed=0)
     found = []
 
     def watch(l1) -> None:  # called after every Level-1 rollout

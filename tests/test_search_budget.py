@@ -62,7 +62,7 @@ def test_quasistatic_plans_end_well_inside_the_goal_region():
 def test_a_seed_reproduces_its_plan_when_improvement_would_have_outlasted_max_time():
     # peg_in_hole_side seed 0 improved for the whole 5 s max_time before: two runs, two plans
     scenario = load("peg_in_hole_side")
-    a, b = (plan_scenario(scenario, seed=0, time_limit=30) for _ in range(2))
+    a, b = (plan_scenario(scenario, seed=0) for _ in range(2))
     assert not a.statistics["time_limit_hit"]
     assert json.dumps(a.plan.to_json()) == json.dumps(b.plan.to_json())
 

@@ -274,6 +274,6 @@ def test_every_plan_the_planner_makes_passes(name):
 
     scenario = load(name)
     for seed in (0, 1, 2):
-        result = plan_scenario(scenario, seed=seed, time_limit=20)
+        result = plan_scenario(scenario, seed=seed)
         if result.plan is not None:
             assert verify_plan(result.plan, scenario) == [], (name, seed)

@@ -52,7 +52,6 @@ from hidex.scenario.model import (
 )
 from hidex.scenario.surface import ON_SURFACE
 from hidex.scenario.yamldoc import Origin, apply_overrides, read_mapping
-from hidex.scene.bodies import make_body
 
 SETUP_FILE = "setup.yaml"
 SUBSET_SEED = 0
@@ -233,6 +232,8 @@ def onto_surface(points: SurfacePoints, body: Shape) -> SurfacePoints:
     """
     if isinstance(body, Mesh) or len(points) == 0:
         return points
+    from hidex.scene.bodies import make_body
+
     sdf = make_body(body).signed_distance
     moved = points.points.copy()
     for _ in range(SURFACE_PROJECTION_STEPS):
