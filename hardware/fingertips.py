@@ -22,7 +22,7 @@ import numpy as np
 
 from hidex.errors import HidexError
 from hidex.geometry.pose import rotate_vectors
-from hidex.plan import FingerContact, Plan
+from hidex.plan import FingerContact, Plan, contact_arrays
 from hidex.hardware.config import Grip
 from hidex.robots.base import RobotModel, SceneQueries
 from hidex.units import METRES_PER_UNIT
@@ -44,15 +44,6 @@ class FingertipPath:
 
     def __len__(self) -> int:
         return len(self.points)
-
-
-def _contact_arrays(fingers: list[FingerContact | None]) -> tuple[np.ndarray, np.ndarray]:
-    n = len(fingers)
-    points, normals = np.full((n, 3), np.nan), np.zeros((n, 3))
-    for k, f in enumerate(fingers):
-        if f is not None:
-            points[k], normals[k] = f.point, f.normal
-    return points, normals
 
 
 def _same(a: FingerContact | None, b: FingerContact | None) -> bool:
@@ -119,7 +110,7 @@ def grip_depths(plan: Plan, robot: RobotModel, grip: Grip | None, friction: floa
     metres = METRES_PER_UNIT[plan.units]
     overlap = float(getattr(robot, "contact_overlap", 0.0))
     for t, st in enumerate(plan.steps):
-        points, normals = _contact_arrays(st.fingers)
+        points, normals = contact_arrays(st.fingers)
         held = np.isfinite(points).all(axis=1)
         env_normals = np.array([c["normal"] for c in st.env_contacts], dtype=float).reshape(-1, 3)
         if friction is None:
@@ -183,7 +174,7 @@ def fingertip_path(plan: Plan, robot: RobotModel, scene: SceneQueries | None, gr
     depths = grip_depths(plan, robot, grip, friction)
     holds = holding_depths(plan, robot, grip)
     first = plan.steps[0]
-    tips, shift = gripping(first.pose, *_contact_arrays(first.fingers), depths[0])
+    tips, shift = gripping(first.pose, *contact_arrays(first.fingers), depths[0])
     rows, shifts, steps, kinds, poses = [], [], [], [], []
 
     def add(step: int, kind: int, pose: np.ndarray) -> None:
@@ -196,7 +187,7 @@ def fingertip_path(plan: Plan, robot: RobotModel, scene: SceneQueries | None, gr
     add(0, OBJECT_MOTION, first.pose)
     for i in range(1, len(plan.steps)):
         held = plan.steps[i - 1].fingers
-        points, normals = _contact_arrays(held)
+        points, normals = contact_arrays(held)
         active = np.array([f is not None for f in held])
         for pose in plan.steps[i].path[1:]:
             moved, moved_shift = gripping(pose, points, normals, depths[i - 1])
@@ -227,7 +218,7 @@ def fingertip_path(plan: Plan, robot: RobotModel, scene: SceneQueries | None, gr
                 add(i, RELOCATION, pose)
             tips[f] = path[-1]
             if after is not None:  # the approach ends pressing like the held fingers
-                arrived, arrived_shift = gripping(pose, *_contact_arrays(plan.steps[i].fingers), depths[i])
+                arrived, arrived_shift = gripping(pose, *contact_arrays(plan.steps[i].fingers), depths[i])
                 tips[f], shift[f] = arrived[f], arrived_shift[f]
             if len(path) > 1:
                 add(i, RELOCATION, pose)

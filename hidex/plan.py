@@ -40,6 +40,16 @@ class FingerContact:
     normal: np.ndarray
 
 
+def contact_arrays(fingers: list[FingerContact | None]) -> tuple[np.ndarray, np.ndarray]:
+    """(F, 3) points (NaN for a free finger) and normals (zero) of a step's fingers, object frame."""
+    n = len(fingers)
+    points, normals = np.full((n, 3), np.nan), np.zeros((n, 3))
+    for k, f in enumerate(fingers):
+        if f is not None:
+            points[k], normals[k] = f.point, f.normal
+    return points, normals
+
+
 @dataclass
 class PlanStep:
     """One Level-1 state and the robot contacts held while moving to the next state."""

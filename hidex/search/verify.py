@@ -24,7 +24,7 @@ from hidex.geometry.pose import rotate_vectors, transform_points, world_wrench_i
 from hidex.geometry.rotation import quat_to_rot
 from hidex.mechanics.constraints import cross_rows, environment_generators, velocity_constraints
 from hidex.mechanics.forces import H_TIME, RELAXED_BALANCE, _follows, _solve_clarabel
-from hidex.plan import FingerContact, Plan, plan_in_units
+from hidex.plan import FingerContact, Plan, contact_arrays, plan_in_units
 from hidex.robots import make_robot
 from hidex.scenario.model import Scenario
 from hidex.scenario.working_units import in_working_units, length_in, unit_label
@@ -342,7 +342,7 @@ class _Verifier:
         return problems
 
     def fingertips(self, t: int, step) -> list[str]:
-        points, normals = _arrays(step.fingers)
+        points, normals = contact_arrays(step.fingers)
         tips = np.asarray(self.robot.fingertip_positions(step.pose, points, normals), dtype=float)
         out = []
         for k, (fc, tip) in enumerate(zip(step.fingers, step.fingertips)):
@@ -485,15 +485,6 @@ def _vector(v) -> str:
 def _finger_list(f: tuple[int, ...]) -> str:
     """A finger set for a message: each finger's surface point index, "free" for a free one."""
     return "(" + ", ".join("free" if i < 0 else str(i) for i in f) + ")"
-
-
-def _arrays(fingers: list[FingerContact | None]) -> tuple[np.ndarray, np.ndarray]:
-    n = len(fingers)
-    points, normals = np.full((n, 3), np.nan), np.zeros((n, 3))
-    for k, f in enumerate(fingers):
-        if f is not None:
-            points[k], normals[k] = f.point, f.normal
-    return points, normals
 
 
 def _same_contact(a: FingerContact | None, b: FingerContact | None) -> bool:
