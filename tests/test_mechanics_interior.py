@@ -8,7 +8,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from hidex.mechanics.forces import ForceProblem, optimal_forces
-from hidex.mechanics.interior import ROOM, UTILISATION, interior_forces
+from hidex.mechanics.interior import MOST_OF_CONE, ROOM, UTILISATION, interior_forces
 from hidex.scene.types import Contacts
 
 NO_CONTACTS = Contacts(np.zeros((0, 3)), np.zeros((0, 3)), np.zeros(0), np.zeros(0, dtype=int))
@@ -50,13 +50,25 @@ def test_a_pinch_squeezes_until_it_uses_half_of_each_cone_where_minimum_norm_use
 def test_every_interior_balance_keeps_its_bound_and_balances(mu, bound):
     owner = np.array([0, 1])
     room = interior_forces(pinch(mu), owner, bound)
-    if 2 * mu * bound < 1.0 - 1e-9:  # even squeezing at the bound cannot hold the weight
-        assert room is None
+    if 2 * mu * bound * MOST_OF_CONE < 1.0 - 1e-9:  # squeezing at the bound holds the weight only near the cones' edges
+        assert room is None  # Level 3 then takes the minimum-norm forces
         return
     assert room is not None
     assert np.allclose(wrench_of(PINCH_POINTS, room.robot) + WEIGHT, 0, atol=1e-6)
     assert np.all(np.einsum("ij,ij->i", room.robot, PINCH_NORMALS) <= bound + 1e-6)
-    assert all(utilisation(room.robot[k], PINCH_NORMALS[k], mu) <= 1.0 + 1e-6 for k in range(2))
+    assert all(utilisation(room.robot[k], PINCH_NORMALS[k], mu) <= MOST_OF_CONE + 1e-6 for k in range(2))
+
+
+def test_no_interior_force_reaches_past_the_verifiers_inscribed_pyramids():
+    """A pinch that needs 0.96 of its cones gets them from the circular cone, inside the verifier's
+    16-sided pyramids (cos(π/16) ≈ 0.981 of μ); one that needs 0.99 gets none (minimum norm then)."""
+    owner = np.array([0, 1])
+    for needed, expect in ((0.96, True), (0.99, False)):
+        bound = 1.0 / (2 * 0.8 * needed)
+        room = interior_forces(pinch(0.8), owner, bound)
+        assert (room is not None) is expect, needed
+        if room is not None:
+            assert all(utilisation(room.robot[k], PINCH_NORMALS[k], 0.8) <= MOST_OF_CONE + 1e-6 for k in range(2))
 
 
 def test_a_block_resting_on_the_table_needs_no_finger():

@@ -16,6 +16,8 @@ This runs once per step of a finished plan, so it is written with cvxpy over the
 
 from __future__ import annotations
 
+import math
+
 import cvxpy as cp
 import numpy as np
 
@@ -23,9 +25,14 @@ from hidex.contact.frames import contact_frames
 from hidex.mechanics.constraints import Generators, cross_rows, environment_generators, sticking_generators
 from hidex.mechanics.forces import ContactForces, ForceProblem
 from hidex.mechanics.margins import friction_margin, quasistatic_holds
+from hidex.tolerances import CONE_SIDES
 
 UTILISATION = 0.5  # the fraction of every sticking cone the controls use where they can
 ROOM = 0.05  # fraction of μ added to u* where a step needs more: off the shrunk cones' edges by rounding
+# At most this fraction of μ: a force on the circular cone's edge lies outside the verifier's inscribed
+# pyramids (block_flip seed 2's plan, its environment forces at the whole of μ, was refused by the
+# final check); a step that needs more gets the search's own minimum-norm forces
+MOST_OF_CONE = math.cos(math.pi / CONE_SIDES)
 # The least norm is the fingers': the environment carries what it can, so a finger presses no harder
 # than the step needs (weighing all contacts alike spread a resting box's weight onto a finger
 # beside it, which then pushed it). The environment's share gets this small weight, which only
@@ -36,12 +43,12 @@ BALANCE_RESIDUAL = 1e-6  # relative: a solver answer balancing worse than this i
 
 def interior_forces(problem: ForceProblem, fingers_of_points: np.ndarray | None = None,
                     finger_bound: float = 0.0) -> ContactForces | None:
-    """The least-norm balance inside κ = min(1, max(UTILISATION, u* + ROOM)) of every sticking cone,
+    """The least-norm balance inside κ = min(MOST_OF_CONE, max(UTILISATION, u* + ROOM)) of every sticking cone,
     within each finger's normal-force bound (> 0); None when the step balances in no way."""
     u = _utilisation(problem, fingers_of_points, finger_bound)
     if u is None:
         return None
-    return _least_norm(problem, min(1.0, max(UTILISATION, u + ROOM)), fingers_of_points, finger_bound)
+    return _least_norm(problem, min(MOST_OF_CONE, max(UTILISATION, u + ROOM)), fingers_of_points, finger_bound)
 
 
 def _sticking(problem: ForceProblem) -> tuple[np.ndarray, np.ndarray]:

@@ -36,7 +36,7 @@ from hidex.search.level3 import history_of
 from hidex.search.margins import Margins, StepMargin
 from hidex.search.states import ObjectState, SearchSettings
 from hidex.search.task import RELOCATION_H_TIME, Task
-from hidex.tolerances import PENETRATION  # the planner's penetration-abort depth
+from hidex.tolerances import CONE_SIDES, PENETRATION
 
 CONTINUITY = 0.5  # largest pose-metric jump between consecutive dense poses (snapping included)
 SAME_POINT = 1e-9
@@ -45,7 +45,6 @@ SAME_POSE = 1e-6  # pose metric: where a path must start and end
 GEOMETRY = 1e-6  # working units: stored environment contacts and fingertips against recomputed ones
 FORCE_TOLERANCE = 1e-6  # relative (and absolute, in force units): friction cones and force bounds
 BALANCE = 1e-4  # NNLS residual relative to 1 + |f_ext| + Σ|F|: the planner's forces balance to 1e-5
-CONE_SIDES = 16  # pyramid sides of the cones in the balance (a multiple of 4: contains the planner's)
 PROJECTION = MAX_TOUCH_DISTANCE  # the planner's projection tolerance: how far a kept contact may drift off
 
 
