@@ -31,6 +31,7 @@ LAYERS: list[tuple[str, ...]] = [
     ("hidex.sim",),  # peers that speak the drivers' protocols, the pybullet world
     ("hidex.calibration",),  # procedures through the drivers, mock rigs on the sim's peers
     ("hidex.bench",),  # the paper's experiments
+    ("hidex.api",),  # the Python API: load, solve, verify, execute (what the command lines use)
     ("hidex.cli",),  # the command lines
     ("hidex",),  # the package's own __init__
 ]

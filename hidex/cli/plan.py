@@ -24,14 +24,14 @@ from hidex.cli.common import (
     EXIT_INTERRUPTED, add_scenario_argument, check_planner_options, check_writable, fail, load_plan, load_scenario,
     run_cli, warn,
 )
+from hidex.api import solve, verify as verify_plan
 from hidex.cli.interrupt import Interrupt
 from hidex.plan import Plan
 from hidex.progress import ProgressBar
 from hidex.scenario import Scenario, list_scenarios
 from hidex.scenario.checks import scenario_warnings
-from hidex.search import PlanResult, SearchSettings, plan_scenario
+from hidex.search import PlanResult, SearchSettings
 from hidex.search.planner import DEFAULT_TIME_LIMIT
-from hidex.search.verify import verify_plan
 
 EXIT_CODES = """exit codes:
   0    solved (a first Ctrl-C keeps the best plan found so far), or with --validate / --verify: valid
@@ -98,8 +98,8 @@ def plan(args: argparse.Namespace, scenario: Scenario) -> int:
     progress = ProgressLine() if sys.stderr.isatty() else None
     try:
         with InterruptStops() as interrupted:
-            result = plan_scenario(scenario, seed=seed, time_limit=args.time_limit, settings=settings,
-                                   progress=progress, stop=interrupted)
+            result = solve(scenario, seed=seed, time_limit=args.time_limit, settings=settings,
+                           progress=progress, stop=interrupted)
     finally:
         if progress is not None:
             progress.close()

@@ -38,6 +38,7 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING
 
+from hidex.api.execution import grip_of, prepare, rig_config, run_log, run_prepared
 from hidex.calibration.adapter import calibrated_robot
 from hidex.cli.common import (
     EXIT_BAD_INPUT, EXIT_INTERRUPTED, check_planner_options, check_writable, fail, load_plan, run_cli, warn,
@@ -45,17 +46,15 @@ from hidex.cli.common import (
 from hidex.cli.interrupt import Interrupt
 from hidex.errors import HidexError
 from hidex.hardware import driver
-from hidex.hardware.config import JOINT_UNITS, ROBOT_KINDS, RobotConfig, default_config, load_rig
-from hidex.hardware.executor import RunReport, StopRequest, execute
-from hidex.hardware.faults import INJECTABLE, INTERRUPTED, ExecutionFault, Injection, parse_injection
-from hidex.hardware.listener import Listener, ProgressListener
+from hidex.hardware.config import JOINT_UNITS, ROBOT_KINDS
+from hidex.hardware.executor import RunReport
+from hidex.hardware.faults import INJECTABLE, INTERRUPTED, ExecutionFault, parse_injection
+from hidex.hardware.listener import ProgressListener
 from hidex.hardware.preflight import PlanRefused
-from hidex.hardware.prepare import PreparedRun, prepare_plan
-from hidex.hardware.run_log import RunLog
+from hidex.hardware.prepare import PreparedRun
 from hidex.progress import ProgressBar
 from hidex.robots import make_robot
 from hidex.scenario import Scenario, load
-from hidex.scene.scene import Scene
 from hidex.sim.forked import default_workers
 from hidex.sim.perturb import Perturbation, draws, run_trials, summary
 from hidex.sim.perturb import add_arguments as add_trial_arguments
@@ -152,7 +151,7 @@ def run(args: argparse.Namespace) -> int:
         attempts = 1 if args.plan is not None else args.attempts or DEFAULT_ATTEMPTS
         rehearsal = Rehearsal(args.rehearse, attempts, spread, args.trial_seed)
     injection = parse_injection(args.inject_fault) if args.inject_fault else None
-    config = default_config(args.robot) if args.rig is None else load_rig(args.rig, args.robot)
+    config = rig_config(args.robot, args.rig)
     if args.hardware:  # the link first: a missing adapter need not wait for the planner
         try:
             driver.probe(config)
@@ -167,9 +166,7 @@ def run(args: argparse.Namespace) -> int:
                     f"(--robot {scenario.robot.kind})")
     robot = calibrated_robot(scenario, config.calibration)  # what the host believes
     truth = make_robot(scenario)  # what the simulation moves: the scenario's nominal robot
-    grip = None if args.no_grip else config.grip
-    if grip is not None and args.grip_force is not None:
-        grip = dataclasses.replace(grip, min_force=args.grip_force)
+    grip = grip_of(config, not args.no_grip, args.grip_force)
     extra = {}
     if rehearsal is not None:
         checked = rehearse(plan_for, simulated(scenario, config, robot, grip, true_robot=truth), args.seed, rehearsal,
@@ -185,29 +182,20 @@ def run(args: argparse.Namespace) -> int:
             return EXIT_FAULT
     source = str(args.plan) if args.plan is not None else f"the plan for {scenario.name} (seed {args.seed})"
     try:
-        prepared = prepare_plan(plan, scenario, robot, config, Scene.from_scenario(scenario), grip, source)
+        prepared = prepare(plan, scenario, config, grip, source, robot)
     except PlanRefused as refused:  # every problem on its own line
         for line in refused.lines:
             print(f"error: {line}", file=sys.stderr)
         return EXIT_BAD_INPUT
     warn(prepared.warnings)
     log_path = args.log or Path("runs") / f"{args.robot}-{scenario.name}-{time.strftime('%Y%m%d-%H%M%S')}.mcap"
-    with RunLog(log_path, config.control_rate_hz, config.log_decimation, prepared.joint_names) as log:
-        log.info({"scenario": scenario.name, "robot": args.robot, "mode": "hardware" if args.hardware else "sim",
-                  "config_source": config.source, **prepared.info()})
-        timeline, step_times = prepared.timeline()
-        log.plan(plan, scenario, timeline, step_times, prepared.fingertips.points)
+    with run_log(log_path, plan, scenario, prepared, config, "hardware" if args.hardware else "sim") as log:
         bar = ProgressBar(f"hidex-run {args.robot}", prepared.trajectory.duration, enabled=not args.json)
-        listeners = [log, ProgressListener(bar)]
         with Interrupt(repeat="ignore") as stop:  # SIGINT/SIGTERM: a controlled stop
-            if physics:
-                from hidex.sim.simulation import simulate
-
-                run_ = simulate(prepared, scenario, config, robot, true_robot=truth, listeners=listeners,
-                                injection=injection, stop=stop, plan=plan)
-                report, outcome = run_.report, run_.outcome
-            else:
-                report, outcome, run_ = _execute(prepared, config, listeners, injection, stop, args.hardware), None, None
+            execution = run_prepared(prepared, plan, scenario, config, hardware=args.hardware, physics=physics,
+                                     listeners=[log, ProgressListener(bar)], fault=injection, stop=stop,
+                                     robot=robot, true_robot=truth)
+    report, outcome, run_ = execution.report, execution.outcome, execution.simulation
     if run_ is not None:
         extra["physics"] = {**outcome.to_json(), "real_time_factor": run_.real_time_factor,
                             "physics_hz": run_.physics_hz, "grip": None if grip is None else dataclasses.asdict(grip)}
@@ -235,20 +223,6 @@ def _scenario_and_planner(args: argparse.Namespace) -> tuple[Scenario, PlanFor]:
         raise HidexError("give a SCENARIO to plan, or --plan PLAN.json")
     scenario = load(args.scenario, assets=args.assets)
     return scenario, planner(scenario, args.time_limit)
-
-
-def _execute(prepared: PreparedRun, config: RobotConfig, listeners: list[Listener], injection: Injection | None,
-             stop: StopRequest, hardware: bool) -> RunReport:
-    """A run without physics: on the real robot, or against the protocol peers alone (``--no-physics``)."""
-    joints = prepared.trajectory.positions.shape[1]
-    if hardware:
-        return execute(prepared, driver.open_driver(config, joints), listeners, injection, config=config, stop=stop)
-    from hidex.sim.peers.harness import simulated_device
-
-    traj, limits = prepared.trajectory, prepared.limits
-    with simulated_device(config, limits.lower, limits.upper, traj.positions[0], injection, traj.duration) as peer:
-        device = driver.open_driver(config, joints, link=peer.link, **peer.driver_options)
-        return execute(prepared, device, listeners, injection, config=config, stop=stop)
 
 
 def _tracking(report: RunReport) -> str:
