@@ -19,7 +19,7 @@ from hidex.plan import Plan
 from hidex.robots import make_robot
 from hidex.scenario import load
 from hidex.scene import Scene
-from hidex.search import SearchSettings, plan_scenario
+from hidex.search import PlanStatus, Progress, SearchSettings, plan_scenario
 from hidex.search.fingers import UniformFingerSets
 from hidex.search.level1 import carried_cs
 from hidex.search.level2 import Level2
@@ -275,8 +275,9 @@ def test_a_failed_search_names_a_start_no_finger_reaches():
     assert not result.solved
     assert result.failure == ("no solution within 0.5 s; no finger reaches any of the object's 22 surface "
                               "points at the start pose")
+    assert result.status == PlanStatus.START_UNREACHABLE
     near = plan_scenario(load("occluded_grasp"), seed=0, time_limit=0.05)  # reachable, just no time
-    assert near.failure == "no solution within 0.05 s"
+    assert near.failure == "no solution within 0.05 s" and near.status == PlanStatus.TIME_LIMIT
 
 
 HEAVY_SLIDE = """
@@ -322,8 +323,8 @@ def test_a_stopped_search_returns_the_best_plan_found_so_far():
     full = plan_scenario(scenario, seed=0, time_limit=30)
     found = []
 
-    def watch(l1) -> None:  # called after every Level-1 rollout
-        if l1.clock.first_solution is not None:
+    def watch(progress: Progress) -> None:  # shown after every Level-1 rollout
+        if progress.solved:
             found.append(True)
 
     result = plan_scenario(scenario, seed=0, time_limit=30, progress=watch, stop=lambda: bool(found))
@@ -331,6 +332,7 @@ def test_a_stopped_search_returns_the_best_plan_found_so_far():
     assert result.statistics["nodes_in_tree"] < full.statistics["nodes_in_tree"]  # it did stop early
     never = plan_scenario(scenario, seed=0, time_limit=30, stop=lambda: True)
     assert not never.solved and never.failure.startswith("stopped after ") and "before a first solution" in never.failure
+    assert never.status == PlanStatus.STOPPED
 
 
 def test_hidex_plan_stops_on_the_first_ctrl_c_and_aborts_on_the_second(monkeypatch, capsys):
@@ -346,7 +348,7 @@ def test_hidex_plan_stops_on_the_first_ctrl_c_and_aborts_on_the_second(monkeypat
 
         return plan_scenario(scenario, stop=ctrl_c_now, **kwargs)
 
-    monkeypatch.setattr(plan_cli, "plan_scenario", interrupted_search)
+    monkeypatch.setattr(plan_cli, "solve", interrupted_search)
     assert plan_cli.main(["pick_card"]) == 130  # stopped before a first solution
     captured = capsys.readouterr()
     assert "stopping: keeping the best plan found so far" in captured.err
@@ -378,3 +380,4 @@ def test_a_plan_the_final_check_refuses_is_not_returned(monkeypatch):
     result = planner.plan_scenario(load("pick_card"), seed=1)
     assert not result.solved and result.plan is None and not result.statistics["solved"]
     assert result.failure == "the final check refused the plan: step 3: made up"
+    assert result.status == PlanStatus.FINAL_CHECK_FAILED

@@ -20,7 +20,7 @@ from typing import Any
 
 from hidex.plan import Plan
 from hidex.scenario import Scenario, load as load_scenario
-from hidex.search import PlanResult, SearchSettings, plan_scenario
+from hidex.search import PlanResult, Progress, SearchSettings, Termination, plan_scenario
 from hidex.search.verify import verify_plan
 
 __all__ = ["Execution", "execute", "load", "solve", "verify"]
@@ -33,9 +33,12 @@ def load(spec: str | Path, assets: Path | None = None, overrides: Mapping[str, A
 
 
 def solve(scenario: Scenario, seed: int = 0, *, time_limit: float | None = None,
-          settings: SearchSettings | None = None, progress: Callable | None = None,
-          stop: Callable[[], bool] | None = None) -> PlanResult:
-    """Plan ``scenario`` with ``seed`` (``hidex.search.plan_scenario``): the same seed gives the same plan."""
+          settings: SearchSettings | None = None, progress: Callable[[Progress], None] | None = None,
+          stop: Callable[[], bool] | Termination | None = None) -> PlanResult:
+    """Plan ``scenario`` with ``seed`` (``hidex.search.plan_scenario``): the same seed gives the same plan.
+
+    ``stop`` (a callable or a ``Termination``) ends the search early with the best plan so far;
+    ``progress`` is shown a ``Progress`` snapshot after every rollout."""
     return plan_scenario(scenario, seed=seed, time_limit=time_limit, settings=settings, progress=progress, stop=stop)
 
 

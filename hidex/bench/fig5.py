@@ -27,13 +27,12 @@ from functools import lru_cache
 import numpy as np
 
 from hidex.geometry import Box
-from hidex.robots import make_robot
 from hidex.scenario import Scenario, load
 from hidex.scenario.model import EnvironmentPart, FreeSpheres, Friction, SurfacePoints
-from hidex.scene import Scene
 from hidex.search.level2 import L2Node, Level2
 from hidex.search.level2_baseline import Level2Baseline, baseline_settings
 from hidex.search.planner import best_complete_path
+from hidex.search.problem import Problem
 from hidex.search.states import Clock, ObjectState, SearchSettings
 from hidex.search.task import Task
 
@@ -126,7 +125,7 @@ def run_fig5(variant: str, steps: int, points: int, seed: int, time_limit: float
     """One Level-2 search of ``variant`` on the T-step slide with N candidate points."""
     scenario = sliding_cube_scenario(steps, points)
     clock = Clock(limit=time_limit)
-    task = Task(scenario, Scene.from_scenario(scenario), make_robot(scenario), np.random.default_rng(seed), clock)
+    task = Problem.of(scenario).task(np.random.default_rng(seed), clock)
     traj = sliding_trajectory(task, steps)
     first, then = BUDGETS[variant]
     clock.start = time.perf_counter()  # the search only: the trajectory is the experiment's input

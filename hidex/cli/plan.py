@@ -30,7 +30,7 @@ from hidex.plan import Plan
 from hidex.progress import ProgressBar
 from hidex.scenario import Scenario, list_scenarios
 from hidex.scenario.checks import scenario_warnings
-from hidex.search import PlanResult, SearchSettings
+from hidex.search import PlanResult, Progress, SearchSettings
 from hidex.search.planner import DEFAULT_TIME_LIMIT
 
 EXIT_CODES = """exit codes:
@@ -111,7 +111,7 @@ def plan(args: argparse.Namespace, scenario: Scenario) -> int:
 
         write_plan_keyframes(args.render, result.plan, scenario)
     if args.json:
-        print(json.dumps(_json_safe(result.statistics)))
+        print(json.dumps(_json_safe(result.statistics.to_json())))
     else:
         print(describe(scenario, result))
     if result.solved:
@@ -185,10 +185,10 @@ class ProgressLine:
     def __init__(self):
         self.bar = ProgressBar("", keep=False)
 
-    def __call__(self, l1) -> None:
-        solved = "solved" if l1.clock.first_solution is not None else "searching"
-        self.bar.update(0, f"  {l1.clock.elapsed():6.1f} s  nodes {l1.node_count:5d}  best reward "
-                           f"{l1.best_reward:.3f}  {solved}  ")
+    def __call__(self, progress: Progress) -> None:
+        solved = "solved" if progress.solved else "searching"
+        self.bar.update(0, f"  {progress.elapsed_s:6.1f} s  nodes {progress.nodes:5d}  best reward "
+                           f"{progress.best_value:.3f}  {solved}  ")
 
     def close(self) -> None:
         self.bar.close()

@@ -18,25 +18,21 @@ counts RRT nodes, the only tree CMGMP has.
 
 from __future__ import annotations
 
-import math
 from dataclasses import asdict, dataclass, replace
 
 import numpy as np
 
-from hidex.robots import make_robot
 from hidex.scenario.model import Scenario
-from hidex.scenario.working_units import in_working_units
-from hidex.scene import Scene
 from hidex.search import rewards
 from hidex.search.fingers import FingerSet
 from hidex.search.level1 import refine
 from hidex.search.level2 import L2Node, Level2, level1_features
 from hidex.search.level3 import check_steps, history_of, make_plan
-from hidex.search.planner import (
-    DEFAULT_TIME_LIMIT, WALL_CLOCK_STATISTICS, PlanResult, no_first_solution, result_in_units, statistics_of,
-)
+from hidex.search.planner import no_first_solution, result_in_units, statistics_of, termination
+from hidex.search.problem import Problem
+from hidex.search.result import PlanResult, PlanStatus
 from hidex.search.rrt import RELOCATION_SAMPLES, RRT
-from hidex.search.states import Clock, ObjectState, SearchSettings
+from hidex.search.states import ObjectState, SearchSettings
 from hidex.search.task import Task
 
 
@@ -168,14 +164,10 @@ def plan_cmgmp(
     The search tries at most ``planner.mcts.max_rollouts`` RRT paths; ``time_limit`` (s, default
     the planner's safety cap) caps it in wall time; there is no improvement phase.
     """
-    units = scenario.units
-    settings = settings or SearchSettings()
-    scenario = with_manipulator_config(in_working_units(scenario))
-    clock = Clock(limit=DEFAULT_TIME_LIMIT if time_limit is None else time_limit, improve_until=math.inf,
-                  rollout_budget=scenario.planner.mcts.max_rollouts)
-    task = Task(scenario, Scene.from_scenario(scenario), make_robot(scenario), np.random.default_rng(seed), clock,
-                not settings.reference_ignore_initial_contacts)
-    search = CmgmpSearch(task, settings)
+    problem = Problem.of(with_manipulator_config(scenario), settings)
+    clock = termination(problem, time_limit, None).clock()
+    task = problem.task(np.random.default_rng(seed), clock)
+    search = CmgmpSearch(task, problem.settings)
     found = search.search()
     if found is not None:
         clock.solution_found()
@@ -183,9 +175,10 @@ def plan_cmgmp(
     value = search.reward(traj, l2, path) if found is not None else 0.0
     view = _SearchView(task, search.rrt, len(search.rrt.nodes))
     stats = statistics_of(view, _Leaf(value), None if found is None else (l2, path), clock, seed)
-    stats["rejected_paths"] = search.rejected_paths
+    stats = stats.replace(rejected_paths=search.rejected_paths)
     if found is None:
-        return PlanResult(False, None, stats, no_first_solution(task, clock))
-    planner = {"algorithm": "cmgmp", "seed": seed, "time_limit_s": clock.limit, "settings": asdict(settings)}
-    recorded = {k: v for k, v in stats.items() if k not in WALL_CLOCK_STATISTICS}
-    return result_in_units(PlanResult(True, make_plan(task, l2, path, seed, planner, recorded), stats), units)
+        status, failure = no_first_solution(task, clock)
+        return PlanResult(status, None, stats, failure)
+    planner = {"algorithm": "cmgmp", "seed": seed, "time_limit_s": clock.limit, "settings": asdict(problem.settings)}
+    plan = make_plan(task, l2, path, seed, planner, stats.recorded())
+    return result_in_units(PlanResult(PlanStatus.SOLVED, plan, stats), problem.units)

@@ -19,6 +19,7 @@ from hidex.search import rewards
 from hidex.scene.types import Contacts
 from hidex.search.level2 import L2Node, Level2, level1_features, robust_factor, tracked
 from hidex.search.rrt import RRT
+from hidex.search.result import Progress
 from hidex.search.states import Clock, ObjectState, SearchSettings
 from hidex.search.task import Task
 
@@ -65,7 +66,7 @@ class L1Node:
 
 class Level1:
     def __init__(self, task: Task, settings: SearchSettings, clock: Clock,
-                 progress: Callable[["Level1"], None] | None = None):
+                 progress: Callable[[Progress], None] | None = None):
         self.task = task
         self.s = settings
         self.clock = clock
@@ -236,7 +237,12 @@ class Level1:
                 m.visits += 1
                 m = m.parent
             if self.progress is not None:
-                self.progress(self)
+                self.progress(self.snapshot())
+
+    def snapshot(self) -> Progress:
+        """What a progress callback is shown: counts and the best value, not the tree."""
+        c = self.clock
+        return Progress(c.rollouts, c.first_solution is not None, self.best_reward, c.elapsed(), self.node_count)
 
     def search(self) -> L1Node:
         mcts = self.opts.mcts

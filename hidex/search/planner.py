@@ -1,35 +1,30 @@
-"""The planner's entry point: scenario in, plan and statistics out (docs/algorithm.md §1.3, §8.7, §11)."""
+"""The planner's entry point: scenario in, plan and statistics out (docs/algorithm.md §1.3, §8.7, §11).
+
+``plan_scenario`` builds the ``Problem`` once, runs the search under its ``Termination`` and
+returns a ``PlanResult`` (``hidex.search.result``).
+"""
 
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import asdict, dataclass
+from dataclasses import asdict
 
 import numpy as np
 
-from hidex.plan import Plan, plan_in_units
-from hidex.robots import make_robot
+from hidex.plan import plan_in_units
 from hidex.scenario.model import Scenario
-from hidex.scenario.working_units import in_working_units
-from hidex.scene import Scene
 from hidex.search.level1 import L1Node, Level1, refine
 from hidex.search.level2 import L2Node, Level2, fingers_per_step, level1_features
 from hidex.search.level3 import check_steps, make_plan
+from hidex.search.problem import Problem
+from hidex.search.result import PlanResult, PlanStatistics, PlanStatus, Progress
 from hidex.search.states import Clock, SearchSettings
 from hidex.search.task import Task
+from hidex.search.termination import Termination
 from hidex.search.verify import verify_plan
 
 
 DEFAULT_TIME_LIMIT = 300.0  # seconds: the wall-time safety cap when the caller gives none (budgets count work)
-WALL_CLOCK_STATISTICS = ("solution_found_time_s", "planning_time_s", "time_limit_hit")
-
-
-@dataclass
-class PlanResult:
-    solved: bool
-    plan: Plan | None
-    statistics: dict
-    failure: str = ""  # why no plan was returned
 
 
 def best_complete_path(l2: Level2) -> list[L2Node] | None:
@@ -60,45 +55,46 @@ def _finalise(l1: Level1, leaf: L1Node) -> tuple[Level2, list[L2Node]] | None:
     return None if path is None else (l2, path)
 
 
-def no_first_solution(task: Task, clock: Clock) -> str:
-    """Why a search ended without any solution: stopped, or out of time, naming the likely cause
-    when no finger can touch the object at the start pose (a robot out of reach, a workspace
-    beside the object)."""
+def no_first_solution(task: Task, clock: Clock) -> tuple[PlanStatus, str]:
+    """Why a search ended without any solution: stopped, or out of budget or time, naming the
+    likely cause when no finger can touch the object at the start pose (a robot out of reach, a
+    workspace beside the object)."""
     if clock.stopped:
-        return f"stopped after {clock.elapsed():.3g} s, before a first solution"
+        return PlanStatus.STOPPED, f"stopped after {clock.elapsed():.3g} s, before a first solution"
     if clock.budget_spent:
-        failure = f"no solution within {clock.rollouts} rollouts (planner.mcts.max_rollouts)"
+        status, failure = PlanStatus.BUDGET_SPENT, f"no solution within {clock.rollouts} rollouts (planner.mcts.max_rollouts)"
     else:
-        failure = f"no solution within {clock.limit:g} s"
+        status, failure = PlanStatus.TIME_LIMIT, f"no solution within {clock.limit:g} s"
     if not task.reach(np.asarray(task.scenario.start, dtype=float)).any():
+        status = PlanStatus.START_UNREACHABLE
         failure += f"; no finger reaches any of the object's {task.n_points} surface points at the start pose"
-    return failure
+    return status, failure
 
 
 def statistics_of(l1: Level1, leaf: L1Node, final: tuple[Level2, list[L2Node]] | None, clock: Clock,
-                seed: int) -> dict:
+                  seed: int) -> PlanStatistics:
     task = l1.task
-    stats = {
-        "solved": final is not None,
-        "solution_found_time_s": clock.first_solution,
-        "planning_time_s": clock.elapsed(),
-        "nodes_in_tree": l1.node_count,
-        "rrt_nodes": len(l1.rrt.nodes),
-        "solution_length": None,
-        "travel_distance_ratio": None,
-        "finger_relocations": None,
-        "finger_change": None,
-        "env_contact_changes": None,
-        "grasp_centroid_distance": None,
-        "reward": float(leaf.value) if final is not None else 0.0,
-        "seed": seed,
-        "time_limit_hit": clock.elapsed() > clock.limit,
-        "rollouts": clock.rollouts,
-        "first_solution_rollout": clock.first_solution_rollout,
-        "friction_margin": None,
-        "holding_margin": None,
-        "holding_robustness": None,
-    }
+    stats = PlanStatistics(
+        solved=final is not None,
+        solution_found_time_s=clock.first_solution,
+        planning_time_s=clock.elapsed(),
+        nodes_in_tree=l1.node_count,
+        rrt_nodes=len(l1.rrt.nodes),
+        solution_length=None,
+        travel_distance_ratio=None,
+        finger_relocations=None,
+        finger_change=None,
+        env_contact_changes=None,
+        grasp_centroid_distance=None,
+        reward=float(leaf.value) if final is not None else 0.0,
+        seed=seed,
+        time_limit_hit=clock.elapsed() > clock.limit,
+        rollouts=clock.rollouts,
+        first_solution_rollout=clock.first_solution_rollout,
+        friction_margin=None,
+        holding_margin=None,
+        holding_robustness=None,
+    )
     if final is None:
         return stats
     l2, path = final
@@ -106,7 +102,7 @@ def statistics_of(l1: Level1, leaf: L1Node, final: tuple[Level2, list[L2Node]] |
     feats = level1_features(task, l2.traj, 0.0)
     length = task.scenario.planner.grasp_measure_length
     grasp = l2.level2_features(path).grasp_centroid_distance
-    stats.update(
+    return stats.replace(
         solution_length=len(l2.traj),
         travel_distance_ratio=feats.travel_distance_ratio,
         finger_relocations=len(path) - 1,
@@ -119,7 +115,6 @@ def statistics_of(l1: Level1, leaf: L1Node, final: tuple[Level2, list[L2Node]] |
                             if a != b), default=1.0),
         holding_robustness=l2.path_margin(path),
     )
-    return stats
 
 
 def plan_scenario(
@@ -127,19 +122,30 @@ def plan_scenario(
     seed: int = 0,
     time_limit: float | None = None,
     settings: SearchSettings | None = None,
-    progress: Callable[[Level1], None] | None = None,
-    stop: Callable[[], bool] | None = None,
+    progress: Callable[[Progress], None] | None = None,
+    stop: Callable[[], bool] | Termination | None = None,
 ) -> PlanResult:
     """Plan ``scenario`` with ``seed``, in the planner's working unit; the plan is in the scenario's.
 
-    ``time_limit`` (s, default 30) caps the whole search; once a solution exists the search
-    improves it for the scenario's ``planner.mcts.improve_rollouts`` Level-1 rollouts (with
-    ``reference_improve_by_time``: until its ``max_time`` seconds, as the reference does).
-    ``stop``, asked as the search goes, ends it early with the best plan found so far
-    (anytime: ``hidex-plan``'s first Ctrl-C).
+    The search ends by ``termination``: the scenario's rollout budget, ``time_limit`` (s, default
+    ``DEFAULT_TIME_LIMIT``, a safety cap) and ``stop`` (a callable asked as the search goes, or a
+    ``Termination`` of its own); a stop ends it early with the best plan found so far (anytime:
+    ``hidex-plan``'s first Ctrl-C). Once a solution exists the search improves it for the
+    scenario's ``planner.mcts.improve_rollouts`` Level-1 rollouts (with ``reference_improve_by_time``:
+    until its ``max_time`` seconds, as the reference does). ``progress`` gets a ``Progress``
+    snapshot after every rollout.
     """
-    working = in_working_units(scenario)
-    return result_in_units(_plan_working(working, seed, time_limit, settings, progress, stop), scenario.units)
+    problem = Problem.of(scenario, settings)
+    return result_in_units(_plan(problem, seed, termination(problem, time_limit, stop), progress), problem.units)
+
+
+def termination(problem: Problem, time_limit: float | None, stop: Callable[[], bool] | Termination | None) -> Termination:
+    """The stop rules of a search: the wall-time cap, the scenario's rollout budget and the caller's."""
+    rules = (Termination.wall_time(DEFAULT_TIME_LIMIT if time_limit is None else time_limit)
+             | Termination.rollouts(problem.scenario.planner.mcts.max_rollouts))
+    if stop is None:
+        return rules
+    return rules | (stop if isinstance(stop, Termination) else Termination.user(stop))
 
 
 def result_in_units(result: PlanResult, units: str) -> PlanResult:
@@ -147,57 +153,45 @@ def result_in_units(result: PlanResult, units: str) -> PlanResult:
     plan = None if result.plan is None else plan_in_units(result.plan, units)
     if plan is result.plan:
         return result
-    stats = dict(result.statistics, grasp_centroid_distance=plan.statistics.get("grasp_centroid_distance"))
-    return PlanResult(result.solved, plan, stats, result.failure)
+    stats = result.statistics.replace(grasp_centroid_distance=plan.statistics.get("grasp_centroid_distance"))
+    return PlanResult(result.status, plan, stats, result.failure)
 
 
-def _plan_working(
-    scenario: Scenario,
-    seed: int,
-    time_limit: float | None,
-    settings: SearchSettings | None,
-    progress: Callable[[Level1], None] | None,
-    stop: Callable[[], bool] | None,
-) -> PlanResult:
-    settings = settings or SearchSettings()
+def _plan(problem: Problem, seed: int, rules: Termination, progress: Callable[[Progress], None] | None) -> PlanResult:
+    settings = problem.settings
     rng = np.random.default_rng(seed)
-    scene = Scene.from_scenario(scenario)
-    robot = make_robot(scenario)
-    mcts = scenario.planner.mcts
-    clock = Clock(limit=DEFAULT_TIME_LIMIT if time_limit is None else time_limit, stop=stop,
-                  rollout_budget=mcts.max_rollouts)
+    mcts = problem.scenario.planner.mcts
+    clock = rules.clock()
     if settings.reference_improve_by_time:
         clock.improve_until = mcts.max_time
     else:
         clock.improve_rollouts = mcts.improve_rollouts
-    task = Task(scenario, scene, robot, rng, clock, not settings.reference_ignore_initial_contacts,
-                settings.reference_free_motion)
+    task = problem.task(rng, clock)
     l1 = Level1(task, settings, clock, progress)
     leaf = l1.search()
     final = _finalise(l1, leaf)
-    failure = ""
+    status, failure = PlanStatus.SOLVED, ""
     if final is not None:
         l2, path = final
         bad = [c for c in check_steps(l2, path) if not c.ok]
         if bad:
-            final, failure = None, bad[0].reason
+            final, status, failure = None, PlanStatus.STEP_CHECK_FAILED, bad[0].reason
     elif clock.first_solution is None:
-        failure = no_first_solution(task, clock)
+        status, failure = no_first_solution(task, clock)
     else:
-        failure = "the final Level-2 search found no complete contact sequence"
+        status, failure = PlanStatus.NO_CONTACT_SEQUENCE, "the final Level-2 search found no complete contact sequence"
     stats = statistics_of(l1, leaf, final, clock, seed)
     if final is None:
-        return PlanResult(False, None, stats, failure)
+        return PlanResult(status, None, stats, failure)
     l2, path = final
     planner = {"seed": seed, "time_limit_s": clock.limit, "settings": asdict(settings)}
     # Wall-clock figures stay out of the file, so one seed gives the same plan byte for byte.
-    recorded = {k: v for k, v in stats.items() if k not in WALL_CLOCK_STATISTICS}
-    plan = make_plan(task, l2, path, seed, planner, recorded)
+    plan = make_plan(task, l2, path, seed, planner, stats.recorded())
     # The plan as a file, checked from scratch like hidex-plan --verify and hidex-run's pre-flight:
     # a plan the planner returns is one they accept (a kept contact drifting past the projection
     # tolerance over a step's dense path, flip_pinch under quasistatic mechanics, was not).
-    problems = verify_plan(plan, scenario, settings)
+    problems = verify_plan(plan, problem.scenario, settings)
     if problems:
-        stats["solved"] = False
-        return PlanResult(False, None, stats, f"the final check refused the plan: {problems[0]}")
-    return PlanResult(True, plan, stats)
+        return PlanResult(PlanStatus.FINAL_CHECK_FAILED, None, stats.replace(solved=False),
+                          f"the final check refused the plan: {problems[0]}")
+    return PlanResult(PlanStatus.SOLVED, plan, stats)

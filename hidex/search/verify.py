@@ -25,15 +25,14 @@ from hidex.geometry.rotation import quat_to_rot
 from hidex.mechanics.constraints import cross_rows, environment_generators, velocity_constraints
 from hidex.mechanics.forces import H_TIME, RELAXED_BALANCE, _follows, _solve_clarabel
 from hidex.plan import FingerContact, Plan, plan_in_units
-from hidex.robots import make_robot
 from hidex.scenario.model import Scenario
-from hidex.scenario.working_units import in_working_units, length_in, unit_label
-from hidex.scene import Scene
+from hidex.scenario.working_units import length_in, unit_label
 from hidex.scene.scene import MAX_TOUCH_DISTANCE
 from hidex.scene.types import Contacts
 from hidex.search.level2 import Level2
 from hidex.search.level3 import history_of
 from hidex.search.margins import Margins, StepMargin
+from hidex.search.problem import Problem
 from hidex.search.states import ObjectState, SearchSettings
 from hidex.search.task import RELOCATION_H_TIME, Task
 from hidex.tolerances import PENETRATION  # the planner's penetration-abort depth
@@ -197,13 +196,12 @@ class _Verifier:
     """The checks of ``verify_plan`` once identity and structure are sound, in the working units."""
 
     def __init__(self, plan: Plan, scenario: Scenario, settings: SearchSettings | None):
-        self.units = scenario.units
-        self.scenario = in_working_units(scenario)
+        problem = Problem.of(scenario)  # the plan file's own checks: the planner's settings do not change the Task
+        self.units = problem.units
+        self.scenario, self.scene, self.robot = problem.scenario, problem.scene, problem.robot
         self.plan = plan_in_units(plan, self.scenario.units)
         self.settings = settings
-        self.scene = Scene.from_scenario(self.scenario)
-        self.robot = make_robot(self.scenario)
-        self.task = Task(self.scenario, self.scene, self.robot, np.random.default_rng(0))
+        self.task = problem.task(np.random.default_rng(0))
         self.mu = self.scenario.friction.robot
         self.mu_env = self.scenario.friction.environment
         self.bound = self.scenario.planner.max_finger_force
@@ -469,9 +467,9 @@ class _Verifier:
 def plan_step_margins(plan: Plan, scenario: Scenario, with_wrench: bool = True) -> list[StepMargin]:
     """The robustness margins of every step of a plan (``hidex.search.margins``), re-derived
     from the scenario like ``verify_plan``; the plan must be on the scenario's surface points."""
-    scenario = in_working_units(scenario)
-    plan = plan_in_units(plan, scenario.units)
-    task = Task(scenario, Scene.from_scenario(scenario), make_robot(scenario), np.random.default_rng(0))
+    problem = Problem.of(scenario)
+    plan = plan_in_units(plan, problem.scenario.units)
+    task = problem.task(np.random.default_rng(0))
     fingers, off_surface = finger_indices(task, plan)
     if off_surface:
         raise ValueError(off_surface[0])
