@@ -31,7 +31,7 @@ def test_the_readme_snippet_plans_verifies_and_executes(tmp_path, monkeypatch, c
     assert isinstance(run, hidex.Execution) and run.report.fault is None and run.outcome is not None
     assert run.done == run.outcome.reached_goal
     assert (tmp_path / "run.mcap").stat().st_size > 0
-    assert capsys.readouterr().out.splitlines()[0].startswith("True")
+    assert capsys.readouterr().out.splitlines()[0].startswith("solved")
 
 
 def test_import_hidex_stays_light():
