@@ -36,8 +36,7 @@ class Termination:
         return Termination(stop=stop)
 
     def __or__(self, other: Termination) -> Termination:
-        return Termination(min(self.time_limit, other.time_limit, key=float),
-                           min(self.max_rollouts, other.max_rollouts, key=float),
+        return Termination(min(self.time_limit, other.time_limit), min(self.max_rollouts, other.max_rollouts),
                            _either(self.stop, other.stop))
 
     def clock(self) -> Clock:
