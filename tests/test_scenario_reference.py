@@ -50,8 +50,8 @@ def plan_to_first_solution(scenario, seed: int):
     """``plan_scenario`` stopped once a first solution exists (its plan finalised as usual)."""
     found = [False]
 
-    def progress(l1) -> None:
-        found[0] = found[0] or l1.best_reward > 0
+    def progress(snapshot) -> None:
+        found[0] = found[0] or snapshot.best_value > 0
 
     return plan_scenario(scenario, seed=seed, progress=progress, stop=lambda: found[0])
 
