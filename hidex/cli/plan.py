@@ -24,14 +24,14 @@ from hidex.cli.common import (
     EXIT_INTERRUPTED, add_scenario_argument, check_planner_options, check_writable, fail, load_plan, load_scenario,
     run_cli, warn,
 )
+from hidex.api import solve, verify as verify_plan
 from hidex.cli.interrupt import Interrupt
 from hidex.plan import Plan
 from hidex.progress import ProgressBar
 from hidex.scenario import Scenario, list_scenarios
 from hidex.scenario.checks import scenario_warnings
-from hidex.search import PlanResult, SearchSettings, plan_scenario
+from hidex.search import PlanResult, Progress, SearchSettings
 from hidex.search.planner import DEFAULT_TIME_LIMIT
-from hidex.search.verify import verify_plan
 
 EXIT_CODES = """exit codes:
   0    solved (a first Ctrl-C keeps the best plan found so far), or with --validate / --verify: valid
@@ -98,8 +98,8 @@ def plan(args: argparse.Namespace, scenario: Scenario) -> int:
     progress = ProgressLine() if sys.stderr.isatty() else None
     try:
         with InterruptStops() as interrupted:
-            result = plan_scenario(scenario, seed=seed, time_limit=args.time_limit, settings=settings,
-                                   progress=progress, stop=interrupted)
+            result = solve(scenario, seed=seed, time_limit=args.time_limit, settings=settings,
+                           progress=progress, stop=interrupted)
     finally:
         if progress is not None:
             progress.close()
@@ -111,7 +111,7 @@ def plan(args: argparse.Namespace, scenario: Scenario) -> int:
 
         write_plan_keyframes(args.render, result.plan, scenario)
     if args.json:
-        print(json.dumps(_json_safe(result.statistics)))
+        print(json.dumps(_json_safe(result.statistics.to_json())))
     else:
         print(describe(scenario, result))
     if result.solved:
@@ -185,10 +185,10 @@ class ProgressLine:
     def __init__(self):
         self.bar = ProgressBar("", keep=False)
 
-    def __call__(self, l1) -> None:
-        solved = "solved" if l1.clock.first_solution is not None else "searching"
-        self.bar.update(0, f"  {l1.clock.elapsed():6.1f} s  nodes {l1.node_count:5d}  best reward "
-                           f"{l1.best_reward:.3f}  {solved}  ")
+    def __call__(self, progress: Progress) -> None:
+        solved = "solved" if progress.solved else "searching"
+        self.bar.update(0, f"  {progress.elapsed_s:6.1f} s  nodes {progress.nodes:5d}  best reward "
+                           f"{progress.best_value:.3f}  {solved}  ")
 
     def close(self) -> None:
         self.bar.close()
