@@ -31,6 +31,8 @@ EXPECTED = {
     "inhand_5_banana", "inhand_5_airplanetoy_b", "inhand_5_hammer", "inhand_5_c_lego_duplo",
     "occluded_grasp", "cube_reorient", "flip_pinch", "peg_in_hole_side", "peg_in_hole_upward",
     "passage_6", "passage_2", "planar_reorient_5", "planar_reorient_6",
+    # ours, not in the paper (tests/test_hard_scenarios.py)
+    "step_up", "over_bump", "pivot_against_block", "lay_down", "corner_regrasp", "shelf_regrasp",
 }  # fmt: skip
 
 
