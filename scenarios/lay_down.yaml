@@ -1,8 +1,8 @@
 # Ours, not in the paper: a tall box (0.6 × 0.6 × 1.6) is held up in the air in a two-finger pinch
-# on its narrow sides; the fingers must lower it onto the table and lay it down on its side, 1
-# further along x. Hard: the box has to be set down on an edge and tipped 90° about that edge while
-# the pinch, which cannot follow the whole turn, lets go and the fingers re-place themselves to
-# push and hold it. Quasidynamic mechanics, as block_flip.
+# on opposite sides; the fingers must lower it onto the table and lay it down on its side, 1
+# further along x. Hard: the box has to be set down and turned 90° onto its side with only two
+# fingertips, a pinch released and re-placed while the box rests on the table on one edge.
+# Quasidynamic mechanics, as block_flip.
 format: hidex/1
 name: lay_down
 description: Lower a tall box held in a pinch onto the table and lay it down on its side.

@@ -1,8 +1,8 @@
 # Ours, not in the paper: one fingertip tumbles a unit cube over a bump (0.3 high, 0.3 wide) lying
 # across the table, so that it lands on the far side turned 90° about y. Hard: a long horizon with a
-# single finger — push the cube against the bump, tip it up on the bump's edge, roll it over and
-# let it down — where every stage needs a different contact mode with the table and the bump and
-# the finger must move over the cube between them. Quasidynamic mechanics, as block_flip.
+# single finger (plans of 24–25 steps): the cube has to be pushed to the bump, tipped over its
+# edge and set down beyond it, each stage in other contact modes with the table and the bump, with
+# the finger relocating between them. Quasidynamic mechanics, as block_flip.
 format: hidex/1
 name: over_bump
 description: Tumble a cube over a low bump on the table with one fingertip.

@@ -1,9 +1,9 @@
 # Ours, not in the paper: a flat plate (2 × 1 × 0.8) lies on the table with one end against a fixed
-# block as high as the plate is thick; one large fingertip (radius 0.35) must pivot it up on its
-# edge against the block's face until it stands. Hard: one finger must drive a long pivot in which
-# the plate's end slides up the block face while its other edge slides on the table, and the big
-# fingertip, placed on the plate's faces only, has to be moved as the plate rises. Quasidynamic
-# mechanics, as block_flip.
+# block as high as the plate is thick; one large fingertip (radius 0.35) must pivot it up until it
+# stands on its short edge beside the block, leaning on the block's face. Hard: a single finger
+# drives a 90° pivot in which the plate keeps sliding contacts with both the table and the block,
+# and the big fingertip reaches only the plate's free faces (the face against the block has no
+# candidate points) and must be moved as the plate rises. Quasidynamic mechanics, as block_flip.
 format: hidex/1
 name: pivot_against_block
 description: Pivot a flat plate up on edge against a fixed block with one large fingertip.
