@@ -1,5 +1,6 @@
 # Ours, not in the paper: a box stands at the back of a shelf niche, against the back wall, with
-# side walls 0.1 away on both sides (too close for a fingertip) and the upper shelf 0.4 above it.
+# side walls 0.1 away on both sides (too close for a fingertip) and the upper shelf 0.6 above it
+# (walls and upper shelf 0.8 deep, from the back wall to 0.3 in front of the box's centre).
 # Three fingertips must drag it forward by its top face until it clears the niche, re-grasp it in a
 # pinch on its freed sides and lift it out turned 90° about z. Hard: inside the niche only the top
 # and front faces are reachable and no pinch holds it, so the search must find the drag, then a
@@ -20,9 +21,9 @@ object:
 environment:
   - {name: shelf, box: {size: [6, 3, 0.2]}, pose: [0, -0.5, -0.0999, 0, 0, 0, 1]}     # top at 1e-4, front edge y = -2
   - {name: back, box: {size: [6, 0.4, 2]}, pose: [0, 0.7, 1, 0, 0, 0, 1]}             # y in [0.5, 0.9]
-  - {name: left_wall, box: {size: [0.4, 1.1, 1.2]}, pose: [-0.9, -0.05, 0.6, 0, 0, 0, 1]}   # x in [-1.1, -0.7]
-  - {name: right_wall, box: {size: [0.4, 1.1, 1.2]}, pose: [0.9, -0.05, 0.6, 0, 0, 0, 1]}   # x in [0.7, 1.1]
-  - {name: upper_shelf, box: {size: [6, 1.1, 0.2]}, pose: [0, -0.05, 1.3, 0, 0, 0, 1]}      # z in [1.2, 1.4], y to -0.6
+  - {name: left_wall, box: {size: [0.4, 0.8, 1.2]}, pose: [-0.9, 0.1, 0.6, 0, 0, 0, 1]}   # x in [-1.1, -0.7], y from -0.3
+  - {name: right_wall, box: {size: [0.4, 0.8, 1.2]}, pose: [0.9, 0.1, 0.6, 0, 0, 0, 1]}   # x in [0.7, 1.1], y from -0.3
+  - {name: upper_shelf, box: {size: [6, 0.8, 0.2]}, pose: [0, 0.1, 1.5, 0, 0, 0, 1]}      # z in [1.4, 1.6], y from -0.3
 
 friction: {environment: 0.3, robot: 0.8}
 dynamics: quasistatic
