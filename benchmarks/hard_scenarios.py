@@ -27,7 +27,7 @@ from hidex.scenario import load
 from hidex.search import plan_scenario
 from hidex.search.verify import verify_plan
 
-DEFAULT_NAMES = ("step_up", "over_bump", "pivot_in_corner", "lay_down", "corner_regrasp", "shelf_regrasp")
+DEFAULT_NAMES = ("step_up", "over_bump", "pivot_against_block", "lay_down", "corner_regrasp", "shelf_regrasp")
 
 
 def parse_seeds(text: str) -> list[int]:
@@ -83,7 +83,19 @@ def main(argv: list[str] | None = None) -> int:
     out = [measure(n, parse_seeds(args.seeds), args.cpu_limit, args.wall_limit, overrides) for n in args.names]
     if args.json:
         args.json.write_text(json.dumps(out, indent=1))
+    print(markdown(out))
     return 0
+
+
+def markdown(summaries: list[dict]) -> str:
+    """The docs/tasks.md table: solved, median [max] CPU seconds to the first solution, returned plans that verify."""
+    lines = ["| scenario | solved/10 | CPU s to first solution, median [max] | verified |", "| --- | --- | --- | --- |"]
+    for s in summaries:
+        cpu = f"{s['median_cpu_s']:.1f} [{s['max_cpu_s']:.1f}]" if s["solved"] else "–"
+        plans = [r for r in s["runs_detail"] if r["verify_problems"] is not None]  # runs that returned a plan
+        verified = f"{sum(r['verify_problems'] == 0 for r in plans)}/{len(plans)} plans"
+        lines.append(f"| `{s['scenario']}` | {s['solved']}/{s['runs']} | {cpu} | {verified} |")
+    return "\n".join(lines)
 
 
 if __name__ == "__main__":

@@ -21,7 +21,7 @@ from tests.conftest import REPO
 
 # name → (fingers, start contacts with the environment, a seed that solves it, the parts it must touch)
 HARD = {
-    "step_up": (1, 4, 8, {"table"}),
+    "step_up": (1, 4, 0, {"table"}),
     "over_bump": (1, 4, 0, {"table"}),
     "pivot_against_block": (1, 8, 2, {"table", "block"}),
     "lay_down": (2, 0, 8, set()),
