@@ -1,8 +1,8 @@
 # Ours, not in the paper: one fingertip brings a flat box (0.4 thick) onto a step 0.5 high — taller
 # than the box — and leaves it there upside down (180° about y). Hard: a box thinner than the step
 # cannot slide up onto it; one finger has to tip it and tumble it over the step's edge, a long
-# sequence of contact modes (plans of 37–49 steps) with the finger relocating between them.
-# Quasidynamic mechanics, as block_flip. (A 0.6 step solved 8 of seeds 0–9 within 30 s CPU.)
+# sequence of contact modes (plans of 35–49 steps) with the finger relocating between them.
+# Quasidynamic mechanics, as block_flip.
 format: hidex/1
 name: step_up
 description: Stand a flat box up against a step taller than it and tumble it onto the step with one fingertip.
@@ -29,7 +29,7 @@ planner:
   rrt:
     max_samples: 100
     goal_bias: 0.7
-    extend_translation: 0.5
-    extend_rotation_deg: 60
+    extend_translation: 1
+    extend_rotation_deg: 120
     sampling: {position_lower: [-0.5, 0, 0], position_upper: [2, 0, 1.5], so3: false, axis: [0, 1, 0]}
   mcts: {l1_first_iterations: 5, l1_iterations: 3, l2_first_iterations: 20, l2_iterations: 5, final_l2_first_iterations: 20, final_l2_iterations: 5}
