@@ -36,7 +36,8 @@ def scenarios() -> dict:
 
 
 @pytest.mark.parametrize("name", sorted(HARD))
-def test_hard_scenario_validates_without_warnings(scenarios, name):
+def test_hard_scenario_validates_without_warnings(scenarios: dict, name: str) -> None:
+    """Shipped, one-line description, the robot it says, no warnings, a header comment."""
     s = scenarios[name]
     assert s.source == shipped_folder() / f"{name}.yaml"
     assert s.description and "\n" not in s.description
@@ -47,7 +48,8 @@ def test_hard_scenario_validates_without_warnings(scenarios, name):
 
 
 @pytest.mark.parametrize("name", sorted(HARD))
-def test_hard_scenario_starts_in_contact_where_it_should(scenarios, name):
+def test_hard_scenario_starts_in_contact_where_it_should(scenarios: dict, name: str) -> None:
+    """The start pose touches exactly the parts it should, with the expected number of contacts."""
     s = in_working_units(scenarios[name])
     scene = Scene.from_scenario(s)
     contacts = scene.contacts(np.asarray(s.start, dtype=float))
@@ -57,18 +59,21 @@ def test_hard_scenario_starts_in_contact_where_it_should(scenarios, name):
     assert (contacts.distances <= 1e-3).all()
 
 
-def test_hard_scenarios_are_listed_and_catalogued():
+def test_hard_scenarios_are_listed_and_catalogued() -> None:
     """Listed by ``hidex-plan --list`` and in the catalogue and the hard-task table of docs/tasks.md."""
     infos = {i.name: i for i in list_scenarios()}
     tasks = (REPO / "docs" / "tasks.md").read_text()
+    hard = tasks[tasks.index("## Hard scenarios (ours)"):]
     for name in HARD:
         assert infos[name].robot == "free_spheres" and infos[name].description
         assert f"| `{name}` |" in tasks and "ours: not in the paper" in tasks
+        assert f"| `{name}` |" in hard and f"- **`{name}`**" in hard  # its table row and what it asks
 
 
 @pytest.mark.slow
 @pytest.mark.parametrize("name", sorted(HARD))
-def test_hard_scenario_plans_and_the_plan_verifies(scenarios, name):
+def test_hard_scenario_plans_and_the_plan_verifies(name: str) -> None:
+    """One seed that solves it: the plan verifies and ends within the goal tolerance."""
     from hidex.search import plan_scenario
     from hidex.search.verify import verify_plan
 
