@@ -379,5 +379,26 @@ def test_a_plan_the_final_check_refuses_is_not_returned(monkeypatch):
     monkeypatch.setattr(planner, "verify_plan", lambda plan, scenario, settings=None: ["step 3: made up"])
     result = planner.plan_scenario(load("pick_card"), seed=1)
     assert not result.solved and result.plan is None and not result.statistics["solved"]
-    assert result.failure == "the final check refused the plan: step 3: made up"
+    assert result.failure.startswith("the final check refused the plan: step 3: made up (and ")
+    assert result.failure.endswith(" other solutions of this search)")
     assert result.status == PlanStatus.FINAL_CHECK_FAILED
+
+
+def test_a_refused_solution_makes_the_search_look_for_another(monkeypatch):
+    """The first plan refused, the search takes that solution back and improves once more: the
+    plan it returns is another one, and it verifies."""
+    import hidex.search.planner as planner
+
+    real = planner.verify_plan
+    seen: list[bytes] = []
+
+    def refuse_the_first(plan, scenario, settings=None):
+        seen.append(json.dumps(plan.to_json()).encode())
+        return ["step 0: made up"] if len(seen) == 1 else real(plan, scenario, settings)
+
+    monkeypatch.setattr(planner, "verify_plan", refuse_the_first)
+    scenario = load("pick_card")
+    result = planner.plan_scenario(scenario, seed=1)
+    assert result.solved and len(seen) == 2 and seen[0] != seen[1]
+    assert result.statistics["rollouts"] > planner.plan_scenario(scenario, seed=1).statistics["rollouts"]
+    assert real(result.plan, scenario) == []

@@ -239,6 +239,16 @@ class Level1:
             if self.progress is not None:
                 self.progress(self.snapshot())
 
+    def reject(self, leaf: L1Node) -> None:
+        """Take a solution back: its plan failed a later check. The leaf scores 0 from now on and its
+        reward leaves every ancestor's mean, so the next descent prefers another solution."""
+        taken = leaf.visits * leaf.value
+        m: L1Node | None = leaf
+        while m is not None:
+            m.value = (m.visits * m.value - taken) / m.visits if m.visits else 0.0
+            m = m.parent
+        leaf.value = 0.0
+
     def snapshot(self) -> Progress:
         """What a progress callback is shown: counts and the best value, not the tree."""
         c = self.clock

@@ -6,6 +6,7 @@ returns a ``PlanResult`` (``hidex.search.result``).
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 from dataclasses import asdict
 
@@ -24,6 +25,8 @@ from hidex.search.termination import Termination
 from hidex.search.verify import verify_plan
 
 
+# a search whose solution the step or final check refuses looks for another this many times
+RETRIES_AFTER_REFUSAL = 2
 DEFAULT_TIME_LIMIT = 300.0  # seconds: the wall-time safety cap when the caller gives none (budgets count work)
 
 
@@ -168,6 +171,28 @@ def _plan(problem: Problem, seed: int, rules: Termination, progress: Callable[[P
         clock.improve_rollouts = mcts.improve_rollouts
     task = problem.task(rng, clock)
     l1 = Level1(task, settings, clock, progress)
+    refusals: list[PlanResult] = []
+    while True:
+        result, leaf = _solution(problem, l1, seed)
+        if result.status not in (PlanStatus.STEP_CHECK_FAILED, PlanStatus.FINAL_CHECK_FAILED):
+            break
+        refusals.append(result)
+        if len(refusals) > RETRIES_AFTER_REFUSAL or clock.stopped or clock.elapsed() > clock.limit:
+            break
+        # Another solution of the same tree, with the improvement budget once more: the search's
+        # checks accepted a plan the step or final check refuses, which is rare and seed-specific.
+        l1.reject(leaf)
+        clock.improve_again(mcts.improve_rollouts, mcts.max_time if settings.reference_improve_by_time else math.inf)
+    if refusals and result.status is not PlanStatus.SOLVED:  # why the first one was refused
+        first = refusals[0]
+        more = f" (and {len(refusals) - 1} other solutions of this search)" if len(refusals) > 1 else ""
+        return PlanResult(first.status, None, result.statistics.replace(solved=False), first.failure + more)
+    return result
+
+
+def _solution(problem: Problem, l1: Level1, seed: int) -> tuple[PlanResult, L1Node]:
+    """Level 1's best solution, finalised, made into a plan and checked from scratch."""
+    task, clock, settings = l1.task, l1.clock, problem.settings
     leaf = l1.search()
     final = _finalise(l1, leaf)
     status, failure = PlanStatus.SOLVED, ""
@@ -182,7 +207,7 @@ def _plan(problem: Problem, seed: int, rules: Termination, progress: Callable[[P
         status, failure = PlanStatus.NO_CONTACT_SEQUENCE, "the final Level-2 search found no complete contact sequence"
     stats = statistics_of(l1, leaf, final, clock, seed)
     if final is None:
-        return PlanResult(status, None, stats, failure)
+        return PlanResult(status, None, stats, failure), leaf
     l2, path = final
     planner = {"seed": seed, "time_limit_s": clock.limit, "settings": asdict(settings)}
     # Wall-clock figures stay out of the file, so one seed gives the same plan byte for byte.
@@ -193,5 +218,5 @@ def _plan(problem: Problem, seed: int, rules: Termination, progress: Callable[[P
     problems = verify_plan(plan, problem.scenario, settings)
     if problems:
         return PlanResult(PlanStatus.FINAL_CHECK_FAILED, None, stats.replace(solved=False),
-                          f"the final check refused the plan: {problems[0]}")
-    return PlanResult(PlanStatus.SOLVED, plan, stats)
+                          f"the final check refused the plan: {problems[0]}"), leaf
+    return PlanResult(PlanStatus.SOLVED, plan, stats), leaf

@@ -132,6 +132,11 @@ class Clock:
         """Lift the improvement budgets: the final extraction belongs to the answer; only ``limit`` applies."""
         self.improve_until = self.improve_rollouts = math.inf
 
+    def improve_again(self, rollouts: int, seconds: float) -> None:
+        """Grant the improvement budgets once more from here (a solution was taken back)."""
+        self.improve_rollouts = self.rollouts_after_first + rollouts
+        self.improve_until = self.elapsed() + seconds
+
     def out_of_time(self) -> bool:
         if self.stopped:
             return True
