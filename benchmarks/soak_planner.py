@@ -90,14 +90,13 @@ def _rss_mib() -> float:
 
 
 def soak_memory(plans: int, time_limit: float) -> dict:
-    from hidex.scenario import load
-    from hidex.search import plan_scenario
+    import hidex
 
-    scenarios = {name: load(name) for name in ROBOT_TASKS}
+    scenarios = {name: hidex.load(name) for name in ROBOT_TASKS}
     rss, solved = [], 0
     for i in range(plans):
         name = ROBOT_TASKS[i % len(ROBOT_TASKS)]
-        result = plan_scenario(scenarios[name], seed=i // len(ROBOT_TASKS), time_limit=time_limit)
+        result = hidex.solve(scenarios[name], seed=i // len(ROBOT_TASKS), time_limit=time_limit)
         solved += result.solved
         del result
         rss.append(_rss_mib())
