@@ -1,6 +1,7 @@
 """How the time to a first solution grows with the candidate contact points and the environment parts.
 
-Run: ``python benchmarks/scaling.py [--seeds 10] [--reference-seeds 5] [--no-reference] [--json FILE]``.
+Run: ``python benchmarks/scaling.py [--seeds 10] [--reference-seeds 5] [--no-reference] [--json FILE]``; the
+reference runs when ``HIDEX_REFERENCE_DATA`` and ``HIDEX_REFERENCE_RUNNER`` name its folders and run script.
 
 The task is block_flip (one fingertip tips a unit cube 90° over its edge, quasidynamic), which
 is the reference's ``reorient`` folder in our format:
@@ -47,8 +48,9 @@ import yaml
 
 TASK = "block_flip"
 REFERENCE_TASK = "reorient"  # the reference folder block_flip translates
-REFERENCE_DATA = Path(os.environ.get("HIDEX_REFERENCE_DATA", "/work/shared/reference-data/data"))
-REFERENCE_RUNNER = Path(os.environ.get("HIDEX_REFERENCE_RUNNER", "/work/shared/tools/reference/run-reference.sh"))
+# The reference's task folders and its run script, where the user has them (unset: ours only)
+REFERENCE_DATA = Path(os.environ.get("HIDEX_REFERENCE_DATA", ""))
+REFERENCE_RUNNER = Path(os.environ.get("HIDEX_REFERENCE_RUNNER", ""))
 TABLE = {"name": "table", "box": {"size": [10, 10, 1]}, "pose": [0, 0, -0.4999, 0, 0, 0, 1]}  # block_flip's
 CLUTTER_SIZE = 0.5
 CLUTTER_RING = 2.5
@@ -177,7 +179,8 @@ def main(argv: list[str] | None = None) -> int:
     ref_seeds = args.seeds if args.reference_seeds is None else args.reference_seeds
     use_ref = not args.no_reference
     if use_ref and not (REFERENCE_RUNNER.is_file() and (REFERENCE_DATA / REFERENCE_TASK / "setup.yaml").is_file()):
-        print(f"reference skipped: no {REFERENCE_RUNNER} or no {REFERENCE_DATA / REFERENCE_TASK}", file=sys.stderr)
+        print("reference skipped: set HIDEX_REFERENCE_DATA (the reference's task folders) and HIDEX_REFERENCE_RUNNER "
+              "(its run-reference.sh)", file=sys.stderr)
         use_ref = False
 
     variants = [("candidate points", n, None) for n in args.points] + [("environment parts", None, k) for k in args.parts]
