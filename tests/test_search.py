@@ -349,11 +349,12 @@ def test_hidex_plan_stops_on_the_first_ctrl_c_and_aborts_on_the_second(monkeypat
         return plan_scenario(scenario, stop=ctrl_c_now, **kwargs)
 
     monkeypatch.setattr(plan_cli, "solve", interrupted_search)
+    before = signal.getsignal(signal.SIGINT)  # SIG_IGN where the suite runs in a background job
     assert plan_cli.main(["pick_card"]) == 130  # stopped before a first solution
     captured = capsys.readouterr()
     assert "stopping: keeping the best plan found so far" in captured.err
     assert "stopped after" in captured.out and "before a first solution" in captured.out
-    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler  # restored
+    assert signal.getsignal(signal.SIGINT) is before  # restored
     with plan_cli.InterruptStops():
         signal.raise_signal(signal.SIGINT)
         with pytest.raises(KeyboardInterrupt):
