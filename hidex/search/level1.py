@@ -247,7 +247,6 @@ class Level1:
         while m is not None:
             m.value = (m.visits * m.value - taken) / m.visits if m.visits else 0.0
             m = m.parent
-        leaf.value = 0.0
 
     def snapshot(self) -> Progress:
         """What a progress callback is shown: counts and the best value, not the tree."""
