@@ -158,8 +158,7 @@ class Level2:
         )
         if ok:
             contacts = self.traj[t].contacts
-            slow = float(np.linalg.norm(st.twist)) < 1e-6
-            mode = st.qs_mode if (task.dynamics != "quasidynamic" or slow) else st.qd_mode
+            mode = task.mechanics_model.motion_mode(st.qs_mode, st.qd_mode, st.twist)
             ok = task.mechanics(fingers, st.pose, contacts, mode, st.twist)
         self._valid[key] = ok
         return ok
@@ -578,16 +577,16 @@ class Level2:
     # ---- robustness ----
     def holding_margin(self, before: FingerSet, after: FingerSet, t: int) -> float:
         """The friction margin with which the fingers that stay hold the object still while the
-        others relocate from ``before`` to ``after`` at t (1 when none relocates)."""
-        if not relocating(before, after) or self.task.dynamics == "none":
+        others relocate from ``before`` to ``after`` at t (1 when none relocates or no force is checked)."""
+        if not relocating(before, after) or not self.task.mechanics_model.checks_forces:
             return 1.0
         return self.margins.friction(staying(before, after), t, True)
 
     def holding_robustness(self, before: FingerSet, after: FingerSet, t: int) -> float:
         """How well the fingers that stay hold the object while the others relocate: their friction
         margin against HOLDING_TARGET and their wrench margin against HOLDING_WRENCH_TARGET, the
-        weaker of the two, in [0, 1] (1 when none relocates)."""
-        if not relocating(before, after) or self.task.dynamics == "none":
+        weaker of the two, in [0, 1] (1 when none relocates or no force is checked)."""
+        if not relocating(before, after) or not self.task.mechanics_model.checks_forces:
             return 1.0
         held = staying(before, after)
         friction = self.margins.friction(held, t, True) / HOLDING_TARGET

@@ -13,12 +13,9 @@ from dataclasses import asdict, dataclass
 import numpy as np
 
 from hidex.mechanics.constraints import Generators, environment_generators, sticking_generators
-from hidex.mechanics.margins import (
-    WRENCH_MARGIN_CAP, disturbance_directions, friction_margin, quasistatic_holds, wrench_margin,
-)
-from hidex.mechanics.forces import quasidynamic_with
+from hidex.mechanics.margins import WRENCH_MARGIN_CAP, disturbance_directions, friction_margin, wrench_margin
 from hidex.search.fingers import FingerSet, relocating, staying
-from hidex.search.task import finger_columns
+from hidex.search.mechanics_model import finger_columns
 
 
 @dataclass(frozen=True)
@@ -103,9 +100,7 @@ class Margins:
         if holding:
             mode, twist = (0,) * (3 * len(contacts)), np.zeros(6)
         else:
-            slow = float(np.linalg.norm(st.twist)) < 1e-6
-            mode = st.qs_mode if (task.dynamics != "quasidynamic" or slow) else st.qd_mode
-            twist = st.twist
+            mode, twist = task.mechanics_model.motion_mode(st.qs_mode, st.qd_mode, st.twist), st.twist
         return contacts, mode, twist, task.external_wrench(st.pose)
 
     def friction(self, fingers: FingerSet, t: int, holding: bool) -> float:
@@ -116,20 +111,9 @@ class Margins:
             return hit
         task, pose = self.task, self.l2.steps[t].pose
         contacts, mode, twist, f_ext = self._question(t, holding)
-        bound = task.max_finger_force
         g0, groups = self._columns(fingers, pose, contacts, mode, twist, 0.0)
         g1, _ = self._columns(fingers, pose, contacts, mode, twist, 1.0)
-        if task.dynamics == "quasidynamic" and not holding and float(np.linalg.norm(twist)) >= 1e-6:
-            opts = task.scenario.planner.rrt
-
-            def holds(kappa: float) -> bool:
-                W = g0.wrenches + kappa * (g1.wrenches - g0.wrenches)
-                gens = Generators(W, g0.forces + kappa * (g1.forces - g0.forces), g0.owner)
-                return quasidynamic_with(gens, contacts, mode, f_ext, twist, task.scenario.object.inertia,
-                                         opts.weight_translation, opts.weight_rotation, finger_groups=groups,
-                                         finger_bound=bound)
-        else:
-            holds = quasistatic_holds(g0.wrenches, g1.wrenches, f_ext, groups, bound)
+        holds = task.mechanics_model.friction_test(task, g0, g1, groups, contacts, mode, f_ext, twist)
         self._friction[key] = hit = friction_margin(holds)
         return hit
 
@@ -147,7 +131,7 @@ class Margins:
 
     def step(self, fingers: FingerSet, t: int, before: FingerSet | None) -> StepMargin:
         """The margins of step t held by ``fingers``, having come from ``before`` (None: no change)."""
-        if self.task.dynamics == "none":
+        if not self.task.mechanics_model.checks_forces:
             return StepMargin(1.0, WRENCH_MARGIN_CAP)
 
         def both(f: FingerSet, holding: bool) -> tuple[float, float]:

@@ -82,14 +82,16 @@ class RRT:
         self.rrt = opts.rrt
         self.goal = task.scenario.goal.pose
         self.goal_tolerance = task.scenario.goal.tolerance
-        # Finishing applies to quasistatic tasks: a quasidynamic rollout already ends with a rest
-        # extension, and a further one measured worse (flip_pinch seed 7: first solution 1.5 → 11 s).
-        finish = settings.finish_fraction if task.dynamics == "quasistatic" else 1.0
+        # Finishing applies to quasistatic tasks (``Mechanics.finishes_at_goal``): a quasidynamic
+        # rollout already ends with a rest extension, and a further one measured worse (flip_pinch
+        # seed 7: first solution 1.5 → 11 s).
+        model = task.mechanics_model
+        finish = settings.finish_fraction if model.finishes_at_goal else 1.0
         self.finish_radius = finish * self.goal_tolerance
         self.eps_t = self.rrt.extend_translation
         self.eps_a = self.rrt.extend_rotation_deg * (math.pi / 180.0)
         self.manipulator_config = self.rrt.search_with_manipulator_config
-        self._check_rest = settings.rest_at_goal and task.dynamics == "quasidynamic"
+        self._check_rest = settings.rest_at_goal and model.arrives_moving
         self.nodes: list[RRTNode] = []
         self._poses = np.zeros((64, 7))
         initial = task.initial_fingers if any(i >= 0 for i in task.initial_fingers) else None

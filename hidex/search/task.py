@@ -14,33 +14,24 @@ from dataclasses import dataclass
 import numpy as np
 
 from hidex.contact.modes import CsMode, cs_modes, has_sliding, mode_from_velocity, with_cs
-from hidex.geometry.pose import PoseMetric, limit_step, world_wrench_in_object
+from hidex.geometry.pose import PoseMetric, world_wrench_in_object
 from hidex.geometry.rotation import quat_to_rot
 from hidex.geometry.shapes import face_edge_distance
 from hidex.mechanics.constraints import Generators, environment_generators, sticking_generators
-from hidex.mechanics.forces import (
-    BALANCE_TOL,
-    H_TIME,
-    ForceProblem,
-    balances,
-    balances_within,
-    force_closure,
-    quasidynamic_with,
-)
+from hidex.mechanics.forces import BALANCE_TOL, H_TIME
 from hidex.mechanics.integrate import IntegrationSettings, Integrator
 from hidex.mechanics.nnls import nnls
 from hidex.robots.base import RobotModel
 from hidex.scenario.model import Scenario
 from hidex.scene.types import Contacts
 from hidex.search.fingers import FingerSet, UniformFingerSets, distinct_rows, is_free
+from hidex.search.mechanics_model import Mechanics, finger_columns, mechanics_for
 from hidex.search.states import Clock
 
 PRUNING_SAMPLES = 100  # finger sets tried by the relaxation "exists a feasible robot contact"
-RELOCATION_H_TIME = 1.0
 CONTACT_KEY_MEMO = 65536  # poses whose robot contact key is remembered
 UNION_MEMO = 1024
 STACK_MEMO = 16384  # finger sets whose stacked generators are remembered  # finger stacks of the union balance remembered (up to ~50 kB each) before the memo starts over
-MIN_CHECK_TWIST = 1e-6  # weighted norm below which a desired twist is "at rest" and left as it is
 
 
 @dataclass(frozen=True)
@@ -49,13 +40,6 @@ class Assignment:
 
     points: np.ndarray
     normals: np.ndarray
-
-
-def finger_columns(widths: list[int]) -> list[slice]:
-    """Each finger's columns in a generator stack of blocks this wide: the environment's first, then
-    one per held finger (the groups a finger force bound sums over)."""
-    ends = np.cumsum(widths)
-    return [slice(int(a), int(b)) for a, b in zip(ends[:-1], ends[1:])]
 
 
 class Task:
@@ -89,7 +73,7 @@ class Task:
         self.n_points = len(self.surface_points)
         self.uniform = UniformFingerSets(self.n_fingers, self.n_points)
         self.initial_fingers = self._initial_fingers() if use_initial_contacts else (-1,) * self.n_fingers
-        self.dynamics = scenario.dynamics
+        self.mechanics_model: Mechanics = mechanics_for(scenario.dynamics)  # chosen once, asked by every level
         self.mu_env = scenario.friction.environment
         self.mu_robot = scenario.friction.robot
         self.max_finger_force = scenario.planner.max_finger_force  # ≤ 0: unbounded (the reference)
@@ -126,12 +110,7 @@ class Task:
         xi = np.asarray(xi, dtype=float)
         if self.check_step is None:
             return xi
-        if self.dynamics == "quasidynamic":
-            L = self.characteristic_length
-            norm = float(np.linalg.norm(np.concatenate((L * xi[:3], xi[3:]))))
-            if norm > MIN_CHECK_TWIST:
-                return xi * (self.check_step / norm)
-        return limit_step(xi, self.check_step, self.characteristic_length)
+        return self.mechanics_model.check_twist(xi, self.check_step, self.characteristic_length)
 
     def _candidate_points(self) -> tuple[np.ndarray, np.ndarray]:
         """The object's surface points a finger may use: with ``planner.edge_clearance``, those
@@ -290,20 +269,20 @@ class Task:
             self._env_memo[key] = hit
         return hit
 
-    def _env_wrenches(self, contacts: Contacts, mode: tuple[int, ...], twist: np.ndarray) -> np.ndarray:
+    def env_wrenches(self, contacts: Contacts, mode: tuple[int, ...], twist: np.ndarray) -> np.ndarray:
         return self._env_generators(contacts, mode, twist).wrenches
 
-    def _all_generators(self, fingers: FingerSet, pose: np.ndarray, contacts: Contacts,
+    def all_generators(self, fingers: FingerSet, pose: np.ndarray, contacts: Contacts,
                         mode: tuple[int, ...], twist: np.ndarray) -> tuple[Generators, list[slice]]:
         """Env generators then each finger's, with contact owners numbered across all of them; and
         each finger's columns in them (``finger_columns``)."""
         env = self._env_generators(contacts, mode, twist)
-        wrenches, forces, owners, widths = self._fingers_stack(fingers, pose)
+        wrenches, forces, owners, widths = self.fingers_stack(fingers, pose)
         gens = Generators(np.hstack((env.wrenches, wrenches)), np.vstack((env.forces, forces)),
                           np.concatenate((env.owner, owners + len(contacts))))
         return gens, finger_columns([env.wrenches.shape[1], *widths])
 
-    def _fingers_stack(self, fingers: FingerSet, pose: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, list[int]]:
+    def fingers_stack(self, fingers: FingerSet, pose: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, list[int]]:
         """A finger set's generators side by side (wrenches, forces, owners numbered from 0 across
         the fingers, each finger's width), memoised by the set and the robot's contact key: the
         quasidynamic checks ask the same set again at every pose of a planar motion."""
@@ -335,36 +314,14 @@ class Task:
         twist: np.ndarray,
         h_time: float = H_TIME,
     ) -> bool:
-        """Do the task mechanics hold for these robot and environment contacts (docs/algorithm.md §6.2–§6.4)?"""
-        if self.dynamics == "none":
-            return True
+        """Do the task mechanics hold for these robot and environment contacts (docs/algorithm.md §6.2–§6.4)?
+        The scenario's model answers (``mechanics_model``); the answer is memoised."""
         key = (fingers, pose.tobytes(), contacts.points.tobytes(), full_mode, twist.tobytes(), h_time)
         hit = self._mechanics_memo.get(key)
-        if hit is not None:
-            return hit
-        if self.dynamics == "quasistatic":
-            env = self._env_wrenches(contacts, full_mode, twist)
-            finger_wrenches, _, _, widths = self._fingers_stack(fingers, pose)
-            W, f_ext = np.hstack((env, finger_wrenches)), self.external_wrench(pose)
-            if self.max_finger_force > 0 and widths:
-                ok = balances_within(W, f_ext, finger_columns([env.shape[1], *widths]), self.max_finger_force)
-            else:
-                ok = balances(W, f_ext)
-            self._mechanics_memo[key] = ok
-            return ok
-        if self.dynamics == "quasidynamic":
-            opts = self.scenario.planner.rrt
-            gens, columns = self._all_generators(fingers, pose, contacts, full_mode, twist)
-            ok = quasidynamic_with(gens, contacts, full_mode, self.external_wrench(pose), twist,
-                                   self.scenario.object.inertia, opts.weight_translation, opts.weight_rotation, h_time,
-                                   finger_groups=columns, finger_bound=self.max_finger_force)
-        else:
-            pts, nrm = self.robot_point_contacts(fingers, pose)
-            ok = force_closure(
-                ForceProblem(contacts, full_mode, pts, nrm, self.external_wrench(pose), self.mu_env, self.check_mu_robot)
-            )
-        self._mechanics_memo[key] = ok
-        return ok
+        if hit is None:
+            hit = self._mechanics_memo[key] = self.mechanics_model.holds(self, fingers, pose, contacts, full_mode,
+                                                                         twist, h_time)
+        return hit
 
     def robot_contact_feasible(
         self, fingers: FingerSet, pose: np.ndarray, cs: CsMode, twist: np.ndarray, contacts: Contacts
@@ -380,16 +337,9 @@ class Task:
     ) -> bool:
         """Can the fingers that stay hold the object, all env contacts sticking, while others move?
 
-        ``next_twist`` is None at the last timestep, where the quasidynamic check passes.
+        ``next_twist`` is None at the last timestep (``Mechanics.relocation_holds``).
         """
-        if self.dynamics == "none":
-            return True
-        sticking = (0,) * (3 * len(contacts))
-        if self.dynamics == "quasidynamic":
-            if next_twist is None:
-                return True
-            return self.mechanics(holding, pose, contacts, sticking, next_twist, RELOCATION_H_TIME)
-        return self.mechanics(holding, pose, contacts, sticking, np.zeros(6))
+        return self.mechanics_model.relocation_holds(self, holding, pose, contacts, next_twist)
 
     def finger_moves(self, pose: np.ndarray, finger: int, before: int, after: int,
                      free_position: np.ndarray | None = None) -> bool:
@@ -436,7 +386,7 @@ class Task:
         forces use, most loaded first.
         """
         points = np.flatnonzero(reach.any(axis=0))
-        env = self._env_wrenches(contacts, full, twist)
+        env = self.env_wrenches(contacts, full, twist)
         fingers, finger_owner = self._union_fingers(pose, points, reach.argmax(axis=0)[points])
         W = np.hstack((env, fingers))
         owner_all = np.concatenate((np.full(env.shape[1], -1), finger_owner))
@@ -504,7 +454,7 @@ class Task:
         if self.mechanics(empty, pose, contacts, full, twist):
             return empty
         reach = self.reach(pose)
-        if self.dynamics == "quasistatic":
+        if self.mechanics_model.prunes_by_union:
             support = self._union_support(pose, contacts, full, twist, reach)
             if support is None:
                 return None

@@ -34,7 +34,8 @@ from hidex.search.level3 import history_of
 from hidex.search.margins import Margins, StepMargin
 from hidex.search.problem import Problem
 from hidex.search.states import ObjectState, SearchSettings
-from hidex.search.task import RELOCATION_H_TIME, Task
+from hidex.search.mechanics_model import RELOCATION_H_TIME
+from hidex.search.task import Task
 from hidex.tolerances import CONE_SIDES, PENETRATION
 
 CONTINUITY = 0.5  # largest pose-metric jump between consecutive dense poses (snapping included)
@@ -303,7 +304,7 @@ class _Verifier:
             if not task.robot_feasible(f, l2.traj[t].pose):
                 problems.append(f"step {t}: fingers {_finger_list(f)} unreachable or colliding")
             elif not l2.finger_valid(f, t):
-                problems.append(f"step {t}: fingers {_finger_list(f)} cannot hold the object ({self.scenario.dynamics})")
+                problems.append(f"step {t}: fingers {_finger_list(f)} cannot hold the object ({self.task.mechanics_model.name})")
             free = l2.free_positions(history_of(fingers_per_step[:t], task.n_fingers))
             before = fingers_per_step[t - 1] if t > 0 else task.initial_fingers
             if f != before and not l2.transition_valid(before, f, t, free):
@@ -390,10 +391,8 @@ class _Verifier:
             else:
                 held.append(_Held(k, local, points, normals))
         if missing:
-            dynamics = self.scenario.dynamics
-            absent_allowed = dynamics == "none" or (dynamics == "quasidynamic" and len(missing) == len(
-                [c for c in contacts if c is not None]))
-            if not absent_allowed:
+            all_missing = len(missing) == len([c for c in contacts if c is not None])
+            if not self.task.mechanics_model.forces_optional(all_missing):
                 for k in missing:
                     out.append(f"step {t}: finger {k + 1} holds the object but the plan gives it no {what}")
             return None, out
@@ -409,8 +408,8 @@ class _Verifier:
     def balance(self, t: int, l2: Level2, held: list[_Held], what: str, relocation: bool = False) -> list[str]:
         """The fixed finger forces with some environment forces the step's mode allows balance the
         object (quasistatic, force closure), or move it as the quasidynamic check asks."""
-        dynamics = self.scenario.dynamics
-        if dynamics == "none" or not held:
+        model = self.task.mechanics_model
+        if not model.checks_forces or not held:
             return []
         step, state = l2.steps[t], l2.traj[t]
         contacts = state.contacts
@@ -419,27 +418,25 @@ class _Verifier:
         if relocation:  # the fingers that stay hold the object still, the environment sticking
             modes, twist, h = [(0,) * (3 * k)], step.next_twist, RELOCATION_H_TIME
         else:
-            modes, twist, h = list(dict.fromkeys([step.qs_mode, step.qd_mode])), step.twist, H_TIME
-            if dynamics != "quasidynamic":
-                modes = [step.qs_mode]
+            modes, twist, h = model.verified_modes(step.qs_mode, step.qd_mode), step.twist, H_TIME
         residual = None
         for mode in modes:
             along = self.task.sliding_twist(mode, step.twist, k)
             env = _environment_edges(contacts, mode, self.mu_env, along)
-            ok, res = _static_balance(env, held, self.mu, f_ext, dynamics == "quasidynamic")
+            ok, res = _static_balance(env, held, self.mu, f_ext, model.moves_unbalanced)
             if ok:
                 return []
             residual = res if residual is None else residual
-            if dynamics == "quasidynamic" and twist is not None and _moves_along(
+            if model.moves_unbalanced and twist is not None and _moves_along(
                 env, held, self.mu, f_ext, contacts, mode, twist, self.scenario, h
             ):
                 return []
-        if dynamics == "quasidynamic" and relocation and twist is None:
+        if model.moves_unbalanced and relocation and twist is None:
             return []  # the last step: the planner's quasidynamic relocation check passes there
         length = length_in(1.0, self.scenario.units, self.units)
         force, torque = residual[:3], residual[3:6] * length
         return [f"step {t}: {what} do not balance the object with the environment forces its mode allows "
-                f"({dynamics}): {_vector(force)}{self.force_unit} and {_vector(torque)}{self.torque_unit} are left over"]
+                f"({model.name}): {_vector(force)}{self.force_unit} and {_vector(torque)}{self.torque_unit} are left over"]
 
     # ---- the environment mode against the motion ----
     def modes_follow_motion(self) -> list[str]:
