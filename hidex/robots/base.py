@@ -102,6 +102,11 @@ class RobotModel(Protocol):
         """Batched ``kinematic_feasibility`` without reasons: assignments (B, n_fingers, 3) → (B,) bool."""
         ...
 
+    def kinematic_ok(self, pose: np.ndarray, points: np.ndarray, normals: np.ndarray) -> bool:
+        """``kinematic_feasibility`` of one assignment as a bool: the planner asks it for every finger
+        set, so a model may answer faster without the reason (``RobotBase``: the reasoned answer)."""
+        ...
+
     def collision_feasibility(
         self, pose: np.ndarray, points: np.ndarray, normals: np.ndarray, scene: SceneQueries
     ) -> Feasibility:
@@ -121,6 +126,13 @@ class RobotModel(Protocol):
 
         Returns object-frame points (m, 3), inward normals (m, 3) and the finger index of each (m,).
         """
+        ...
+
+    def contact_key(self, pose: np.ndarray) -> bytes:
+        """Bytes that, with the points, determine ``point_contacts`` at ``pose``, so the planner can
+        cache them across poses that share them (the DDHand's rod axis, the same at every pose of a
+        planar motion). Asked only where ``contacts_depend_on_orientation`` (``RobotBase``: the
+        orientation)."""
         ...
 
     def points_in_workspace(
@@ -153,6 +165,17 @@ class RobotModel(Protocol):
         """
         ...
 
+    def free_finger_collides(self, pose: np.ndarray, finger: int, positions: np.ndarray,
+                             scene: SceneQueries) -> np.ndarray:
+        """(k,) bool: finger ``finger`` off the object, its reference point at world ``positions``
+        (k, 3), hits the environment or the object at ``pose`` (with ``FREE_CLEARANCE`` to spare)."""
+        ...
+
+    def park_positions(self) -> np.ndarray | None:
+        """World reference points (n_fingers, 3) where fingers that never touched the object wait;
+        None for a robot without parks (free spheres: ``RobotBase``)."""
+        ...
+
     # ---- execution side (SI units) ----
     joint_names: tuple[str, ...]
 
@@ -167,3 +190,17 @@ class RobotModel(Protocol):
     def forward_kinematics(self, joints: np.ndarray) -> np.ndarray:
         """World fingertip reference points (T, n_fingers, 3) in metres for joints (T, n_joints)."""
         ...
+
+
+class RobotBase:
+    """The defaults of ``RobotModel``'s methods that not every robot needs its own answer to; every
+    model derives from it, so the planner calls the protocol's methods without asking which exist."""
+
+    def kinematic_ok(self, pose: np.ndarray, points: np.ndarray, normals: np.ndarray) -> bool:
+        return bool(self.kinematic_feasibility(pose, points, normals))
+
+    def contact_key(self, pose: np.ndarray) -> bytes:
+        return pose[3:].tobytes()
+
+    def park_positions(self) -> np.ndarray | None:
+        return None

@@ -39,7 +39,7 @@ from hidex.robots.assignment import (
     first_code,
     pose_frame,
 )
-from hidex.robots.base import FEASIBLE, Feasibility, IKResult, SceneQueries
+from hidex.robots.base import FEASIBLE, Feasibility, IKResult, RobotBase, SceneQueries
 from hidex.robots.contact_patches import expand_contacts
 from hidex.robots.ddhand_kinematics import (
     CONTACTS_TOO_CLOSE,
@@ -82,7 +82,7 @@ def _finger_ok(g: DDHandGeometry, a: float, b: float, qx: float, qz: float) -> b
     return not (theta1 < g.corner_theta1 and theta2 > g.corner_theta2)
 
 
-class DDHandModel:
+class DDHandModel(RobotBase):
     kind = "ddhand"
     contacts_depend_on_orientation = True  # the rod axis is the hand's y axis seen from the object
     finger_count = 2

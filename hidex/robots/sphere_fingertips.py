@@ -13,7 +13,7 @@ from __future__ import annotations
 import numpy as np
 
 from hidex.robots.assignment import TOUCH_TOLERANCE, active_fingers, as_batch, pose_frame
-from hidex.robots.base import FEASIBLE, Feasibility, SceneQueries
+from hidex.robots.base import FEASIBLE, Feasibility, RobotBase, SceneQueries
 from hidex.robots.contact_patches import expand_contacts
 from hidex.robots.paths import FREE_CLEARANCE, LIFT_FRACTIONS
 
@@ -101,7 +101,7 @@ class SphereFingertips:
         return np.stack((centre, backed[int(np.argmax(clear))]))
 
 
-class SphereFingertipRobot:
+class SphereFingertipRobot(RobotBase):
     """The planner answers shared by robots whose fingertips are spheres (free spheres, delta array)."""
 
     contacts_depend_on_orientation = False  # patches lie in the contact's tangent plane

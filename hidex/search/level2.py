@@ -227,11 +227,7 @@ class Level2:
     def _release_end(self, finger: int, point: int, t: int) -> np.ndarray | None:
         key = (finger, point, t)
         if key not in self._releases:
-            task = self.task
-            lift = task.robot.relocation_path(self.steps[t].pose, finger,
-                                              (task.surface_points[point], task.surface_normals[point]), None,
-                                              task.scene)
-            self._releases[key] = None if lift is None or len(lift) == 0 else np.asarray(lift[-1], dtype=float)
+            self._releases[key] = self.task.release_end(self.steps[t].pose, finger, point)
         return self._releases[key]
 
     # ---- node helpers ----
@@ -264,8 +260,7 @@ class Level2:
         key = (finger, tuple(np.round(where, 9)), u)
         hit = self._clear.get(key)
         if hit is None:
-            robot, scene = self.task.robot, self.task.scene
-            hit = not any(robot.free_finger_collides(pose, finger, where[None], scene)[0] for pose in self.traj[u + 1].path)
+            hit = not any(self.task.free_finger_collides(pose, finger, where) for pose in self.traj[u + 1].path)
             self._clear[key] = hit
         return hit
 

@@ -79,7 +79,7 @@ def _finger_forces(task: Task, fingers: FingerSet, state: ObjectState, mode: tup
     if is_free(fingers):
         return out
     a = task.assignment(fingers)
-    pts, nrm, owner = task.robot.point_contacts(state.pose, a.points, a.normals)
+    pts, nrm, owner = task.point_contacts(state.pose, a.points, a.normals)
     problem = ForceProblem(state.contacts, mode, pts, nrm, task.external_wrench(state.pose), task.mu_env,
                            task.mu_robot, task.sliding_twist(mode, twist, len(state.contacts)))
     forces = interior_forces(problem, np.asarray(owner), squeeze_bound(task)) or optimal_forces(problem)
@@ -116,7 +116,7 @@ def build_steps(task: Task, l2: Level2, path: list[L2Node]) -> list[PlanStep]:
     for t, state in enumerate(traj):
         f = fingers[t]
         a = task.assignment(f)
-        tips = task.robot.fingertip_positions(state.pose, a.points, a.normals)
+        tips = task.fingertip_positions(state.pose, a.points, a.normals)
         check = l2.steps[t]
         steps.append(
             PlanStep(

@@ -82,7 +82,7 @@ class Margins:
         parts = [environment_generators(contacts, mode, task.mu_env, kappa * task.mu_env, along)]
         for k, i in enumerate(fingers):
             if i >= 0:
-                p, n = task._finger_contacts(k, i, pose)
+                p, n = task.finger_contacts(k, i, pose)
                 parts.append(sticking_generators(p, n, kappa * task.mu_robot))
         offset, owners = len(contacts), [parts[0].owner]
         for g in parts[1:]:

@@ -91,13 +91,11 @@ class Task:
         self._env_memo: dict[tuple, np.ndarray] = {}
         self._union_memo: dict[tuple, tuple[np.ndarray, np.ndarray]] = {}
         self._stack_memo: dict[tuple, tuple] = {}
-        self._contact_key = getattr(robot, "contact_key", None)
-        self._kinematic_ok = getattr(robot, "kinematic_ok", None)  # a robot's bool fast path for one set
         self._contact_keys: dict[bytes, bytes] = {}
         self._reach_memo: dict[bytes, np.ndarray] = {}
         self._move_memo: dict[tuple, bool] = {}
-        park = getattr(robot, "park_positions", None)  # where fingers that never touched the object wait
-        self.park_positions: np.ndarray | None = None if park is None else np.asarray(park(), dtype=float)
+        park = robot.park_positions()  # where fingers that never touched the object wait
+        self.park_positions: np.ndarray | None = None if park is None else np.asarray(park, dtype=float)
 
     def check_twist(self, xi: np.ndarray) -> np.ndarray:
         """A desired twist as the force checks take it: at most one refinement step long, whatever
@@ -170,8 +168,7 @@ class Task:
         if hit is not None:
             return hit
         a = self.assignment(fingers)
-        kinematic = bool(self._kinematic_ok(pose, a.points, a.normals)) if self._kinematic_ok is not None else bool(
-            self.robot.kinematic_feasibility(pose, a.points, a.normals))
+        kinematic = bool(self.robot.kinematic_ok(pose, a.points, a.normals))
         ok = kinematic and bool(self.robot.collision_feasibility(pose, a.points, a.normals, self.scene))
         self._robot_memo[key] = ok
         return ok
@@ -203,7 +200,7 @@ class Task:
             out[todo] = ok
         return out
 
-    def _finger_contacts(self, finger: int, point: int, pose: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    def finger_contacts(self, finger: int, point: int, pose: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Point contacts one finger makes on one surface point (cached; they depend on the orientation only)."""
         key = (finger, point, self._orientation_key(pose))
         hit = self._contact_memo.get(key)
@@ -223,19 +220,27 @@ class Task:
         motion), else the orientation (or nothing, for contacts that ignore it)."""
         if not self.robot.contacts_depend_on_orientation:
             return b""
-        if self._contact_key is None:
-            return pose[3:].tobytes()
         at = pose.tobytes()
         key = self._contact_keys.get(at)
         if key is None:
             if len(self._contact_keys) >= CONTACT_KEY_MEMO:
                 self._contact_keys.clear()
-            key = self._contact_keys[at] = self._contact_key(pose)
+            key = self._contact_keys[at] = self.robot.contact_key(pose)
         return key
+
+    def point_contacts(self, pose: np.ndarray, points: np.ndarray,
+                       normals: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The robot's point contacts of an assignment (object-frame points, normals and each one's
+        finger), as Level 3's forces and the verifier's balance take them."""
+        return self.robot.point_contacts(pose, points, normals)
+
+    def fingertip_positions(self, pose: np.ndarray, points: np.ndarray, normals: np.ndarray) -> np.ndarray:
+        """World reference points (n_fingers, 3) the robot drives for an assignment, NaN for free fingers."""
+        return self.robot.fingertip_positions(pose, points, normals)
 
     def robot_point_contacts(self, fingers: FingerSet, pose: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Object-frame point contacts of a finger set (the robot's contact model: point, patch or line)."""
-        blocks = [self._finger_contacts(k, i, pose) for k, i in enumerate(fingers) if i >= 0]
+        blocks = [self.finger_contacts(k, i, pose) for k, i in enumerate(fingers) if i >= 0]
         if not blocks:
             return np.zeros((0, 3)), np.zeros((0, 3))
         return np.vstack([b[0] for b in blocks]), np.vstack([b[1] for b in blocks])
@@ -245,7 +250,7 @@ class Task:
         key = (finger, point, self._orientation_key(pose))
         hit = self._wrench_memo.get(key)
         if hit is None:
-            p, n = self._finger_contacts(finger, point, pose)
+            p, n = self.finger_contacts(finger, point, pose)
             hit = sticking_generators(p, n, self.check_mu_robot)
             self._wrench_memo[key] = hit
         return hit
@@ -355,6 +360,18 @@ class Task:
             hit = self.robot.relocation_path(pose, finger, start, end, self.scene, free_position=origin) is not None
             self._move_memo[key] = hit
         return hit
+
+    def release_end(self, pose: np.ndarray, finger: int, point: int) -> np.ndarray | None:
+        """Where finger ``finger`` is held after releasing surface point ``point`` at ``pose`` (world:
+        the end of the robot's release path), None when it has no release path."""
+        lift = self.robot.relocation_path(pose, finger, (self.surface_points[point], self.surface_normals[point]),
+                                          None, self.scene)
+        return None if lift is None or len(lift) == 0 else np.asarray(lift[-1], dtype=float)
+
+    def free_finger_collides(self, pose: np.ndarray, finger: int, where: np.ndarray) -> bool:
+        """Finger ``finger`` off the object, its reference point at world ``where``, hits the
+        environment or the object at ``pose``."""
+        return bool(self.robot.free_finger_collides(pose, finger, where[None], self.scene)[0])
 
     # ---- the relaxation "exists any feasible robot contact" ----
     def reach(self, pose: np.ndarray) -> np.ndarray:

@@ -198,7 +198,7 @@ class _Verifier:
     def __init__(self, plan: Plan, scenario: Scenario, settings: SearchSettings | None):
         problem = Problem.of(scenario)  # the plan file's own checks: the planner's settings do not change the Task
         self.units = problem.units
-        self.scenario, self.scene, self.robot = problem.scenario, problem.scene, problem.robot
+        self.scenario = problem.scenario
         self.plan = plan_in_units(plan, self.scenario.units)
         self.settings = settings
         self.task = problem.task(np.random.default_rng(0))
@@ -255,7 +255,7 @@ class _Verifier:
             for pose in path:
                 if not np.all(np.abs(pose[:3]) < 1e12):  # gone: the jump says so
                     continue
-                c = self.scene.contacts(pose)
+                c = self.task.contacts(pose)
                 if len(c) and c.distances.min() < -PENETRATION:
                     problems.append(f"step {t}: the object penetrates the environment by {self._len(-c.distances.min())}")
                     break
@@ -341,7 +341,7 @@ class _Verifier:
 
     def fingertips(self, t: int, step) -> list[str]:
         points, normals = contact_arrays(step.fingers)
-        tips = np.asarray(self.robot.fingertip_positions(step.pose, points, normals), dtype=float)
+        tips = np.asarray(self.task.fingertip_positions(step.pose, points, normals), dtype=float)
         out = []
         for k, (fc, tip) in enumerate(zip(step.fingers, step.fingertips)):
             if fc is None:
@@ -402,7 +402,7 @@ class _Verifier:
         n = self.task.n_fingers
         points, normals = np.full((n, 3), np.nan), np.zeros((n, 3))
         points[finger], normals[finger] = contact.point, contact.normal
-        p, nrm, _ = self.robot.point_contacts(pose, points, normals)
+        p, nrm, _ = self.task.point_contacts(pose, points, normals)
         return np.asarray(p, dtype=float).reshape(-1, 3), np.asarray(nrm, dtype=float).reshape(-1, 3)
 
     def balance(self, t: int, l2: Level2, held: list[_Held], what: str, relocation: bool = False) -> list[str]:
