@@ -20,7 +20,8 @@ from typing import Any
 
 from hidex.plan import Plan
 from hidex.scenario import Scenario, load as load_scenario
-from hidex.search import PlanResult, Progress, SearchSettings, Termination, plan_scenario
+from hidex.search import PlanResult, Problem, Progress, SearchSettings, Termination, planner_for
+from hidex.search.planner import termination
 from hidex.search.verify import verify_plan
 
 __all__ = ["Execution", "execute", "load", "solve", "verify"]
@@ -32,14 +33,17 @@ def load(spec: str | Path, assets: Path | None = None, overrides: Mapping[str, A
     return load_scenario(spec, assets=assets, overrides=overrides)
 
 
-def solve(scenario: Scenario, seed: int = 0, *, time_limit: float | None = None,
+def solve(scenario: Scenario, seed: int = 0, *, planner: str = "hidex", time_limit: float | None = None,
           settings: SearchSettings | None = None, progress: Callable[[Progress], None] | None = None,
           stop: Callable[[], bool] | Termination | None = None) -> PlanResult:
-    """Plan ``scenario`` with ``seed`` (``hidex.search.plan_scenario``): the same seed gives the same plan.
+    """Plan ``scenario`` with ``seed`` and the planner called ``planner`` (``hidex.search.PLANNERS``:
+    ``hidex``, ``cmgmp``): the same seed gives the same plan.
 
-    ``stop`` (a callable or a ``Termination``) ends the search early with the best plan so far;
-    ``progress`` is shown a ``Progress`` snapshot after every rollout."""
-    return plan_scenario(scenario, seed=seed, time_limit=time_limit, settings=settings, progress=progress, stop=stop)
+    The search ends at the scenario's rollout budget, ``time_limit`` (s, a safety cap) or ``stop``
+    (a callable or a ``Termination``), which keeps the best plan so far; ``progress`` is shown a
+    ``Progress`` snapshot after every rollout."""
+    problem = Problem.of(scenario, settings)
+    return planner_for(planner, progress).solve(problem, termination(problem, time_limit, stop), seed)
 
 
 def verify(plan: Plan, scenario: Scenario) -> list[str]:

@@ -30,7 +30,7 @@ from hidex.plan import Plan
 from hidex.progress import ProgressBar
 from hidex.scenario import Scenario, list_scenarios
 from hidex.scenario.checks import scenario_warnings
-from hidex.search import PlanResult, Progress, SearchSettings
+from hidex.search import PLANNERS, PlanResult, Progress, SearchSettings
 from hidex.search.planner import DEFAULT_TIME_LIMIT
 
 EXIT_CODES = """exit codes:
@@ -64,6 +64,8 @@ def build_parser() -> argparse.ArgumentParser:
                         help="also extend along every sliding mode (full sticking/sliding enumeration)")
     parser.add_argument("--selection", choices=("reference", "paper"), default="reference",
                         help="Level-1 selection rule: the reference's (v + v_est, uniform prior) or the paper's")
+    parser.add_argument("--planner", choices=tuple(PLANNERS), default="hidex",
+                        help="the planner: HiDex's three-level search, or the CMGMP baseline of the paper's Table I")
     return parser
 
 
@@ -98,7 +100,7 @@ def plan(args: argparse.Namespace, scenario: Scenario) -> int:
     progress = ProgressLine() if sys.stderr.isatty() else None
     try:
         with InterruptStops() as interrupted:
-            result = solve(scenario, seed=seed, time_limit=args.time_limit, settings=settings,
+            result = solve(scenario, seed=seed, planner=args.planner, time_limit=args.time_limit, settings=settings,
                            progress=progress, stop=interrupted)
     finally:
         if progress is not None:

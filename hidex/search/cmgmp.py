@@ -18,7 +18,9 @@ counts RRT nodes, the only tree CMGMP has.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import asdict, dataclass, replace
+from typing import ClassVar
 
 import numpy as np
 
@@ -30,10 +32,11 @@ from hidex.search.level2 import L2Node, Level2, level1_features
 from hidex.search.level3 import check_steps, history_of, make_plan
 from hidex.search.planner import no_first_solution, result_in_units, statistics_of, termination
 from hidex.search.problem import Problem
-from hidex.search.result import PlanResult, PlanStatus
+from hidex.search.result import PlanResult, PlanStatus, Progress
 from hidex.search.rrt import RELOCATION_SAMPLES, RRT
 from hidex.search.states import ObjectState, SearchSettings
 from hidex.search.task import Task
+from hidex.search.termination import Termination
 
 
 @dataclass
@@ -104,9 +107,10 @@ def _holds(l2: Level2, current: FingerSet, fingers: FingerSet, t: int, free) -> 
 
 
 class CmgmpSearch:
-    def __init__(self, task: Task, settings: SearchSettings):
+    def __init__(self, task: Task, settings: SearchSettings, progress: Callable[[Progress], None] | None = None):
         self.task = task
         self.s = settings
+        self.progress = progress
         self.rrt = RRT(task, task.scenario.start, settings)
         node0 = self.rrt.nodes[0]
         self.start = ObjectState(node0.pose, node0.contacts, self.rrt.modes(node0), -1, node0.pose[None, :])
@@ -123,12 +127,13 @@ class CmgmpSearch:
             mode = modes[attempt % len(modes)]
             attempt += 1
             states = self.rrt.search_new_path(0, mode)
-            if not states:
-                continue
-            found = self._checked(states, mode)
+            found = self._checked(states, mode) if states else None
+            if states and found is None:
+                self.rejected_paths += 1
+            if self.progress is not None:
+                self.progress(Progress(clock.rollouts, found is not None, 0.0, clock.elapsed(), len(self.rrt.nodes)))
             if found is not None:
                 return found
-            self.rejected_paths += 1
         return None
 
     def _checked(self, states, mode) -> tuple[list[ObjectState], Level2, list[L2Node]] | None:
@@ -164,21 +169,36 @@ def plan_cmgmp(
     The search tries at most ``planner.mcts.max_rollouts`` RRT paths; ``time_limit`` (s, default
     the planner's safety cap) caps it in wall time; there is no improvement phase.
     """
-    problem = Problem.of(with_manipulator_config(scenario), settings)
-    clock = termination(problem, time_limit, None).clock()
-    task = problem.task(np.random.default_rng(seed), clock)
-    search = CmgmpSearch(task, problem.settings)
-    found = search.search()
-    if found is not None:
-        clock.solution_found()
-    traj, l2, path = found if found is not None else (None, None, None)
-    value = search.reward(traj, l2, path) if found is not None else 0.0
-    view = _SearchView(task, search.rrt, len(search.rrt.nodes))
-    stats = statistics_of(view, _Leaf(value), None if found is None else (l2, path), clock, seed)
-    stats = stats.replace(rejected_paths=search.rejected_paths)
-    if found is None:
-        status, failure = no_first_solution(task, clock)
-        return PlanResult(status, None, stats, failure)
-    planner = {"algorithm": "cmgmp", "seed": seed, "time_limit_s": clock.limit, "settings": asdict(problem.settings)}
-    plan = make_plan(task, l2, path, seed, planner, stats.recorded())
-    return result_in_units(PlanResult(PlanStatus.SOLVED, plan, stats), problem.units)
+    problem = Problem.of(scenario, settings)
+    return Cmgmp().solve(problem, termination(problem, time_limit, None), seed)
+
+
+@dataclass(frozen=True)
+class Cmgmp:
+    """The CMGMP-style baseline (this module's docstring) behind the planners' one protocol."""
+
+    progress: Callable[[Progress], None] | None = None  # shown a snapshot after every RRT path attempt
+    name: ClassVar[str] = "cmgmp"
+
+    def solve(self, problem: Problem, stop: Termination, seed: int = 0) -> PlanResult:
+        """Plan ``problem`` with ``seed`` until ``stop`` (the first valid path wins); the plan in the
+        problem's own units."""
+        problem = replace(problem, scenario=with_manipulator_config(problem.scenario))
+        clock = stop.clock()
+        task = problem.task(np.random.default_rng(seed), clock)
+        search = CmgmpSearch(task, problem.settings, self.progress)
+        found = search.search()
+        if found is not None:
+            clock.solution_found()
+        traj, l2, path = found if found is not None else (None, None, None)
+        value = search.reward(traj, l2, path) if found is not None else 0.0
+        view = _SearchView(task, search.rrt, len(search.rrt.nodes))
+        stats = statistics_of(view, _Leaf(value), None if found is None else (l2, path), clock, seed)
+        stats = stats.replace(rejected_paths=search.rejected_paths)
+        if found is None:
+            status, failure = no_first_solution(task, clock)
+            return PlanResult(status, None, stats, failure)
+        planner = {"algorithm": "cmgmp", "seed": seed, "time_limit_s": clock.limit,
+                   "settings": asdict(problem.settings)}
+        plan = make_plan(task, l2, path, seed, planner, stats.recorded())
+        return result_in_units(PlanResult(PlanStatus.SOLVED, plan, stats), problem.units)

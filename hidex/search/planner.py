@@ -1,14 +1,16 @@
 """The planner's entry point: scenario in, plan and statistics out (docs/algorithm.md §1.3, §8.7, §11).
 
-``plan_scenario`` builds the ``Problem`` once, runs the search under its ``Termination`` and
-returns a ``PlanResult`` (``hidex.search.result``).
+``HiDex.solve(problem, stop, seed)`` runs the search on a ``Problem`` under its ``Termination`` and
+returns a ``PlanResult`` (``hidex.search.result``), the protocol every planner follows
+(``hidex.search.planners``); ``plan_scenario`` builds the ``Problem`` and the stop rules for it.
 """
 
 from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from dataclasses import asdict
+from dataclasses import asdict, dataclass
+from typing import ClassVar
 
 import numpy as np
 
@@ -139,7 +141,19 @@ def plan_scenario(
     snapshot after every rollout.
     """
     problem = Problem.of(scenario, settings)
-    return result_in_units(_plan(problem, seed, termination(problem, time_limit, stop), progress), problem.units)
+    return HiDex(progress).solve(problem, termination(problem, time_limit, stop), seed)
+
+
+@dataclass(frozen=True)
+class HiDex:
+    """The three-level search (docs/algorithm.md), anytime: a stop keeps the best plan so far."""
+
+    progress: Callable[[Progress], None] | None = None  # shown a snapshot after every Level-1 rollout
+    name: ClassVar[str] = "hidex"
+
+    def solve(self, problem: Problem, stop: Termination, seed: int = 0) -> PlanResult:
+        """Plan ``problem`` with ``seed`` until ``stop``; the plan in the problem's own units."""
+        return result_in_units(_plan(problem, seed, stop, self.progress), problem.units)
 
 
 def termination(problem: Problem, time_limit: float | None, stop: Callable[[], bool] | Termination | None) -> Termination:
