@@ -340,7 +340,9 @@ def test_hidex_plan_stops_on_the_first_ctrl_c_and_aborts_on_the_second(monkeypat
 
     from hidex.cli import plan as plan_cli
 
-    def interrupted_search(scenario, stop, **kwargs):
+    def interrupted_search(scenario, stop, planner, **kwargs):
+        assert planner == "hidex"  # hidex-plan's default planner
+
         def ctrl_c_now() -> bool:
             if not stop():
                 signal.raise_signal(signal.SIGINT)  # the first Ctrl-C: a request, no exception
