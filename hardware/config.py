@@ -83,6 +83,10 @@ class Grip:
     stiffness: float  # N/m: the fingertip along the contact normal, its servo in series with its cover
     min_force: float  # N: the least each finger of a grasp presses with (a friction margin)
     max_force: float  # N: the most any held finger is commanded to press with
+    # N: the fingers that stay while others relocate press this much above the plan's holding force
+    # (within max_force): they carry the object alone then, and its drift from the plan takes
+    # their press first
+    hold_margin: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -174,7 +178,7 @@ def default_config(kind: str) -> RobotConfig:
             link=CanLink(),
             stream=CanStream(),
             log_decimation=12,
-            grip=Grip(stiffness=270.0, min_force=0.3, max_force=1.0),
+            grip=Grip(stiffness=270.0, min_force=0.3, max_force=1.0, hold_margin=0.2),
         )
     if kind == "delta_array":
         return RobotConfig(
@@ -192,7 +196,7 @@ def default_config(kind: str) -> RobotConfig:
             stream=ChunkStream(),
             log_decimation=1,
             # max 2 N: the servo error of a held grip (1 mm at 2000 N/m) stays half the 2 mm bound
-            grip=Grip(stiffness=660.0, min_force=0.8, max_force=2.0),
+            grip=Grip(stiffness=660.0, min_force=0.8, max_force=2.0, hold_margin=0.2),
         )
     raise HidexError(f"robot: '{kind}' has no execution stack (choose one of {', '.join(ROBOT_KINDS)})")
 
@@ -286,6 +290,7 @@ RANGES: dict[str, tuple[float | None, float | None]] = {
     "stream.retries": (0, 100),
     "stream.max_line_load": (None, 1.0),
     "grip.min_force": (0.0, None),
+    "grip.hold_margin": (0.0, None),
 }
 
 

@@ -4,7 +4,8 @@ While the object moves from step i−1 to step i, the fingers of step i−1 stay
 object-frame contacts, so each finger's world reference point follows the dense poses of
 step i's path. At step i's pose, every finger whose contact changes relocates along the
 robot model's ``relocation_path`` (one finger at a time, the others holding — pressed first
-with the largest of their step i−1 and step i grips and the plan's holding force: the load
+with the largest of their step i−1 and step i grips and the plan's holding force plus the
+rig's hold margin: the load
 of a finger that leaves is theirs, seen in physics as occluded_grasp's plate falling back
 while the finger that stayed still pressed with its planned 0 N). A finger
 without a contact holds its last position; one that never had any sits at its park point
@@ -130,8 +131,10 @@ def grip_depths(plan: Plan, robot: RobotModel, grip: Grip | None, friction: floa
 
 def holding_depths(plan: Plan, robot: RobotModel, grip: Grip | None) -> np.ndarray:
     """(T, F) plan units: how far each finger that stays while others relocate into step t is
-    commanded into the object so that it presses with the plan's holding force (``holding_forces``;
-    at most ``grip.max_force``); −inf where the plan has none (the step grips apply alone)."""
+    commanded into the object so that it presses with the plan's holding force (``holding_forces``)
+    and ``grip.hold_margin`` more, at most ``grip.max_force``; −inf where the plan has none (the
+    step grips apply alone). The margin: open loop the object has drifted from its planned pose by
+    then, and a finger it drifted away from loses its press first (docs/execution.md, Grip)."""
     depths = np.full((len(plan.steps), plan.finger_count), -np.inf)
     if grip is None:
         return depths
@@ -142,7 +145,7 @@ def holding_depths(plan: Plan, robot: RobotModel, grip: Grip | None) -> np.ndarr
             continue
         for k, (contact, force) in enumerate(zip(plan.steps[t - 1].fingers, st.holding_forces)):
             if contact is not None and force is not None:
-                pressing = min(normal_force(st.pose, contact, force), grip.max_force)
+                pressing = min(normal_force(st.pose, contact, force) + grip.hold_margin, grip.max_force)
                 depths[t, k] = pressing / grip.stiffness / metres - overlap
     return depths
 

@@ -1,5 +1,7 @@
 """Fingertip trajectories from plans: contacts ride the dense object path, relocations in between."""
 
+import dataclasses
+
 import numpy as np
 import pytest
 
@@ -251,6 +253,11 @@ def test_fingers_that_stay_press_with_the_plans_holding_force_while_another_relo
     assert np.allclose(path.points[first, 1, 0] - path.points[first - 1, 1, 0], (0.6 - 0.3) * 0.01)
     assert np.allclose(path.points[first, 0], path.points[first - 1, 0])  # the mover has not left yet
     assert np.allclose(path.points[relocation, 1, 0], path.points[first, 1, 0])  # it holds throughout
+    # a rig's hold margin presses that much more while the other moves, within max_force
+    margin = fingertip_path(plan, robot, None, dataclasses.replace(GRIP, hold_margin=0.2))
+    assert np.allclose(margin.points[first, 1, 0] - path.points[first - 1, 1, 0], (0.6 + 0.2 - 0.3) * 0.01)
+    capped = fingertip_path(plan, robot, None, dataclasses.replace(GRIP, hold_margin=0.6))
+    assert np.allclose(capped.points[first, 1, 0] - path.points[first - 1, 1, 0], (1.0 - 0.3) * 0.01)
     # without holding forces the relocation starts at once, finger 2 pressing as before
     steps[1].holding_forces = None
     plain = fingertip_path(plan, robot, None, GRIP)

@@ -40,6 +40,7 @@ def test_delta_rig_with_overrides(tmp_path):
         ("robot: delta_array\nserial: {port: /dev/x}\nstream: {retries: 1.5}\n", "stream.retries"),
         ("robot: delta_array\nserial: {port: /dev/x}\ngrip: {stiffness: 0}\n", "grip.stiffness"),
         ("robot: ddhand\ncan: {}\ngrip: {min_force: -0.1}\n", "grip.min_force"),
+        ("robot: ddhand\ncan: {}\ngrip: {hold_margin: -0.1}\n", "grip.hold_margin"),
         ("- just a list\n", ""),
     ],
 )
@@ -54,6 +55,8 @@ def test_bad_rig_names_file_and_field(tmp_path, text, field):
 def test_a_rig_sets_the_grip_and_a_zero_floor_is_allowed(tmp_path):
     cfg = load_rig(rig(tmp_path, "robot: ddhand\ncan: {}\ngrip: {stiffness: 900, min_force: 0}\n"))
     assert cfg.grip.stiffness == 900.0 and cfg.grip.min_force == 0.0 and cfg.grip.max_force == 1.0
+    assert cfg.grip.hold_margin == 0.2  # the rig's default where the file does not set it
+    assert load_rig(rig(tmp_path, "robot: ddhand\ncan: {}\ngrip: {hold_margin: 0}\n")).grip.hold_margin == 0.0
 
 
 def test_the_progress_bar_writes_to_stderr_as_it_is_when_the_bar_is_made(monkeypatch):

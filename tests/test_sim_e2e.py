@@ -62,7 +62,8 @@ def test_delta_pinch_and_push_follows_the_plan_in_physics(tmp_path, capsys, unve
                              "--log", str(tmp_path / "run.mcap"), "--video", str(tmp_path / "run.gif"))
     assert code == 1, err  # the block followed the push, the goal is 8 cm on: a miss
     physics = report["physics"]
-    assert physics["physics_hz"] == 1000 and physics["grip"] == {"stiffness": 660.0, "min_force": 0.8, "max_force": 2.0}
+    assert physics["physics_hz"] == 1000 and physics["grip"] == {"stiffness": 660.0, "min_force": 0.8, "max_force": 2.0,
+                                                                    "hold_margin": 0.2}
     # The goal is 8 cm further on; the block must have followed the 1 cm push it was given.
     assert not report["reached_goal"] and physics["failure"] == "drift"
     assert physics["max_plan_deviation"] < physics["goal_tolerance"]
