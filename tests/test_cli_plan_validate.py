@@ -107,3 +107,12 @@ def test_the_plan_file_goes_into_a_folder_that_does_not_exist_yet(tmp_path):
     run = hidex_plan("pick_card", "--seed", "1", "--out", str(out))
     assert run.returncode == 0, run.stderr
     assert out.is_file() and out.read_text().startswith("{")
+
+
+def test_the_cmgmp_baseline_plans_through_the_same_command(tmp_path):
+    out = tmp_path / "cmgmp.json"
+    run = hidex_plan("bookshelf", "--seed", "0", "--planner", "cmgmp", "--out", str(out))
+    assert run.returncode == 0, run.stderr
+    assert out.is_file()
+    bad = hidex_plan("bookshelf", "--planner", "rrt")
+    assert bad.returncode == 2 and "rrt" in bad.stderr and "Traceback" not in bad.stderr
