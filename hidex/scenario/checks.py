@@ -92,7 +92,10 @@ def start_supported(scenario: Scenario) -> bool:
     that union cannot balance the weight, no finger set can, and the search would run its whole
     time limit for nothing.
     """
-    if scenario.dynamics != "quasistatic" or not np.any(scenario.object.weight):
+    from hidex.search.mechanics_model import mechanics_for
+
+    # the union relaxation below is exact only where the mechanics is a static balance
+    if not mechanics_for(scenario.dynamics).prunes_by_union or not np.any(scenario.object.weight):
         return True
     from hidex.contact.modes import mode_from_velocity
     from hidex.robots import make_robot
@@ -105,7 +108,7 @@ def start_supported(scenario: Scenario) -> bool:
     at_rest = mode_from_velocity(contacts, still)  # every contact touching and sticking
     if task.mechanics((-1,) * task.n_fingers, start, contacts, at_rest, still):
         return True
-    return task._union_support(start, contacts, at_rest, still, task.reach(start)) is not None
+    return task.union_support(start, contacts, at_rest, still, task.reach(start)) is not None
 
 
 def floats_at_start(scenario: Scenario) -> bool:

@@ -394,7 +394,7 @@ class Task:
         self._reach_memo[key] = hit
         return hit
 
-    def _union_support(self, pose: np.ndarray, contacts: Contacts, full: tuple[int, ...], twist: np.ndarray,
+    def union_support(self, pose: np.ndarray, contacts: Contacts, full: tuple[int, ...], twist: np.ndarray,
                        reach: np.ndarray):
         """Quasistatic balance with *every* reachable point at once.
 
@@ -472,7 +472,7 @@ class Task:
             return empty
         reach = self.reach(pose)
         if self.mechanics_model.prunes_by_union:
-            support = self._union_support(pose, contacts, full, twist, reach)
+            support = self.union_support(pose, contacts, full, twist, reach)
             if support is None:
                 return None
             fingers = self._assign(support, reach)
