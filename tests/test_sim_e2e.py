@@ -197,3 +197,19 @@ def test_true_encoder_offsets_move_the_physics_and_a_rig_that_knows_them_cancels
         failures[name] = judge(run.report, run.recording, prepared, plan, scenario).failure
     assert failures["nominal"] != "drift"  # the drive reads 2.5 cm high: robot 1 is really 2.5 cm lower
     assert failures["calibrated"] == "drift"  # the host that knows the offsets follows the plan
+
+
+@pytest.mark.slow
+def test_the_hold_margin_keeps_a_plate_up_while_a_finger_relocates(tmp_path, capsys):
+    """occluded_grasp seed 2's plan (tests/data/physics): its plate, leaning on the block and a little
+    off its planned pose, fell while finger 1 relocated until the staying finger pressed
+    ``grip.hold_margin`` above its holding force (docs/execution.md, Grip)."""
+    from pathlib import Path
+
+    plan = Path(__file__).parent / "data" / "physics" / "occluded_grasp-2.json"
+    code, report, err = _run(capsys, "--robot", "ddhand", "--plan", str(plan))
+    assert code == 0 and report["reached_goal"], err
+    rig = tmp_path / "rig.yaml"
+    rig.write_text("robot: ddhand\ncan: {}\ngrip: {hold_margin: 0}\n")
+    code, report, err = _run(capsys, "--robot", "ddhand", "--plan", str(plan), "--rig", str(rig))
+    assert code == 1 and report["physics"]["failure"].startswith("lost contact"), err
