@@ -17,7 +17,7 @@ import numpy as np
 
 from hidex.geometry.pose import limit_step
 from hidex.mechanics.constraints import Generators
-from hidex.mechanics.forces import ForceProblem, balances, balances_within, force_closure, quasidynamic_with
+from hidex.mechanics.forces import H_TIME, ForceProblem, balances, balances_within, force_closure, quasidynamic_with
 from hidex.mechanics.margins import quasistatic_holds
 from hidex.scene.types import Contacts
 
@@ -124,10 +124,17 @@ class Quasidynamic(Mechanics):
     moves_unbalanced = True
 
     def holds(self, task, fingers, pose, contacts, mode, twist, h_time):
-        opts = task.scenario.planner.rrt
         gens, columns = task.all_generators(fingers, pose, contacts, mode, twist)
-        return quasidynamic_with(gens, contacts, mode, task.external_wrench(pose), twist, task.scenario.object.inertia,
-                                 opts.weight_translation, opts.weight_rotation, h_time, finger_groups=columns,
+        return self._follows(task, gens, columns, contacts, mode, task.external_wrench(pose), twist, h_time)
+
+    @staticmethod
+    def _follows(task: Task, gens: Generators, groups: list[slice], contacts: Contacts, mode: tuple[int, ...],
+                 f_ext: np.ndarray, twist: np.ndarray, h_time: float = H_TIME) -> bool:
+        """The quasidynamic check of these generators (the step check and the friction margin's
+        bisection both ask it)."""
+        opts = task.scenario.planner.rrt
+        return quasidynamic_with(gens, contacts, mode, f_ext, twist, task.scenario.object.inertia,
+                                 opts.weight_translation, opts.weight_rotation, h_time, finger_groups=groups,
                                  finger_bound=task.max_finger_force)
 
     def relocation_holds(self, task, holding, pose, contacts, next_twist):
@@ -155,14 +162,11 @@ class Quasidynamic(Mechanics):
     def friction_test(self, task, g0, g1, groups, contacts, mode, f_ext, twist):
         if float(np.linalg.norm(twist)) < AT_REST:
             return super().friction_test(task, g0, g1, groups, contacts, mode, f_ext, twist)
-        opts = task.scenario.planner.rrt
 
         def holds(kappa: float) -> bool:
             W = g0.wrenches + kappa * (g1.wrenches - g0.wrenches)
             gens = Generators(W, g0.forces + kappa * (g1.forces - g0.forces), g0.owner)
-            return quasidynamic_with(gens, contacts, mode, f_ext, twist, task.scenario.object.inertia,
-                                     opts.weight_translation, opts.weight_rotation, finger_groups=groups,
-                                     finger_bound=task.max_finger_force)
+            return self._follows(task, gens, groups, contacts, mode, f_ext, twist)
 
         return holds
 
