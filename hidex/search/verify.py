@@ -441,24 +441,44 @@ class _Verifier:
     # ---- the environment mode against the motion ----
     def modes_follow_motion(self) -> list[str]:
         """A contact the mode keeps (0) stays on the environment over the whole dense path to the next
-        step: its point moves off along its normal by at most the planner's projection tolerance. (A
-        contact the mode separates may stay: it carries no force in the checks.)"""
+        step (a contact the mode separates may stay: it carries no force in the checks)."""
         steps, problems = self.plan.steps, []
         for t, (step, nxt) in enumerate(zip(steps, steps[1:])):
             if step.env_mode is None or not step.env_contacts:
                 continue
             c = self.task.contacts(step.pose)
-            start = transform_points(step.pose, c.points)
-            normals = rotate_vectors(step.pose, c.normals)
-            lift = np.max([np.einsum("ij,ij->i", transform_points(q, c.points) - start, normals) for q in nxt.path],
-                          axis=0)
             for i, m in enumerate(step.env_mode):
-                if m == 0 and not lift[i] <= PROJECTION:
+                lift = self._kept_contact_lift(c, i, step.pose, nxt.path) if m == 0 else 0.0
+                if not lift <= PROJECTION:
                     problems.append(f"step {t}: environment contact {i + 1} is kept in contact by its mode "
                                     f"{list(step.env_mode)}, but the motion to step {t + 1} lifts it "
-                                    f"{self._len(lift[i])} off the environment (at most {self._len(PROJECTION)})")
+                                    f"{self._len(lift)} off the environment (at most {self._len(PROJECTION)})")
         return problems
 
+    def _kept_contact_lift(self, c: Contacts, i: int, pose: np.ndarray, path: np.ndarray) -> float:
+        """How far contact ``i`` of ``c`` (at ``pose``) gets off the environment along ``path``.
+
+        The contact is followed from pose to pose as the integrator tracks it (a contact of the
+        same environment part within the tracking distance of where it was): a contact may slide
+        while the object turns, and then the point it touches on the object moves (a peg's edge
+        sliding along a hole's rim, peg_out_hole seed 3: a fixed object point lifts off while the
+        contact never leaves). Where no contact continues it, the point it last touched is measured along
+        its normal from there to the path's end.
+        """
+        reach = self.task.integrator.s.track_distance
+        point, normal, part = c.points[i], c.normals[i], int(c.parts[i])
+        poses = np.asarray(path, dtype=float).reshape(-1, 7)
+        for k, q in enumerate(poses):
+            here = self.task.contacts(q)
+            offset = np.linalg.norm(here.points - point, axis=1) if len(here) else np.zeros(0)
+            near = np.flatnonzero((here.parts == part) & (offset < reach)) if len(here) else offset.astype(int)
+            if not len(near):
+                start = transform_points(pose, point[None])[0]
+                away = rotate_vectors(pose, normal[None])[0]
+                return max(float((transform_points(p, point[None])[0] - start) @ away) for p in poses[k:])
+            j = near[np.argmin(offset[near])]
+            point, normal, pose = here.points[j], here.normals[j], q
+        return 0.0
 
 def plan_step_margins(plan: Plan, scenario: Scenario, with_wrench: bool = True) -> list[StepMargin]:
     """The robustness margins of every step of a plan (``hidex.search.margins``), re-derived
