@@ -57,7 +57,7 @@ def plan_to_first_solution(scenario, seed: int):
 
 
 def test_our_folders_are_the_ones_listed():
-    assert OURS == ["card", "cube", "ddhand_lift", "ddhand_peg", "delta_push", "prism", "roller", "shelf", "well"]
+    assert OURS == ["card", "cube", "ddhand_lift", "ddhand_peg", "delta_push", "peg_out_hole", "prism", "roller", "shelf", "well"]
 
 
 @pytest.mark.parametrize("name", OURS)
