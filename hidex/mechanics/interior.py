@@ -10,16 +10,18 @@ the robot's bound (``finger_bound``), as much as that room needs and no more: th
 the bound allows measured worse on the delta array (passage_2: a 1.32 N pinch left the block
 behind where 0.8 N carried it; docs/simulation.md).
 
-This runs once per step of a finished plan, so it is written with cvxpy over the true
-(circular) cones; the search's inner checks stay on NNLS and Clarabel directly.
+This runs once per step of a finished plan, over the true (circular) cones: one second-order
+cone program, posed in Clarabel's own form: through cvxpy, its canonicalisation cost several
+times the solve (docs/mechanics.md, "Forces with room").
 """
 
 from __future__ import annotations
 
 import math
 
-import cvxpy as cp
+import clarabel
 import numpy as np
+from scipy import sparse
 
 from hidex.contact.frames import contact_frames
 from hidex.mechanics.constraints import Generators, cross_rows, environment_generators, sticking_generators
@@ -104,57 +106,84 @@ def _groups(problem: ForceProblem, gens: Generators, fingers_of_points) -> list[
 def _least_norm(problem: ForceProblem, kappa: float, fingers_of_points, finger_bound: float) -> ContactForces | None:
     """min Σ‖f_robot‖² (+ ENVIRONMENT_WEIGHT Σ‖f_env‖²) over the balances inside κ of every circular
     sticking cone (sliding friction as in the checks' generators), each finger's normal force at most
-    ``finger_bound`` (> 0)."""
+    ``finger_bound`` (> 0).
+
+    One second-order cone program in Clarabel's own form: the variables are each sticking contact's
+    local force (t1, t2, n), then the sliding generators' weights.
+    """
     k = len(problem.env)
     stick, slide = _sticking(problem)
     points = np.vstack((problem.env.points[stick], problem.robot_points))
     normals = np.vstack((problem.env.normals[stick], problem.robot_normals))
     mu = np.concatenate((np.full(len(stick), problem.mu_env), np.full(len(problem.robot_points), problem.mu_robot)))
     m = len(points)
-    constraints, wrenches, objective = [], [], 0
-    if m:
-        frames = contact_frames(normals)  # columns t1, t2, n: a contact's force is R_i @ (f_t1, f_t2, f_n)
-        local = cp.Variable((m, 3))
-        # the wrench of all sticking contacts is linear in the stacked local forces
-        G = np.zeros((6, 3 * m))
-        for i in range(m):
-            G[:3, 3 * i : 3 * i + 3] = frames[i]
-            G[3:, 3 * i : 3 * i + 3] = cross_rows(np.repeat(points[i : i + 1], 3, axis=0), frames[i].T).T
-        wrenches.append(G @ cp.vec(local, order="C"))
-        constraints += [cp.norm(local[:, :2], axis=1) <= kappa * cp.multiply(mu, local[:, 2]), local[:, 2] >= 0]
-        for rows in _finger_rows(problem, fingers_of_points):
-            if finger_bound > 0:
-                constraints.append(cp.sum(local[len(stick) + rows, 2]) <= finger_bound)
-        objective = cp.sum_squares(local[len(stick):]) + ENVIRONMENT_WEIGHT * cp.sum_squares(local[: len(stick)])
     sliding = None
     if len(slide):
         sliding = environment_generators(problem.env, _only(problem.mode, k, slide), problem.mu_env,
                                          twist=problem.twist)
-        lam = cp.Variable(len(sliding))
-        wrenches.append(sliding.wrenches @ lam)
-        constraints.append(lam >= 0)
-        objective = objective + ENVIRONMENT_WEIGHT * cp.sum_squares(sliding.forces.T @ lam)
-    if not wrenches:
+    s = len(sliding) if sliding is not None else 0
+    n = 3 * m + s
+    if n == 0:
         return None
-    constraints.append(cp.sum(wrenches) == -problem.external_wrench)
-    program = cp.Problem(cp.Minimize(objective), constraints)
-    try:
-        program.solve(solver=cp.CLARABEL)
-    except cp.error.SolverError:
+    # objective ½xᵀPx: the robot's local forces weigh 1, the environment's ENVIRONMENT_WEIGHT; of the
+    # sliding forces, their total
+    P = np.zeros((n, n))
+    weights = np.concatenate((np.full(3 * len(stick), ENVIRONMENT_WEIGHT), np.ones(3 * (m - len(stick)))))
+    P[np.arange(3 * m), np.arange(3 * m)] = 2.0 * weights
+    # the balance: the wrench of all contacts is linear in x
+    A_eq = np.zeros((6, n))
+    frames = contact_frames(normals) if m else np.zeros((0, 3, 3))  # columns t1, t2, n
+    for i in range(m):
+        A_eq[:3, 3 * i : 3 * i + 3] = frames[i]
+        A_eq[3:, 3 * i : 3 * i + 3] = cross_rows(np.repeat(points[i : i + 1], 3, axis=0), frames[i].T).T
+    if s:
+        F = sliding.forces.T  # (3, s): the sliding force of unit weights
+        P[3 * m :, 3 * m :] = 2.0 * ENVIRONMENT_WEIGHT * (F.T @ F)
+        A_eq[:, 3 * m :] = sliding.wrenches
+    rows, b, cones = [A_eq], [-problem.external_wrench], [clarabel.ZeroConeT(6)]
+    # nonnegative: every normal force, every sliding weight, and each finger's bound minus its normal forces
+    nonneg = [np.eye(n)[3 * i + 2] for i in range(m)] + [np.eye(n)[3 * m + j] for j in range(s)]
+    bound_rows = []
+    if finger_bound > 0:
+        for owned in _finger_rows(problem, fingers_of_points):
+            row = np.zeros(n)
+            row[3 * (len(stick) + owned) + 2] = 1.0
+            bound_rows.append(row)
+    if nonneg:
+        rows.append(-np.array(nonneg))
+        b.append(np.zeros(len(nonneg)))
+    if bound_rows:
+        rows.append(np.array(bound_rows))
+        b.append(np.full(len(bound_rows), finger_bound))
+    if nonneg or bound_rows:
+        cones.append(clarabel.NonnegativeConeT(len(nonneg) + len(bound_rows)))
+    # the cones: (κ μ_i n_i, t1_i, t2_i) in the second-order cone
+    for i in range(m):
+        cone = np.zeros((3, n))
+        cone[0, 3 * i + 2] = -kappa * mu[i]
+        cone[1, 3 * i] = cone[2, 3 * i + 1] = -1.0
+        rows.append(cone)
+        b.append(np.zeros(3))
+        cones.append(clarabel.SecondOrderConeT(3))
+    settings = clarabel.DefaultSettings()
+    settings.verbose = False
+    solver = clarabel.DefaultSolver(sparse.csc_matrix(np.triu(P)), np.zeros(n), sparse.csc_matrix(np.vstack(rows)),
+                                    np.concatenate(b), cones, settings)
+    solution = solver.solve()
+    if str(solution.status) not in ("Solved", "AlmostSolved"):
         return None
-    if program.status not in (cp.OPTIMAL, cp.OPTIMAL_INACCURATE):
-        return None
+    x = np.asarray(solution.x)
     env_forces, robot_forces = np.zeros((k, 3)), np.zeros((len(problem.robot_points), 3))
     total = np.zeros(6)
     if m:
-        world = np.einsum("mij,mj->mi", frames, np.asarray(local.value))
+        world = np.einsum("mij,mj->mi", frames, x[: 3 * m].reshape(m, 3))
         env_forces[stick] = world[: len(stick)]
         robot_forces[:] = world[len(stick):]
         total += np.concatenate((world.sum(axis=0), cross_rows(points, world).sum(axis=0)))
-    if sliding is not None:
-        weights = np.maximum(np.asarray(lam.value), 0.0)
-        env_forces += sliding.contact_forces(weights, k)
-        total += sliding.wrenches @ weights
+    if s:
+        lam = np.maximum(x[3 * m :], 0.0)
+        env_forces += sliding.contact_forces(lam, k)
+        total += sliding.wrenches @ lam
     residual = float(np.linalg.norm(total + problem.external_wrench))
     if residual > BALANCE_RESIDUAL * (1.0 + float(np.linalg.norm(problem.external_wrench))):
         return None
