@@ -7,7 +7,8 @@ robot model's ``relocation_path`` (one finger at a time, the others holding — 
 with the largest of their step i−1 and step i grips and the plan's holding force plus the
 rig's hold margin: the load
 of a finger that leaves is theirs, seen in physics as occluded_grasp's plate falling back
-while the finger that stayed still pressed with its planned 0 N). A finger
+while the finger that stayed still pressed with its planned 0 N; where two or more leave,
+they first ease to their planned forces). A finger
 without a contact holds its last position; one that never had any sits at its park point
 (a NaN row, which the robot models' IK sends to the park point). With a ``Grip``, held
 fingers (and arriving ones, at the end of their approach) are commanded into the object so
@@ -17,7 +18,7 @@ become SI.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -175,6 +176,7 @@ def fingertip_path(plan: Plan, robot: RobotModel, scene: SceneQueries | None, gr
     if robot.finger_count != plan.finger_count:
         raise PlanExecutionError(f"plan has {plan.finger_count} fingers, the {robot.kind} has {robot.finger_count}")
     depths = grip_depths(plan, robot, grip, friction)
+    planned = grip_depths(plan, robot, None if grip is None else replace(grip, min_force=0.0), friction)
     holds = holding_depths(plan, robot, grip)
     first = plan.steps[0]
     tips, shift = gripping(first.pose, *contact_arrays(first.fingers), depths[0])
@@ -199,11 +201,17 @@ def fingertip_path(plan: Plan, robot: RobotModel, scene: SceneQueries | None, gr
         pose = plan.steps[i].pose
         changing = [not _same(before, after) for before, after in zip(held, plan.steps[i].fingers)]
         staying = active & ~np.array(changing)
-        holding = np.maximum.reduce([depths[i - 1], depths[i], holds[i]])
-        tighter = staying & (holding > depths[i - 1] + 1e-12)
-        if any(changing) and tighter.any():  # the fingers that stay take over the load first
-            pressed, pressed_shift = gripping(pose, points, normals, holding)
-            tips[tighter], shift[tighter] = pressed[tighter], pressed_shift[tighter]
+        leaving = active & np.array(changing)
+        # the fingers that stay take over the load first; where two or more leave, one by one, the
+        # leavers first ease to their planned forces: a floor pressed on alone pushes the object away
+        # (docs/execution.md, Grip)
+        target = np.where(staying, np.maximum.reduce([depths[i - 1], depths[i], holds[i]]), depths[i - 1])
+        if leaving.sum() >= 2:
+            target = np.where(leaving, np.minimum(depths[i - 1], planned[i - 1]), target)
+        adjust = active & (np.abs(target - depths[i - 1]) > 1e-12)
+        if any(changing) and adjust.any():
+            pressed, pressed_shift = gripping(pose, points, normals, target)
+            tips[adjust], shift[adjust] = pressed[adjust], pressed_shift[adjust]
             add(i, RELOCATION, pose)
         for f, (before, after) in enumerate(zip(held, plan.steps[i].fingers)):
             if not changing[f]:

@@ -262,3 +262,26 @@ def test_fingers_that_stay_press_with_the_plans_holding_force_while_another_relo
     steps[1].holding_forces = None
     plain = fingertip_path(plan, robot, None, GRIP)
     assert np.allclose(plain.points[np.flatnonzero(plain.kind == RELOCATION), 1, 0], plain.points[0, 1, 0])
+
+
+def test_a_grasp_taken_apart_finger_by_finger_first_eases_to_the_planned_forces():
+    # a pinch (finger 1 at x = −1 pressing +x, finger 2 at x = 1 pressing −x) planned at 0.05 N each
+    # presses the 0.3 N floor; then both fingers move. The one that leaves second must not press its
+    # floor on alone (passage_6 seed 8: the block pushed 1 mm off, the arriving finger missed it)
+    robot = reaching_everywhere()
+    a, b = contact(-1.0), FingerContact(np.array([1.0, 0, 0]), np.array([-1.0, 0, 0]))
+    c, d = contact(-0.5), FingerContact(np.array([0.5, 0, 0]), np.array([-1.0, 0, 0]))
+    light = [np.array([0.05, 0, 0]), np.array([-0.05, 0, 0])]
+    steps = [PlanStep(pose(0), [], None, [a, b], [None, None], light, np.array([pose(0)])),
+             PlanStep(pose(0), [], None, [c, d], [None, None], light, np.array([pose(0)]))]
+    plan = Plan("s", "h", "free_spheres", "cm", 2, 0, steps)
+    path = fingertip_path(plan, robot, None, GRIP, friction=0.8)
+    first = np.flatnonzero(path.kind == RELOCATION)[0]
+    eased = path.points[first] - path.points[first - 1]
+    assert np.allclose(eased[:, 0], [-(0.3 - 0.05) * 0.01, (0.3 - 0.05) * 0.01])  # both, before either moves
+    assert np.allclose(eased[:, 1:], 0.0)
+    # one finger moving while the other stays: no easing, the mover leaves from its grip
+    steps[1] = PlanStep(pose(0), [], None, [c, b], [None, None], light, np.array([pose(0)]))
+    single = fingertip_path(plan, robot, None, GRIP, friction=0.8)
+    relocation = np.flatnonzero(single.kind == RELOCATION)
+    assert np.allclose(single.points[relocation, 1], single.points[0, 1])
