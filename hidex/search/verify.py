@@ -446,39 +446,44 @@ class _Verifier:
         for t, (step, nxt) in enumerate(zip(steps, steps[1:])):
             if step.env_mode is None or not step.env_contacts:
                 continue
-            c = self.task.contacts(step.pose)
-            for i, m in enumerate(step.env_mode):
-                lift = self._kept_contact_lift(c, i, step.pose, nxt.path) if m == 0 else 0.0
+            kept = [i for i, m in enumerate(step.env_mode) if m == 0]
+            for i, lift in zip(kept, self._kept_contact_lifts(self.task.contacts(step.pose), kept, step.pose, nxt.path)):
                 if not lift <= PROJECTION:
                     problems.append(f"step {t}: environment contact {i + 1} is kept in contact by its mode "
                                     f"{list(step.env_mode)}, but the motion to step {t + 1} lifts it "
                                     f"{self._len(lift)} off the environment (at most {self._len(PROJECTION)})")
         return problems
 
-    def _kept_contact_lift(self, c: Contacts, i: int, pose: np.ndarray, path: np.ndarray) -> float:
-        """How far contact ``i`` of ``c`` (at ``pose``) gets off the environment along ``path``.
+    def _kept_contact_lifts(self, c: Contacts, kept: list[int], pose: np.ndarray, path: np.ndarray) -> list[float]:
+        """How far each contact ``kept`` of ``c`` (at ``pose``) gets off the environment along ``path``.
 
-        The contact is followed from pose to pose as the integrator tracks it (a contact of the
-        same environment part within the tracking distance of where it was): a contact may slide
-        while the object turns, and then the point it touches on the object moves (a peg's edge
-        sliding along a hole's rim, peg_out_hole seed 3: a fixed object point lifts off while the
-        contact never leaves). Where no contact continues it, the point it last touched is measured along
+        A contact is followed from pose to pose as the integrator tracks it (a contact of the same
+        environment part within the tracking distance of where it was): a contact may slide while
+        the object turns, and then the point it touches on the object moves (a peg's edge sliding
+        along a hole's rim, peg_out_hole seed 3: a fixed object point lifts off while the contact
+        never leaves). Where no contact continues it, the point it last touched is measured along
         its normal from there to the path's end.
         """
         reach = self.task.integrator.s.track_distance
-        point, normal, part = c.points[i], c.normals[i], int(c.parts[i])
         poses = np.asarray(path, dtype=float).reshape(-1, 7)
+        followed = {i: (c.points[i], c.normals[i], pose) for i in kept}
+        lifts = dict.fromkeys(kept, 0.0)
         for k, q in enumerate(poses):
+            if not followed:
+                break
             here = self.task.contacts(q)
-            offset = np.linalg.norm(here.points - point, axis=1) if len(here) else np.zeros(0)
-            near = np.flatnonzero((here.parts == part) & (offset < reach)) if len(here) else offset.astype(int)
-            if not len(near):
-                start = transform_points(pose, point[None])[0]
-                away = rotate_vectors(pose, normal[None])[0]
-                return max(float((transform_points(p, point[None])[0] - start) @ away) for p in poses[k:])
-            j = near[np.argmin(offset[near])]
-            point, normal, pose = here.points[j], here.normals[j], q
-        return 0.0
+            for i, (point, normal, at) in list(followed.items()):
+                offset = np.linalg.norm(here.points - point, axis=1) if len(here) else np.zeros(0)
+                near = np.flatnonzero((here.parts == c.parts[i]) & (offset < reach)) if len(here) else []
+                if len(near):
+                    j = near[np.argmin(offset[near])]
+                    followed[i] = (here.points[j], here.normals[j], q)
+                    continue
+                start, away = transform_points(at, point[None])[0], rotate_vectors(at, normal[None])[0]
+                lifts[i] = max(float((transform_points(p, point[None])[0] - start) @ away) for p in poses[k:])
+                del followed[i]
+        return [lifts[i] for i in kept]
+
 
 def plan_step_margins(plan: Plan, scenario: Scenario, with_wrench: bool = True) -> list[StepMargin]:
     """The robustness margins of every step of a plan (``hidex.search.margins``), re-derived
