@@ -10,9 +10,9 @@ the robot's bound (``finger_bound``), as much as that room needs and no more: th
 the bound allows measured worse on the delta array (passage_2: a 1.32 N pinch left the block
 behind where 0.8 N carried it; docs/simulation.md).
 
-This runs once per step of a finished plan, over the true (circular) cones: one second-order
-cone program, posed in Clarabel's own form: through cvxpy, its canonicalisation cost several
-times the solve (docs/mechanics.md, "Forces with room").
+This runs once per step of a finished plan, over the true (circular) cones, as one second-order
+cone program posed for Clarabel directly (through cvxpy, building each problem cost several times
+solving it: docs/mechanics.md, "Forces with room").
 """
 
 from __future__ import annotations
