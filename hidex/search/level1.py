@@ -15,6 +15,8 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
+from hidex.contact.modes import mode_from_velocity
+from hidex.geometry.pose import relative_twist
 from hidex.search import rewards
 from hidex.scene.types import Contacts
 from hidex.search.level2 import L2Node, Level2, level1_features, robust_factor, tracked
@@ -291,6 +293,11 @@ def refine(task: Task, traj: list[ObjectState], opts, settings: SearchSettings) 
                     out.append(ObjectState(path[j], contacts, [], -1, path[cut : j + 1]))
                 else:
                     cs = carried_cs(prev.mode, prev.contacts, contacts)
+                    if cs not in task.modes(contacts):
+                        # tracking carried a mode no motion has (one contact of a face separating
+                        # while three stay): the mode of the edge's own motion from here instead
+                        moving = mode_from_velocity(contacts, relative_twist(path[j], path[-1]))[: len(contacts)]
+                        cs = moving if moving in task.modes(contacts) else cs
                     out.append(ObjectState(path[j], contacts, [cs], 0, path[cut : j + 1]))
                 last, cut = path[j], j
         out.append(replace(s, path=path[cut:]))
