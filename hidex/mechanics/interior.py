@@ -140,35 +140,27 @@ def _least_norm(problem: ForceProblem, kappa: float, fingers_of_points, finger_b
         F = sliding.forces.T  # (3, s): the sliding force of unit weights
         P[3 * m :, 3 * m :] = 2.0 * ENVIRONMENT_WEIGHT * (F.T @ F)
         A_eq[:, 3 * m :] = sliding.wrenches
-    rows, b, cones = [A_eq], [-problem.external_wrench], [clarabel.ZeroConeT(6)]
-    # nonnegative: every normal force, every sliding weight, and each finger's bound minus its normal forces
-    nonneg = [np.eye(n)[3 * i + 2] for i in range(m)] + [np.eye(n)[3 * m + j] for j in range(s)]
-    bound_rows = []
-    if finger_bound > 0:
-        for owned in _finger_rows(problem, fingers_of_points):
-            row = np.zeros(n)
-            row[3 * (len(stick) + owned) + 2] = 1.0
-            bound_rows.append(row)
-    if nonneg:
-        rows.append(-np.array(nonneg))
-        b.append(np.zeros(len(nonneg)))
-    if bound_rows:
-        rows.append(np.array(bound_rows))
-        b.append(np.full(len(bound_rows), finger_bound))
-    if nonneg or bound_rows:
-        cones.append(clarabel.NonnegativeConeT(len(nonneg) + len(bound_rows)))
+    # nonnegative: every normal force and sliding weight, and each finger's bound minus its normal forces
+    normal_columns = 3 * np.arange(m) + 2
+    nonneg = np.zeros((m + s, n))
+    nonneg[np.arange(m), normal_columns] = -1.0
+    nonneg[m + np.arange(s), 3 * m + np.arange(s)] = -1.0
+    owned_rows = _finger_rows(problem, fingers_of_points) if finger_bound > 0 else []
+    bounds = np.zeros((len(owned_rows), n))
+    for r, owned in enumerate(owned_rows):
+        bounds[r, normal_columns[len(stick) + owned]] = 1.0
     # the cones: (κ μ_i n_i, t1_i, t2_i) in the second-order cone
-    for i in range(m):
-        cone = np.zeros((3, n))
-        cone[0, 3 * i + 2] = -kappa * mu[i]
-        cone[1, 3 * i] = cone[2, 3 * i + 1] = -1.0
-        rows.append(cone)
-        b.append(np.zeros(3))
-        cones.append(clarabel.SecondOrderConeT(3))
+    cone = np.zeros((3 * m, n))
+    cone[3 * np.arange(m), normal_columns] = -kappa * mu
+    cone[3 * np.arange(m) + 1, 3 * np.arange(m)] = -1.0
+    cone[3 * np.arange(m) + 2, 3 * np.arange(m) + 1] = -1.0
+    A = np.vstack((A_eq, nonneg, bounds, cone))
+    b = np.concatenate((-problem.external_wrench, np.zeros(m + s), np.full(len(owned_rows), finger_bound), np.zeros(3 * m)))
+    cones = [clarabel.ZeroConeT(6), clarabel.NonnegativeConeT(m + s + len(owned_rows))]
+    cones += [clarabel.SecondOrderConeT(3)] * m
     settings = clarabel.DefaultSettings()
     settings.verbose = False
-    solver = clarabel.DefaultSolver(sparse.csc_matrix(np.triu(P)), np.zeros(n), sparse.csc_matrix(np.vstack(rows)),
-                                    np.concatenate(b), cones, settings)
+    solver = clarabel.DefaultSolver(sparse.csc_matrix(np.triu(P)), np.zeros(n), sparse.csc_matrix(A), b, cones, settings)
     solution = solver.solve()
     if str(solution.status) not in ("Solved", "AlmostSolved"):
         return None

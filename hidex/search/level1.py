@@ -293,11 +293,12 @@ def refine(task: Task, traj: list[ObjectState], opts, settings: SearchSettings) 
                     out.append(ObjectState(path[j], contacts, [], -1, path[cut : j + 1]))
                 else:
                     cs = carried_cs(prev.mode, prev.contacts, contacts)
-                    if cs not in task.modes(contacts):
+                    feasible = task.modes(contacts)
+                    if cs not in feasible:
                         # tracking carried a mode no motion has (one contact of a face separating
                         # while three stay): the mode of the edge's own motion from here instead
                         moving = mode_from_velocity(contacts, relative_twist(path[j], path[-1]))[: len(contacts)]
-                        cs = moving if moving in task.modes(contacts) else cs
+                        cs = moving if moving in feasible else cs
                     out.append(ObjectState(path[j], contacts, [cs], 0, path[cut : j + 1]))
                 last, cut = path[j], j
         out.append(replace(s, path=path[cut:]))

@@ -255,7 +255,7 @@ class _Verifier:
             for pose in path:
                 if not np.all(np.abs(pose[:3]) < 1e12):  # gone: the jump says so
                     continue
-                c = self.task.contacts(pose)
+                c = self.task.integrator.contacts_at(pose)  # memoised: the mode check asks these poses again
                 if len(c) and c.distances.min() < -PENETRATION:
                     problems.append(f"step {t}: the object penetrates the environment by {self._len(-c.distances.min())}")
                     break
@@ -471,7 +471,7 @@ class _Verifier:
         for k, q in enumerate(poses):
             if not followed:
                 break
-            here = self.task.contacts(q)
+            here = self.task.integrator.contacts_at(q)
             for i, (point, normal, at) in list(followed.items()):
                 offset = np.linalg.norm(here.points - point, axis=1) if len(here) else np.zeros(0)
                 near = np.flatnonzero((here.parts == c.parts[i]) & (offset < reach)) if len(here) else []
